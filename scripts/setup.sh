@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian package grconv-edge needs. Idempotent; silent when all is present.
+# GRCONV_WITH_TRAINING=1 also installs LibTorch (large) for `grconv train`.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev
+  libopencv-dev libopencv-contrib-dev
+  cyclonedds-dev cyclonedds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev
+  libzip-dev zipcmp zipmerge ziptool
+  iproute2
+)
+if [[ "${GRCONV_WITH_TRAINING:-0}" == 1 ]]; then
+  packages+=(libtorch-dev)
+fi
+if [[ "${GRCONV_WITH_CROSS:-0}" == 1 ]]; then
+  packages+=(g++-aarch64-linux-gnu qemu-user-static)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+echo "setup: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq >/dev/null
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
