@@ -1,0 +1,212 @@
+// bench_kernels: every int8 kernel of every available ISA (scalar reference included) on the real GR-ConvNet
+// layer shapes (C = 16 and C = 32, 224×224 input), on 1 and 2 threads split by output rows as the executor
+// splits them. Each line: median ms, GMAC/s, % of the measured vpdpbusd peak for that thread count, and the
+// speed-up over the scalar reference measured in the same run.
+//
+//   bench_kernels [--benchmark_filter=C32/conv6] [--channels=16|32] [--no_scalar]
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <new>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "bench/bench_common.hpp"
+#include "bench/layer_shapes.hpp"
+#include "kernels/cpu/cpu_features.hpp"
+#include "kernels/int8/dispatch.hpp"
+#include "kernels/threading/thread_pool.hpp"
+
+namespace {
+
+using namespace grconv;
+namespace k8 = kernels::int8;
+
+struct AlignedBuffer {
+  struct Free {
+    void operator()(uint8_t* p) const { ::operator delete(p, std::align_val_t(64)); }
+  };
+  std::unique_ptr<uint8_t, Free> ptr;
+  explicit AlignedBuffer(size_t n) : ptr(static_cast<uint8_t*>(::operator new(n < 64 ? 64 : n, std::align_val_t(64)))) {
+    std::memset(ptr.get(), 0, n < 64 ? 64 : n);
+  }
+  uint8_t* get() const { return ptr.get(); }
+};
+
+// An activation with halo and guard bytes, as the executor lays it out.
+struct Activation {
+  std::unique_ptr<AlignedBuffer> buffer;
+  k8::ActivationView view;
+  Activation(int h, int w, int c, int halo, int32_t zp, std::mt19937& rng) {
+    view.h = h, view.w = w, view.c = c, view.halo = halo, view.zero_point = zp;
+    view.pixel_stride = k8::channel_stride(c);
+    view.row_stride = int64_t(w + 2 * halo) * view.pixel_stride;
+    const size_t body = size_t(view.row_stride) * size_t(h + 2 * halo);
+    buffer = std::make_unique<AlignedBuffer>(body + 2 * k8::kActivationGuardBytes);
+    std::memset(buffer->get() + k8::kActivationGuardBytes, zp, body);
+    view.data = buffer->get() + k8::kActivationGuardBytes + int64_t(halo) * view.row_stride + int64_t(halo) * view.pixel_stride;
+    std::uniform_int_distribution<int> d(0, 255);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int ch = 0; ch < c; ++ch) view.pixel(y, x)[ch] = uint8_t(d(rng));
+  }
+};
+
+k8::ConvGeometry geometry_of(const bench::LayerShape& l) {
+  k8::ConvGeometry g;
+  g.in_h = l.in_h, g.in_w = l.in_w, g.in_c = l.in_channels;
+  g.out_h = l.out_h, g.out_w = l.out_w, g.out_c = l.out_channels;
+  g.kernel = l.kernel, g.stride = l.stride, g.pad_top = g.pad_left = l.padding;
+  return g;
+}
+
+// One layer, packed for one ISA, with its input/output tensors: run(threads) computes it once.
+struct LayerRun {
+  bench::LayerShape shape;
+  k8::ConvGeometry g;
+  const k8::Int8Kernels* table;
+  bool transposed, heads, residual;
+  std::vector<int8_t> weights;
+  std::vector<int32_t> bias, multiplier, shift;
+  std::vector<float> scale;
+  std::unique_ptr<AlignedBuffer> packed, scratch;
+  std::unique_ptr<Activation> in, out, res;
+  std::vector<float> planes_storage;
+  k8::FloatPlanes planes;
+  k8::OutputStage stage;
+  size_t scratch_per_thread = 0;
+
+  LayerRun(const bench::LayerShape& s, const k8::Int8Kernels& t, int max_threads) : shape(s), table(&t) {
+    g = geometry_of(s);
+    transposed = s.transposed && s.stride > 1;  // conv6 (stride-1 transpose) runs as a plain convolution
+    if (s.transposed && s.stride == 1) g.pad_top = g.pad_left = s.kernel - 1 - s.padding;
+    heads = s.name == "heads";
+    residual = s.residual_add;
+    std::mt19937 rng(42);
+    std::uniform_int_distribution<int> w(-127, 127);
+    weights.resize(size_t(g.out_c) * g.kernel * g.kernel * g.in_c);
+    for (auto& v : weights) v = int8_t(w(rng));
+    for (int o = 0; o < g.out_c; ++o) {
+      bias.push_back(int32_t(rng() % 20000) - 10000);
+      multiplier.push_back(int32_t(1u << 30) + int32_t(rng() % (1u << 30)));
+      shift.push_back(-14);
+      scale.push_back(1e-4f);
+    }
+    k8::ConvParams p;
+    p.weights = weights.data(), p.bias = bias.data(), p.multiplier = multiplier.data(), p.shift = shift.data();
+    p.output_scale = scale.data(), p.input_zero_point = 3;
+    const k8::ConvOp& op = transposed ? t.conv_transpose : t.conv;
+    const size_t packed_size = heads ? t.heads.packed_size(g) : op.packed_size(g);
+    packed = std::make_unique<AlignedBuffer>(packed_size);
+    if (heads) t.heads.pack(g, p, packed->get());
+    else op.pack(g, p, packed->get());
+    scratch_per_thread = (heads ? t.heads.scratch_size(g) : op.scratch_size(g)) + 64;
+    scratch_per_thread = (scratch_per_thread + 63) / 64 * 64;
+    scratch = std::make_unique<AlignedBuffer>(scratch_per_thread * size_t(max_threads));
+    in = std::make_unique<Activation>(g.in_h, g.in_w, g.in_c, k8::input_halo(g, transposed), 3, rng);
+    out = std::make_unique<Activation>(g.out_h, g.out_w, g.out_c, 1, 0, rng);
+    stage.zero_point = 0, stage.clamp_min = 0, stage.clamp_max = 255;
+    if (residual) {
+      res = std::make_unique<Activation>(g.out_h, g.out_w, g.out_c, 1, 7, rng);
+      stage.residual = &res->view;
+      stage.residual_multiplier = 1 << 30;
+      stage.residual_shift = 8;
+    }
+    if (heads) {
+      planes_storage.resize(size_t(g.out_c) * g.out_h * g.out_w);
+      planes.row_stride = g.out_w;
+      for (int o = 0; o < g.out_c; ++o) planes.planes[o] = planes_storage.data() + size_t(o) * g.out_h * g.out_w;
+    }
+  }
+
+  void run(kernels::ThreadPool& pool) {
+    const int rows = g.out_h;
+    const int tasks = pool.threads() == 1 ? 1 : std::min(rows, pool.threads() * 4);
+    const k8::ConvOp& op = transposed ? table->conv_transpose : table->conv;
+    pool.parallel_for(tasks, [&](int task, int worker) {
+      const int r0 = int(int64_t(rows) * task / tasks), r1 = int(int64_t(rows) * (task + 1) / tasks);
+      void* s = scratch->get() + scratch_per_thread * size_t(worker);
+      if (heads) table->heads.run(g, packed->get(), in->view, planes, r0, r1, s);
+      else op.run(g, packed->get(), in->view, stage, out->view, r0, r1, s);
+    });
+  }
+};
+
+std::map<std::string, double>& scalar_seconds() {
+  static std::map<std::string, double> m;
+  return m;
+}
+
+void bm_layer(benchmark::State& state, bench::LayerShape shape, int channels, kernels::Isa isa, int threads) {
+  const k8::Int8Kernels* table = nullptr;
+  try {
+    table = &k8::int8_kernels(isa);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  kernels::ThreadPool pool(threads);
+  LayerRun layer(shape, *table, threads);
+  layer.run(pool);  // warm-up: caches, page faults
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) layer.run(pool);
+  const double seconds_per_run = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                                 double(state.iterations());
+  const double macs = double(shape.macs);
+  state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  const double peak = bench::machine_int8_peak(threads).gmac_per_s;
+  if (peak > 0)
+    state.counters["pct_peak"] =
+        benchmark::Counter(macs * 1e-9 / peak * 100.0, benchmark::Counter::kIsIterationInvariantRate);
+  // Speed-up over the scalar reference of the same layer and thread count (measured earlier in this run).
+  const std::string key = "C" + std::to_string(channels) + "/" + shape.name + "/" + std::to_string(threads);
+  if (isa == kernels::Isa::scalar) {
+    scalar_seconds()[key] = seconds_per_run;
+  } else if (auto it = scalar_seconds().find(key); it != scalar_seconds().end()) {
+    state.counters["x_scalar"] = benchmark::Counter(it->second, benchmark::Counter::kIsIterationInvariantRate);
+  }
+  state.SetLabel(isa == kernels::Isa::scalar ? "scalar" : std::string(layer.transposed ? table->conv_transpose.name
+                                                                       : layer.heads     ? table->heads.name
+                                                                                          : table->conv.name));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> channel_sizes = {16, 32};
+  bool with_scalar = true;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--channels=", 11) == 0) channel_sizes = {std::atoi(argv[i] + 11)};
+    else if (std::strcmp(argv[i], "--no_scalar") == 0) with_scalar = false;
+    else rest.push_back(argv[i]);
+  }
+  std::vector<kernels::Isa> isas;
+  for (kernels::Isa isa : kernels::available_isas())
+    if (isa != kernels::Isa::scalar || with_scalar) isas.push_back(isa);
+  for (int c : channel_sizes) {
+    const auto layers = bench::grconv_layers(c);
+    for (const auto& l : layers) {
+      if (l.name.rfind("res", 0) == 0 && l.name.rfind("res1.", 0) != 0) continue;  // res2..res5 = res1
+      for (kernels::Isa isa : isas)
+        for (int threads : {1, 2}) {
+          const std::string name = "kernels/C" + std::to_string(c) + "/" + l.name + "/" + kernels::isa_name(isa) +
+                                   "/threads:" + std::to_string(threads);
+          auto* b = benchmark::RegisterBenchmark(name.c_str(), bm_layer, l, c, isa, threads)
+                        ->UseRealTime()
+                        ->Unit(benchmark::kMillisecond);
+          if (isa == kernels::Isa::scalar) b->Iterations(1)->Repetitions(1);
+        }
+    }
+  }
+  benchmark::AddCustomContext("cpu_features", kernels::describe_cpu_features());
+  benchmark::AddCustomContext("peak_vnni_zmm_1t_gmacs", std::to_string(bench::machine_int8_peak(1).gmac_per_s));
+  benchmark::AddCustomContext("peak_vnni_zmm_2t_gmacs", std::to_string(bench::machine_int8_peak(2).gmac_per_s));
+  int n = int(rest.size());
+  grconv::bench::run_benchmarks(n, rest.data());
+  return 0;
+}

@@ -1,0 +1,132 @@
+#include "calib/calib_file.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+
+#include "model/core/error.hpp"
+
+namespace grconv::calib {
+namespace {
+
+using nlohmann::json;
+
+json read_json(const std::string& path, const char* type) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    throw Error(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || j.value("type", "") != type) throw Error(path + ": not a " + std::string(type) + " file");
+  if (j.value("version", 0) != 1) throw Error(path + ": unsupported version");
+  return j;
+}
+
+void write_json(const std::string& path, const json& j) {
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot write");
+  out << j.dump(2) << "\n";
+  if (!out) throw Error(path + ": write failed");
+}
+
+double number(const json& j, const char* key, const std::string& path) {
+  if (!j.contains(key) || !j[key].is_number()) throw Error(path + ": missing number '" + key + "'");
+  const double v = j[key].get<double>();
+  if (!std::isfinite(v)) throw Error(path + ": '" + key + "' is not finite");
+  return v;
+}
+
+template <size_t N>
+std::array<double, N> numbers(const json& j, const char* key, const std::string& path) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != N)
+    throw Error(path + ": '" + key + "' must be an array of " + std::to_string(N) + " numbers");
+  std::array<double, N> out{};
+  for (size_t i = 0; i < N; ++i) {
+    if (!j[key][i].is_number()) throw Error(path + ": '" + key + "' has a non-number");
+    out[i] = j[key][i].get<double>();
+    if (!std::isfinite(out[i])) throw Error(path + ": '" + key + "' has a non-finite value");
+  }
+  return out;
+}
+
+}  // namespace
+
+void write_intrinsics(const std::string& path, const IntrinsicsResult& r) {
+  json j;
+  j["type"] = "grconv.camera_intrinsics";
+  j["version"] = 1;
+  j["width_px"] = r.camera.width;
+  j["height_px"] = r.camera.height;
+  j["fx_px"] = r.camera.fx;
+  j["fy_px"] = r.camera.fy;
+  j["cx_px"] = r.camera.cx;
+  j["cy_px"] = r.camera.cy;
+  j["distortion"] = {{"model", "opencv_k1k2p1p2k3"}, {"coefficients", r.camera.distortion}};
+  j["rms_reprojection_px"] = r.rms_px;
+  j["views"] = r.views;
+  write_json(path, j);
+}
+
+CameraIntrinsics read_intrinsics(const std::string& path) {
+  const json j = read_json(path, "grconv.camera_intrinsics");
+  CameraIntrinsics k;
+  k.width = static_cast<int>(number(j, "width_px", path));
+  k.height = static_cast<int>(number(j, "height_px", path));
+  k.fx = number(j, "fx_px", path);
+  k.fy = number(j, "fy_px", path);
+  k.cx = number(j, "cx_px", path);
+  k.cy = number(j, "cy_px", path);
+  if (j.contains("distortion")) {
+    const json& d = j["distortion"];
+    if (!d.is_object() || d.value("model", "") != "opencv_k1k2p1p2k3")
+      throw Error(path + ": distortion model must be opencv_k1k2p1p2k3");
+    k.distortion = numbers<5>(d, "coefficients", path);
+  }
+  try {
+    k.validate();
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+  return k;
+}
+
+void write_hand_eye(const std::string& path, const HandEyeResult& r) {
+  const Eigen::Isometry3d& t = r.base_T_camera;
+  const Eigen::Quaterniond q(t.linear());
+  json j;
+  j["type"] = "grconv.hand_eye";
+  j["version"] = 1;
+  j["setup"] = "eye_to_hand";
+  j["parent_frame"] = "base";
+  j["child_frame"] = "camera";
+  j["translation_m"] = {t.translation().x(), t.translation().y(), t.translation().z()};
+  j["rotation_xyzw"] = {q.x(), q.y(), q.z(), q.w()};
+  json m = json::array();
+  for (int r_ = 0; r_ < 4; ++r_) m.push_back({t(r_, 0), t(r_, 1), t(r_, 2), t(r_, 3)});
+  j["matrix"] = m;
+  j["residual"] = {{"rms_mm", r.rms_mm}, {"max_mm", r.max_mm}, {"rms_deg", r.rms_deg}, {"max_deg", r.max_deg}};
+  j["method"] = method_name(r.method);
+  j["refined"] = r.refined;
+  if (r.reprojection_rms_px >= 0) j["reprojection_rms_px"] = r.reprojection_rms_px;
+  j["stations"] = r.stations;
+  write_json(path, j);
+}
+
+Eigen::Isometry3d read_hand_eye(const std::string& path) {
+  const json j = read_json(path, "grconv.hand_eye");
+  if (j.value("setup", "") != "eye_to_hand") throw Error(path + ": setup must be eye_to_hand");
+  const auto t = numbers<3>(j, "translation_m", path);
+  const auto q = numbers<4>(j, "rotation_xyzw", path);
+  const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
+  if (std::abs(quat.norm() - 1.0) > 1e-6) throw Error(path + ": rotation_xyzw is not a unit quaternion");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = quat.toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+  return pose;
+}
+
+}  // namespace grconv::calib

@@ -1,0 +1,25 @@
+#pragma once
+// Calibration results on disk: JSON with the units in the key names, a type tag and a version.
+//   intrinsics: {"type": "grconv.camera_intrinsics", "version": 1, "width_px", "height_px", "fx_px", "fy_px",
+//                "cx_px", "cy_px", "distortion": {"model": "opencv_k1k2p1p2k3", "coefficients": [5]},
+//                "rms_reprojection_px", "views"}
+//   hand-eye:   {"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand", "parent_frame": "base",
+//                "child_frame": "camera", "translation_m": [3], "rotation_xyzw": [4], "matrix": [[4]×4],
+//                "residual": {"rms_mm", "max_mm", "rms_deg", "max_deg"}, "method", "refined",
+//                "reprojection_rms_px", "stations"}
+// Readers check every field and throw grconv::Error naming the file and the problem.
+#include <string>
+
+#include "calib/hand_eye.hpp"
+#include "calib/intrinsics.hpp"
+
+namespace grconv::calib {
+
+void write_intrinsics(const std::string& path, const IntrinsicsResult& result);
+CameraIntrinsics read_intrinsics(const std::string& path);
+
+void write_hand_eye(const std::string& path, const HandEyeResult& result);
+// base_T_camera from a hand-eye file (the "translation_m" and "rotation_xyzw" fields).
+Eigen::Isometry3d read_hand_eye(const std::string& path);
+
+}  // namespace grconv::calib

@@ -1,0 +1,91 @@
+#pragma once
+// Where frames come from: dataset or file-sequence replay at a set rate, the synthetic scene generator as a
+// live source, or a V4L2 colour camera. A corrupt frame (unreadable image, wrong size, no valid depth) is
+// logged, counted and skipped: next() moves on to the following frame.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "drivers/camera/frame.hpp"
+#include "drivers/camera/pacer.hpp"
+
+namespace grconv::camera {
+
+using LogFn = std::function<void(const std::string&)>;
+void log_to_stderr(const std::string& line);  // "grconv camera: <line>"
+
+enum class CropMode {
+  automatic,  // jacquard: the full (square) frame; everything else: the centre window
+  centre,     // the 224 window in the middle (the reference CameraData crop)
+  full,       // the whole frame, which must be square (resized by the preprocessor)
+  dataset,    // cornell: centred on the ground-truth grasps as the dataset evaluation does; jacquard: full
+};
+CropMode parse_crop_mode(const std::string& text);  // throws grconv::Error
+
+struct SourceOptions {
+  double rate_hz = 10;       // frames per second (replay and synthetic; V4L2 asks the device for it)
+  int64_t max_frames = -1;   // stop after this many good frames (-1: no limit)
+  std::optional<bool> loop;  // replay: start over at the end (default: loop when max_frames is set)
+  CropMode crop = CropMode::automatic;
+  int crop_size = 224;
+  std::string intrinsics_path;  // calib intrinsics JSON; otherwise the folder's intrinsics.json / camera.json
+  double depth_scale = 0.001;   // metres per unit of 16-bit depth images
+  LogFn log = log_to_stderr;
+};
+
+class FrameSource {
+ public:
+  explicit FrameSource(const SourceOptions& options);
+  virtual ~FrameSource() = default;
+  FrameSource(const FrameSource&) = delete;
+  FrameSource& operator=(const FrameSource&) = delete;
+
+  virtual std::string describe() const = 0;
+  // Blocks until the next good frame is due and fills `frame` (its buffers are reused where the source can).
+  // False at the end of the stream, after max_frames good frames, or once stop() was called.
+  virtual bool next(Frame& frame) = 0;
+  // Thread-safe: wakes a blocked next(), which then returns false.
+  virtual void stop() { pacer_.interrupt(); }
+  // False for colour-only cameras: their frames have an empty depth image.
+  virtual bool has_depth() const { return true; }
+
+  uint64_t delivered() const { return delivered_.load(); }
+  uint64_t corrupt() const { return corrupt_.load(); }
+  std::string last_problem() const;
+
+ protected:
+  // Logs "<what>: <why>", counts it; the frame number it held is not reused.
+  void report_corrupt(const std::string& what, const std::string& why);
+  // Stamps the capture time and sequence, counts the frame; false when max_frames is reached already.
+  bool limit_reached() const { return options_.max_frames >= 0 && delivered() >= uint64_t(options_.max_frames); }
+  void deliver(Frame& frame);
+  uint64_t take_sequence() { return next_sequence_++; }
+
+  SourceOptions options_;
+  Pacer pacer_;
+
+ private:
+  std::atomic<uint64_t> delivered_{0}, corrupt_{0};
+  uint64_t next_sequence_ = 0;
+  mutable std::mutex problem_mutex_;
+  std::string last_problem_;
+};
+
+// Why the frame cannot be used ("" when it is fine): empty or mistyped images, rgb and depth of different
+// sizes, a size other than the expected one (when given), no finite positive depth pixel at all (when
+// depth is required), a frame smaller than the crop.
+std::string frame_problem(const RgbdFrame& frame, int expected_width, int expected_height, bool need_depth, int crop_size);
+
+// The crop for a frame of this size under the mode (dataset mode falls back to centre when there is no
+// dataset window). Throws grconv::Error when the frame cannot hold it.
+CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int crop_size,
+                       const std::optional<CropWindow>& dataset_window);
+
+// "cornell:DIR", "jacquard:DIR", "replay:DIR", "synthetic[:SEED]", "v4l2[:/dev/videoN]".
+std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options);
+
+}  // namespace grconv::camera

@@ -1,0 +1,217 @@
+#include "drivers/edge/edge_node.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "drivers/dds/topics.hpp"
+#include "kernels/cpu/cpu_features.hpp"
+#include "model/core/error.hpp"
+#include "model/format/model_file.hpp"
+#include "model/runtime/paths.hpp"
+
+namespace grconv::edge {
+namespace {
+
+std::string resolve_model(const std::string& path) { return path.empty() ? default_model_path() : path; }
+
+double seconds_since(int64_t t0_ns) { return double(dds::monotonic_ns() - t0_ns) * 1e-9; }
+
+}  // namespace
+
+EdgeNode::EdgeNode(const EdgeOptions& options, const dds::Participant& participant)
+    : options_(options),
+      model_path_(resolve_model(options.model_path)),
+      grasps_writer_(participant, options.grasps_topic.empty() ? topics::kGrasps : options.grasps_topic,
+                     topics::kGraspsQos),
+      status_writer_(participant, options.status_topic.empty() ? topics::kStatus : options.status_topic,
+                     topics::kStatusQos) {
+  if (!(options_.status_period_s > 0)) throw Error("status period must be positive");
+  network_ = load_network(model_path_, options_.network);
+  model_hash_ = model_file_hash(model_path_);
+  const std::string description = network_->description();
+  if (description.starts_with("int8")) {
+    try {
+      isa_ = kernels::isa_name(kernels::resolve_isa(options_.network.isa));
+    } catch (const std::invalid_argument& e) {
+      throw Error(std::string("--isa: ") + e.what());
+    }
+  } else {
+    isa_ = "none (float32 reference)";
+  }
+  pipeline_ = std::make_unique<GraspPipeline>(*network_, options_.pipeline);
+  source_ = camera::open_source(options_.source, options_.source_options);
+  if (!source_->has_depth() && pipeline_->input_mode() != InputMode::rgb)
+    throw Error(source_->describe() + " delivers colour only, but the model takes " +
+                to_string(pipeline_->input_mode()) + " input: use an RGB-only model");
+}
+
+EdgeNode::~EdgeNode() {
+  request_stop();
+  join();
+}
+
+void EdgeNode::start() {
+  start_mono_ns_ = dds::monotonic_ns();
+  capture_thread_ = std::thread([this] { capture_loop(); });
+  worker_thread_ = std::thread([this] { worker_loop(); });
+  status_thread_ = std::thread([this] { status_loop(); });
+}
+
+void EdgeNode::request_stop() {
+  stop_requested_ = true;
+  if (source_) source_->stop();
+  mailbox_.close(false);  // a pending frame is not worth finishing on shutdown
+}
+
+void EdgeNode::fail(const std::string& why) {
+  {
+    std::lock_guard lock(mutex_);
+    if (error_.empty()) error_ = why;
+  }
+  std::fprintf(stderr, "grconv-edge: error: %s\n", why.c_str());
+}
+
+void EdgeNode::capture_loop() {
+  try {
+    for (;;) {
+      camera::Frame& frame = mailbox_.back();
+      if (!source_->next(frame)) break;
+      mailbox_.publish();
+    }
+  } catch (const std::exception& e) {
+    fail("source " + options_.source + ": " + e.what());
+  }
+  mailbox_.close(!stop_requested_);  // the source ended by itself: the last frame still gets processed
+  std::lock_guard lock(mutex_);
+  capture_done_ = true;
+}
+
+void EdgeNode::worker_loop() {
+  while (camera::Frame* frame = mailbox_.take()) {
+    try {
+      pipeline_->run(*frame, grasps_msg_);
+    } catch (const Error& e) {
+      failed_.fetch_add(1);
+      const std::string line = "frame " + std::to_string(frame->sequence) + " (" + frame->name + ") failed: " + e.what();
+      std::fprintf(stderr, "grconv-edge: warning: %s\n", line.c_str());
+      std::lock_guard lock(mutex_);
+      last_message_ = line;
+      continue;
+    }
+    try {
+      grasps_msg_.latency.total_ms = float(double(dds::monotonic_ns() - frame->capture_mono_ns) * 1e-6);
+      grasps_writer_.write(grasps_msg_);
+    } catch (const Error& e) {
+      fail(e.what());
+      break;
+    }
+    latency_.add(grasps_msg_.latency);
+    published_.fetch_add(1);
+  }
+  // A failed writer leaves the capture thread running: stop it too.
+  if (!error().empty()) request_stop();
+  {
+    std::lock_guard lock(mutex_);
+    worker_done_ = true;
+  }
+  cv_.notify_all();
+}
+
+EdgeCounters EdgeNode::counters() const {
+  EdgeCounters c;
+  c.captured = source_->delivered();
+  c.published = published_.load();
+  c.dropped = mailbox_.dropped();
+  c.corrupt = source_->corrupt();
+  c.failed = failed_.load();
+  return c;
+}
+
+std::string EdgeNode::error() const {
+  std::lock_guard lock(mutex_);
+  return error_;
+}
+
+void EdgeNode::publish_status(const char* state, double elapsed_s) {
+  const EdgeCounters c = counters();
+  const LatencyWindow::Summary s = latency_.summary();
+  const double dt = elapsed_s - last_status_s_;
+  msg::EdgeStatus& m = status_msg_;
+  m.header.stamp = msg::Time::from_ns(dds::wall_time_ns());
+  m.header.frame_id = options_.pipeline.frame_id;
+  m.camera_id = options_.pipeline.camera_id;
+  m.source = options_.source;
+  m.state = state;
+  {
+    std::lock_guard lock(mutex_);
+    m.message = !error_.empty() ? error_ : last_message_;
+  }
+  if (m.message.empty()) m.message = source_->last_problem();
+  m.model_hash = model_hash_;
+  m.model = network_->description();
+  m.isa = isa_;
+  m.threads = uint32_t(options_.network.threads);
+  m.camera_rate_hz = dt > 0 ? float(double(c.captured - last_captured_) / dt) : 0.f;
+  m.publish_rate_hz = dt > 0 ? float(double(c.published - last_published_) / dt) : 0.f;
+  m.frames_captured = c.captured;
+  m.frames_published = c.published;
+  m.frames_dropped = c.dropped;
+  m.frames_corrupt = c.corrupt;
+  m.frames_failed = c.failed;
+  m.window_frames = uint32_t(s.frames);
+  m.p50 = s.p50;
+  m.p90 = s.p90;
+  m.p99 = s.p99;
+  m.max = s.max;
+  m.uptime_s = elapsed_s;
+  status_writer_.write(m);
+  last_captured_ = c.captured;
+  last_published_ = c.published;
+  last_status_s_ = elapsed_s;
+  if (options_.verbose)
+    std::fprintf(stderr,
+                 "grconv-edge: %s: %.1f Hz in, %.1f Hz out; total latency p50 %.1f ms p99 %.1f ms (network p50 %.1f "
+                 "ms); %llu captured, %llu published, %llu dropped, %llu corrupt, %llu failed\n",
+                 state, double(m.camera_rate_hz), double(m.publish_rate_hz), double(s.p50.total_ms),
+                 double(s.p99.total_ms), double(s.p50.network_ms), (unsigned long long)c.captured,
+                 (unsigned long long)c.published, (unsigned long long)c.dropped, (unsigned long long)c.corrupt,
+                 (unsigned long long)c.failed);
+}
+
+void EdgeNode::status_loop() {
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.status_period_s));
+  auto next = std::chrono::steady_clock::now() + period;
+  try {
+    for (;;) {
+      {
+        std::unique_lock lock(mutex_);
+        if (cv_.wait_until(lock, next, [this] { return worker_done_; })) break;
+      }
+      publish_status(source_->delivered() == 0 ? "waiting-for-source" : "running", seconds_since(start_mono_ns_));
+      next += period;
+    }
+    // Let matched subscribers acknowledge the last grasps before the writer goes away with the process.
+    grasps_writer_.wait_for_acks(std::chrono::milliseconds(1000));
+    publish_status(error().empty() ? "finished" : "error", seconds_since(start_mono_ns_));
+  } catch (const std::exception& e) {
+    fail(std::string("status: ") + e.what());
+  }
+  {
+    std::lock_guard lock(mutex_);
+    finished_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool EdgeNode::wait_for(std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  return cv_.wait_for(lock, timeout, [this] { return finished_; });
+}
+
+void EdgeNode::join() {
+  for (std::thread* t : {&capture_thread_, &worker_thread_, &status_thread_})
+    if (t->joinable()) t->join();
+}
+
+}  // namespace grconv::edge

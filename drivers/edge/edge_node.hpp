@@ -1,0 +1,91 @@
+#pragma once
+// The edge node: a capture thread pulls frames from the source into a newest-wins mailbox, a worker runs
+// each frame through the grasp pipeline and publishes the GraspArray, and a status thread publishes
+// EdgeStatus every period (and once more at the end). Inference slower than the camera drops frames (counted)
+// instead of queueing them.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "drivers/camera/frame_source.hpp"
+#include "drivers/dds/messages.hpp"
+#include "drivers/edge/frame_mailbox.hpp"
+#include "drivers/edge/grasp_pipeline.hpp"
+#include "drivers/edge/latency_window.hpp"
+#include "model/runtime/network.hpp"
+
+namespace grconv::edge {
+
+struct EdgeOptions {
+  std::string source = "synthetic";  // camera::open_source spec
+  camera::SourceOptions source_options;
+  std::string model_path;            // empty: the bundled default model
+  NetworkOptions network;
+  PipelineOptions pipeline;
+  double status_period_s = 1.0;
+  std::string grasps_topic, status_topic;  // empty: topics::kGrasps / kStatus
+  bool verbose = false;                    // a status line on stderr every period
+};
+
+struct EdgeCounters {
+  uint64_t captured = 0, published = 0, dropped = 0, corrupt = 0, failed = 0;
+};
+
+class EdgeNode {
+ public:
+  // Loads the model, opens the source and creates the writers; throws grconv::Error naming the problem.
+  EdgeNode(const EdgeOptions& options, const dds::Participant& participant);
+  ~EdgeNode();  // stops and joins
+  EdgeNode(const EdgeNode&) = delete;
+  EdgeNode& operator=(const EdgeNode&) = delete;
+
+  void start();
+  // Thread-safe and async-friendly: ends capture; the worker finishes its current frame and stops.
+  void request_stop();
+  // Waits up to `timeout` for the node to finish (source ended, stopped, or failed); true when finished.
+  bool wait_for(std::chrono::milliseconds timeout);
+  void join();
+
+  EdgeCounters counters() const;
+  std::string error() const;  // why it stopped with an error ("" otherwise)
+  const std::string& model_hash() const { return model_hash_; }
+  std::string network_description() const { return network_->description(); }
+  LatencyWindow::Summary latency() const { return latency_.summary(); }
+
+ private:
+  void capture_loop();
+  void worker_loop();
+  void status_loop();
+  void publish_status(const char* state, double elapsed_s);
+  void fail(const std::string& why);
+
+  EdgeOptions options_;
+  std::string model_path_, model_hash_, isa_;
+  std::unique_ptr<Network> network_;
+  std::unique_ptr<camera::FrameSource> source_;
+  std::unique_ptr<GraspPipeline> pipeline_;
+  dds::Writer<msg::GraspArray> grasps_writer_;
+  dds::Writer<msg::EdgeStatus> status_writer_;
+  FrameMailbox mailbox_;
+  LatencyWindow latency_;
+  msg::GraspArray grasps_msg_;
+  msg::EdgeStatus status_msg_;
+
+  std::atomic<uint64_t> published_{0}, failed_{0};
+  std::atomic<bool> stop_requested_{false};
+  int64_t start_mono_ns_ = 0;
+  uint64_t last_captured_ = 0, last_published_ = 0;
+  double last_status_s_ = 0;
+
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  bool capture_done_ = false, worker_done_ = false, finished_ = false;
+  std::string error_, last_message_;
+  std::thread capture_thread_, worker_thread_, status_thread_;
+};
+
+}  // namespace grconv::edge

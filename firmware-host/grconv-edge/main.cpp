@@ -1,0 +1,119 @@
+// grconv-edge: the edge node. Camera frames → GR-ConvNet → grasps, published over Cyclone DDS
+// (rt/grconv/grasps, rt/grconv/status at 1 Hz). Options by flag or by a config file (--config, TOML/INI with
+// the long flag names as keys; flags given on the command line win).
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "drivers/dds/dds.hpp"
+#include "drivers/dds/topics.hpp"
+#include "drivers/edge/edge_node.hpp"
+#include "model/core/error.hpp"
+#include "model/runtime/paths.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+void on_signal(int) { g_stop.store(true); }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"grconv-edge: camera -> GR-ConvNet -> grasps over DDS (rt/grconv/grasps, rt/grconv/status)"};
+  grconv::edge::EdgeOptions o;
+  o.pipeline.decode.max_grasps = 5;
+  std::string decode = "parity", crop = "auto";
+  int64_t frames = -1;
+  bool once = false, loop = false;
+  int domain = -1;
+  app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
+  app.add_option("--source", o.source,
+                 "cornell:DIR | jacquard:DIR | replay:DIR | synthetic[:SEED] | v4l2[:/dev/videoN[@WxH]]")
+      ->required();
+  app.add_option("--model", o.model_path, "Model file (default: the bundled default model, int8 when present)");
+  app.add_option("--rate", o.source_options.rate_hz, "Camera frame rate in Hz (replay and synthetic)")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  app.add_option("--frames", frames, "Stop after this many frames (replay then loops unless --once)");
+  app.add_flag("--loop", loop, "Replay: start over at the end of the folder");
+  app.add_flag("--once", once, "Replay: play the folder once, even with --frames");
+  app.add_option("--isa", o.network.isa, "Kernel ISA for int8 models: auto, scalar, avx2, avxvnni, avx512vnni")
+      ->capture_default_str();
+  app.add_option("--threads", o.network.threads, "Inference threads")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_option("--grasps", o.pipeline.decode.max_grasps, "Grasps per frame (best first)")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--decode", decode, "Grasp decoding: parity (the reference) or corrected")->capture_default_str();
+  app.add_option("--crop", crop, "Network window: auto, centre, full or dataset (Cornell ground-truth centre)")
+      ->capture_default_str();
+  app.add_option("--intrinsics", o.source_options.intrinsics_path, "Camera intrinsics JSON (grconv calibrate)");
+  app.add_option("--depth-scale", o.source_options.depth_scale, "Metres per unit of 16-bit depth PNGs")
+      ->capture_default_str();
+  app.add_option("--camera-id", o.pipeline.camera_id, "Camera id in every sample")->capture_default_str();
+  app.add_option("--frame-id", o.pipeline.frame_id, "TF frame of the grasps (camera optical frame)")
+      ->capture_default_str();
+  app.add_option("--status-period", o.status_period_s, "Seconds between status samples")
+      ->check(CLI::Range(0.05, 3600.0))
+      ->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  app.add_flag("--verbose,-v", o.verbose, "Print the status line on stderr every period");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (once && loop) throw grconv::Error("--loop and --once contradict each other");
+    o.source_options.max_frames = frames;
+    if (once) o.source_options.loop = false;
+    if (loop) o.source_options.loop = true;
+    o.source_options.crop = grconv::camera::parse_crop_mode(crop);
+    o.pipeline.decode.mode = grconv::parse_decode_mode(decode);
+    const std::string uri = grconv::dds::ensure_dds_config();
+    grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
+    install_signal_handlers();
+    grconv::edge::EdgeNode node(o, participant);
+    std::fprintf(stderr, "grconv-edge: %s -> %s (%s, hash %s) -> %s; DDS domain %u, CYCLONEDDS_URI=%s\n",
+                 o.source.c_str(), o.model_path.empty() ? grconv::default_model_path().c_str() : o.model_path.c_str(),
+                 node.network_description().c_str(), node.model_hash().c_str(), grconv::topics::kGrasps,
+                 participant.domain(), uri.c_str());
+    node.start();
+    bool stopping = false;
+    while (!node.wait_for(std::chrono::milliseconds(100))) {
+      if (g_stop.load() && !stopping) {
+        std::fprintf(stderr, "grconv-edge: stopping\n");
+        node.request_stop();
+        stopping = true;
+      }
+    }
+    node.join();
+    const auto c = node.counters();
+    const auto s = node.latency();
+    std::fprintf(stderr,
+                 "grconv-edge: %llu frames captured, %llu published, %llu dropped, %llu corrupt, %llu failed; "
+                 "capture-to-publish p50 %.1f ms, p99 %.1f ms\n",
+                 (unsigned long long)c.captured, (unsigned long long)c.published, (unsigned long long)c.dropped,
+                 (unsigned long long)c.corrupt, (unsigned long long)c.failed, double(s.p50.total_ms),
+                 double(s.p99.total_ms));
+    if (!node.error().empty()) return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "grconv-edge: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,212 @@
+// grconv bench: times the three stages of a frame (preprocess a 640×480 RGB-D frame, the network, grasp
+// decoding) over many frames and reports medians and p99 against the 20 ms budget, the network's GMAC/s and
+// the measured int8 peak of this machine for the same thread count (DESIGN.md §5):
+//   grconv bench [--model MODEL | --channels C] [--threads N] [--isa ISA] [--frames N] [--json OUT]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "bench/layer_shapes.hpp"
+#include "bench/random_int8_model.hpp"
+#include "grconv/command.hpp"
+#include "kernels/cpu/cpu_features.hpp"
+#include "kernels/cpu/peak.hpp"
+#include "kernels/threading/thread_pool.hpp"
+#include "model/core/error.hpp"
+#include "model/decode/grasp_decoder.hpp"
+#include "model/preprocess/preprocess.hpp"
+#include "model/quant/int8_network.hpp"
+#include "model/runtime/network.hpp"
+#include "model/runtime/paths.hpp"
+
+namespace grconv::cli {
+namespace {
+
+constexpr double kBudgetMs = 20.0;
+
+struct BenchArgs {
+  std::string model, isa = "auto", json;
+  int channels = 0, threads = 1, frames = 200, warmup = 10;
+};
+
+// A plausible tabletop frame: a plane at 0.7 m with a few boxes, 0.5 % missing depth (so inpainting runs as it
+// does on Cornell data), a shaded colour image. Deterministic.
+RgbdFrame synthetic_frame(int height = 480, int width = 640) {
+  RgbdFrame f;
+  f.depth.create(height, width, CV_32FC1);
+  f.rgb.create(height, width, CV_8UC3);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      float d = 0.7f + 0.0001f * float(y);
+      const bool box = (std::abs(x - 320) < 60 && std::abs(y - 240) < 40) || (std::abs(x - 250) < 25 && std::abs(y - 200) < 50);
+      if (box) d -= 0.08f;
+      if (u(rng) < 0.005f) d = 0.0f;
+      f.depth.at<float>(y, x) = d;
+      const uint8_t shade = uint8_t(box ? 200 : 90 + (x + y) % 60);
+      f.rgb.at<cv::Vec3b>(y, x) = {shade, uint8_t(shade / 2 + (x % 7)), uint8_t(255 - shade)};
+    }
+  return f;
+}
+
+struct StageStats {
+  double median_ms = 0, p99_ms = 0;
+};
+
+StageStats stats(std::vector<double> ms) {
+  std::sort(ms.begin(), ms.end());
+  StageStats s;
+  const size_t n = ms.size();
+  s.median_ms = n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+  s.p99_ms = ms[std::min(n - 1, size_t(std::ceil(0.99 * double(n))) - 1)];  // nearest rank
+  return s;
+}
+
+std::unique_ptr<Network> make_network(const BenchArgs& args, std::string& source) {
+  if (!args.model.empty() && args.channels > 0) throw Error("bench: give --model or --channels, not both");
+  const NetworkOptions options{args.isa, args.threads};
+  if (args.channels > 0) {
+    source = "random int8 weights, C = " + std::to_string(args.channels);
+    return std::make_unique<quant::Int8Network>(bench::random_int8_model(args.channels), options);
+  }
+  std::string path = args.model;
+  if (path.empty()) {
+    path = default_model_path();
+    if (!std::filesystem::exists(path))
+      throw Error("bench: no --model given and the bundled default model " + path +
+                  " is missing (pass --model MODEL, or --channels C to time random int8 weights)");
+  }
+  source = path;
+  return load_network(path, options);
+}
+
+void run_bench(const BenchArgs& args) {
+  std::string source;
+  std::unique_ptr<Network> network = make_network(args, source);
+  const Architecture arch = network->arch();
+
+  PreprocessOptions pre_options;
+  pre_options.mode = input_mode_for_channels(arch.input_channels);
+  Preprocessor preprocess(pre_options);
+  GraspDecoder decoder;
+  const RgbdFrame frame = synthetic_frame();
+  const CropWindow crop = centre_crop(frame.depth.rows, frame.depth.cols, pre_options.output_size);
+  Tensor input;
+  NetworkOutputs outputs;
+  std::vector<Grasp> grasps;
+
+  using clock = std::chrono::steady_clock;
+  auto ms_since = [](clock::time_point t0) { return std::chrono::duration<double, std::milli>(clock::now() - t0).count(); };
+  std::vector<double> pre_ms, net_ms, dec_ms, total_ms;
+  const bool progress = isatty(fileno(stderr));
+  for (int i = 0; i < args.warmup + args.frames; ++i) {
+    const auto t0 = clock::now();
+    preprocess.run(frame, crop, input);
+    const double a = ms_since(t0);
+    const auto t1 = clock::now();
+    network->run(input, outputs);
+    const double b = ms_since(t1);
+    const auto t2 = clock::now();
+    decoder.decode(outputs, grasps);
+    const double c = ms_since(t2);
+    if (i < args.warmup) continue;
+    pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
+    if (progress && (i + 1 - args.warmup) % 20 == 0)
+      std::fprintf(stderr, "\rbench: %d/%d frames", i + 1 - args.warmup, args.frames);
+  }
+  if (progress) std::fprintf(stderr, "\n");
+
+  const StageStats pre = stats(pre_ms), net = stats(net_ms), dec = stats(dec_ms), tot = stats(total_ms);
+  const double gmacs = double(bench::network_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
+  const double gmac_per_s = gmacs / (net.median_ms * 1e-3);
+
+  // The measured int8 peak of this machine (vpdpbusd zmm where the CPU has it) and of the ISA that ran.
+  kernels::ThreadPool pool(args.threads);
+  double machine_peak = 0, isa_peak = 0;
+  std::string machine_loop = "none";
+  for (kernels::PeakLoop loop : {kernels::PeakLoop::vnni_zmm, kernels::PeakLoop::vnni_ymm, kernels::PeakLoop::maddubs_ymm})
+    if (kernels::peak_loop_available(loop)) {
+      machine_peak = kernels::measure_peak(loop, pool);
+      machine_loop = kernels::peak_loop_info(loop).name;
+      break;
+    }
+  std::string isa = "float32";
+  const std::string description = network->description();
+  if (description.rfind("int8 ", 0) == 0) isa = description.substr(5, description.find(' ', 5) - 5);
+  if (auto parsed = kernels::parse_isa(isa)) {
+    kernels::PeakLoop loop;
+    if (kernels::int8_peak_loop_for(*parsed, loop) && kernels::peak_loop_available(loop))
+      isa_peak = kernels::measure_peak(loop, pool);
+  }
+
+  auto stage_json = [&](auto member) {
+    return nlohmann::json{{"preprocess", member(pre)}, {"network", member(net)}, {"decode", member(dec)},
+                          {"total", member(tot)}};
+  };
+  nlohmann::json j = {
+      {"isa", isa},
+      {"threads", args.threads},
+      {"channels", arch.channels},
+      {"input_channels", arch.input_channels},
+      {"frames", args.frames},
+      {"median_ms", stage_json([](const StageStats& s) { return s.median_ms; })},
+      {"p99_ms", stage_json([](const StageStats& s) { return s.p99_ms; })},
+      {"gmac_per_frame", gmacs},
+      {"gmac_per_s", gmac_per_s},
+      {"peak_gmac_per_s", machine_peak},
+      {"peak_loop", machine_loop},
+      {"isa_peak_gmac_per_s", isa_peak},
+      {"pct_of_peak", machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0},
+      {"budget_ms", kBudgetMs},
+      {"within_budget", tot.median_ms <= kBudgetMs},
+      {"network", description},
+      {"model", source},
+      {"cpu", kernels::describe_cpu_features()},
+  };
+
+  std::printf("%s, %s\n", description.c_str(), source.c_str());
+  std::printf("%-11s %10s %10s\n", "stage", "median ms", "p99 ms");
+  const std::pair<const char*, StageStats> rows[] = {{"preprocess", pre}, {"network", net}, {"decode", dec}, {"total", tot}};
+  for (const auto& [name, s] : rows) std::printf("%-11s %10.3f %10.3f\n", name, s.median_ms, s.p99_ms);
+  std::printf("network %.2f GMAC/frame: %.1f GMAC/s = %.1f %% of the %s peak (%.1f GMAC/s on %d thread%s); "
+              "total %.2f ms vs the %.0f ms budget: %s\n",
+              gmacs, gmac_per_s, machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0, machine_loop.c_str(),
+              machine_peak, args.threads, args.threads == 1 ? "" : "s", tot.median_ms, kBudgetMs,
+              tot.median_ms <= kBudgetMs ? "within" : "OVER");
+  if (!args.json.empty()) {
+    std::ofstream out(args.json);
+    if (!out) throw Error("bench: cannot write " + args.json);
+    out << j.dump(2) << "\n";
+    if (!out) throw Error("bench: writing " + args.json + " failed");
+  }
+}
+
+void add_bench(CLI::App& root) {
+  auto args = std::make_shared<BenchArgs>();
+  auto* cmd = root.add_subcommand("bench", "Time preprocess + network + decode per frame against the 20 ms budget");
+  cmd->add_option("--model", args->model, "Model file (default: the bundled default model)");
+  cmd->add_option("--channels", args->channels, "Time random int8 weights of channel size C instead of a model file")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--threads", args->threads, "Worker threads")->check(CLI::Range(1, 64));
+  cmd->add_option("--isa", args->isa, "Kernel ISA for int8 models (auto, scalar, avx2, avxvnni, avx512vnni)");
+  cmd->add_option("--frames", args->frames, "Timed frames (after --warmup untimed ones)")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--warmup", args->warmup, "Untimed frames first")->check(CLI::Range(0, 100000));
+  cmd->add_option("--json", args->json, "Write the results as JSON");
+  cmd->callback([args] { run_bench(*args); });
+}
+
+}  // namespace
+GRCONV_REGISTER_COMMAND(add_bench);
+}  // namespace grconv::cli

@@ -1,0 +1,147 @@
+// grconv quantize: float model + calibration frames → int8 model file (docs/quantization.md). With --eval,
+// also compares float and int8 on other frames (per-map errors, Q correlation, top-grasp agreement).
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "grconv/command.hpp"
+#include "model/core/error.hpp"
+#include "model/decode/grasp_decoder.hpp"
+#include "model/format/model_file.hpp"
+#include "model/io/reference_weights.hpp"
+#include "model/quant/calibration.hpp"
+#include "model/quant/calibration_source.hpp"
+#include "model/quant/compare.hpp"
+#include "model/quant/int8_model_file.hpp"
+#include "model/quant/int8_network.hpp"
+#include "model/quant/quantizer.hpp"
+
+namespace grconv::cli {
+namespace {
+
+struct QuantizeArgs {
+  std::string model, calib, out, method = "mse", calib_kind = "auto", eval, eval_kind = "auto", isa = "auto";
+  double percentile = 99.99;
+  int max_frames = 0, threads = 1;
+};
+
+// A one-line progress bar on stderr, only when stderr is a terminal (logs stay clean).
+class Progress {
+ public:
+  Progress(const char* what, size_t total) : what_(what), total_(total), tty_(::isatty(2) == 1) {}
+  void step(size_t done, const std::string& item) const {
+    if (!tty_) return;
+    const int width = 30, filled = total_ ? int(double(done) / double(total_) * width) : width;
+    std::fprintf(stderr, "\r%s [%s%s] %zu/%zu %-24.24s", what_, std::string(size_t(filled), '#').c_str(),
+                 std::string(size_t(width - filled), '.').c_str(), done, total_, item.c_str());
+    if (done == total_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  const char* what_;
+  size_t total_;
+  bool tty_;
+};
+
+ModelWeights load_float_model(const std::string& path) {
+  if (path.ends_with(".npz")) return read_weights_npz(path);
+  return load_float_weights(path);
+}
+
+void run_eval(const QuantizeArgs& args, const ModelWeights& weights, const std::string& int8_path) {
+  const FloatModel float_model(weights);
+  auto int8 = load_network(int8_path, {args.isa, args.threads});
+  quant::FrameSource frames(args.eval, weights.arch, args.eval_kind);
+  quant::ComparisonSummary summary;
+  GraspDecoder decoder;
+  std::vector<Grasp> gf, gq;
+  int agree = 0, both = 0, neither = 0;
+  double worst_px = 0, worst_deg = 0, worst_w = 0;
+  const Progress progress("evaluating", frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Tensor x = frames.load(i);
+    const NetworkOutputs f = float_model.forward(x);
+    NetworkOutputs q;
+    int8->run(x, q);
+    summary.add(quant::compare_outputs(f, q));
+    decoder.decode(f, gf);
+    decoder.decode(q, gq);
+    if (gf.empty() || gq.empty()) {
+      neither += gf.empty() && gq.empty();
+    } else {
+      ++both;
+      const auto a = quant::compare_grasps(gf[0], gq[0]);
+      agree += a.within(2.0, 5.0, 0.10);
+      worst_px = std::max(worst_px, a.position_px), worst_deg = std::max(worst_deg, a.angle_deg);
+      worst_w = std::max(worst_w, a.width_rel);
+    }
+    progress.step(i + 1, frames.name(i));
+  }
+  std::printf("int8 vs float on %s (%s, %zu frames, %s):\n%s", args.eval.c_str(), quant::to_string(frames.kind()),
+              frames.size(), int8->description().c_str(), summary.table().c_str());
+  std::printf("top grasp within 2 px / 5 deg / 10 %% width: %d of %d frames with a grasp in both (%d with none in "
+              "either); worst %.2f px, %.2f deg, %.1f %% width\n",
+              agree, both, neither, worst_px, worst_deg, 100 * worst_w);
+}
+
+void run_quantize(const QuantizeArgs& args) {
+  const ModelWeights weights = load_float_model(args.model);
+  quant::FrameSource frames(args.calib, weights.arch, args.calib_kind, args.max_frames);
+  quant::Calibrator calibrator(weights);
+  const Progress progress("calibrating", frames.size());
+  nlohmann::json items = nlohmann::json::array();
+  for (size_t i = 0; i < frames.size(); ++i) {
+    calibrator.add_frame(frames.load(i));
+    items.push_back(frames.name(i));
+    progress.step(i + 1, frames.name(i));
+  }
+  quant::CalibrationOptions options;
+  options.method = quant::parse_calibration_method(args.method);
+  options.percentile = args.percentile;
+  nlohmann::json provenance = {
+      {"method", args.method},
+      {"source", std::filesystem::absolute(args.calib).lexically_normal().string()},
+      {"source_kind", quant::to_string(frames.kind())},
+      {"frames", frames.size()},
+      {"items", items},
+      {"float_model", args.model},
+      {"float_model_crc32", model_file_hash(args.model)},
+      {"tool", "grconv quantize"},
+  };
+  if (options.method == quant::CalibrationMethod::percentile) provenance["percentile"] = args.percentile;
+  const quant::QuantizedModel model = quant::quantize_model(weights, calibrator.ranges(options), provenance);
+  quant::save_int8_model(args.out, model);
+  std::fprintf(stderr, "grconv quantize: %s -> %s: int8 GR-ConvNet3 C=%d n=%d, %s calibration on %zu %s frame(s)\n",
+               args.model.c_str(), args.out.c_str(), weights.arch.channels, weights.arch.input_channels,
+               args.method.c_str(), frames.size(), quant::to_string(frames.kind()));
+  if (!args.eval.empty()) run_eval(args, weights, args.out);
+}
+
+void add_quantize(CLI::App& root) {
+  auto args = std::make_shared<QuantizeArgs>();
+  auto* cmd = root.add_subcommand("quantize", "Calibrate a float model on frames and write an int8 model file");
+  cmd->add_option("--model", args->model, "Float model file (or a weights .npz of state_dict entries)")->required();
+  cmd->add_option("--calib", args->calib, "Calibration frames: a folder of .npy/.npz inputs, or a Cornell/Jacquard folder")
+      ->required();
+  cmd->add_option("--out", args->out, "int8 model file to write")->required();
+  cmd->add_option("--method", args->method, "Range method: mse (default), percentile, minmax")
+      ->check(CLI::IsMember({"mse", "percentile", "minmax"}));
+  cmd->add_option("--percentile", args->percentile, "Percentile for --method percentile (default 99.99)")
+      ->check(CLI::Range(50.0, 100.0));
+  cmd->add_option("--calib-kind", args->calib_kind, "auto, npy, cornell, jacquard")
+      ->check(CLI::IsMember({"auto", "npy", "cornell", "jacquard"}));
+  cmd->add_option("--max-frames", args->max_frames, "Use at most N calibration frames (evenly spaced)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--eval", args->eval, "Afterwards compare float and int8 on the frames in this folder");
+  cmd->add_option("--eval-kind", args->eval_kind, "auto, npy, cornell, jacquard")
+      ->check(CLI::IsMember({"auto", "npy", "cornell", "jacquard"}));
+  cmd->add_option("--isa", args->isa, "Kernel ISA for --eval (auto, scalar, avx2, avxvnni, avx512vnni)");
+  cmd->add_option("--threads", args->threads, "Worker threads for --eval")->check(CLI::Range(1, 64));
+  cmd->callback([args] { run_quantize(*args); });
+}
+
+}  // namespace
+GRCONV_REGISTER_COMMAND(add_quantize);
+}  // namespace grconv::cli

@@ -1,0 +1,677 @@
+#pragma once
+// The direct-convolution engine shared by the SIMD int8 kernels (AVX-512 VNNI, AVX-VNNI, AVX2). Included ONLY
+// by conv_<isa>.cpp after it has defined its vector traits `T`; everything here lives in an anonymous
+// namespace, so the same templates compiled with different -m flags in different translation units never
+// merge at link time (no ODR clash, no AVX-512 code leaking into the AVX2 path).
+//
+// Scheme (the same for every op): one accumulator vector holds T::kLanes output channels of one output
+// pixel. A tile is OCB channel blocks × P pixels of one output row, all in registers. For every kernel row
+// and every "step" of T::kStepChannels input channels along the kernel row (the taps of a kernel row are
+// adjacent pixels, so a kernel row is one contiguous run of k · channel_stride bytes in HWC), the tile loads
+// OCB weight vectors once and broadcasts one 32-bit activation group per pixel:
+//     acc[b][p] += dot(broadcast(x[p] + 4·j), w[b][ky][j])
+// Padding is read from the zero-point halo instead of being tested for, and its contribution is cancelled
+// exactly by folding −zero_point · Σw into the bias at pack time (all int32 sums are exact, int8_ops.hpp).
+// Transposed convolutions (stride s) become s² stride-1 sub-pixel convolutions of ceil(k/s)² taps whose
+// outputs are s pixels apart. The output stage (requantize, zero point, clamp, optional residual) runs on
+// the accumulators before they leave the registers; the heads convert to float instead.
+//
+// Traits interface (see conv_avx512vnni.cpp for the reference definition):
+//   kLanes, kStepChannels, kElemBytes (1: u8 activations, 2: activations widened to int16 in scratch),
+//   kMaxP1 / kMaxP2 (tile widths with 1 / 2 channel blocks), V, zero(), load_w(p), bcast(p), dot(acc, x, w),
+//   load(p) / set1(v) / add / sub / max / min, srdhm(a, b), srdhm_unsaturated(a, b) (b ≠ INT32_MIN),
+//   rdbp(x, exponent, mask, threshold_base),
+//   sat_left_shift(x, left), cvt_f32_mul(acc, scale_ptr, out_floats), store_u8(dst, v, n),
+//   load_u8(src, n), widen_row(dst_i16, src_u8, bytes).
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <utility>
+
+#include "kernels/int8/fixed_point.hpp"
+#include "kernels/int8/int8_ops.hpp"
+
+namespace grconv::kernels::int8 {
+namespace {
+
+inline constexpr size_t align64(size_t n) { return (n + 63) / 64 * 64; }
+
+// ---- Packed-weight layout (a pure function of the geometry, so pack, run and sizes agree) ----------------
+
+template <class T>
+struct PackLayout {
+  int lanes = T::kLanes;
+  int cs = 0;            // channel_stride(in_c)
+  int taps = 0;          // kernel rows = kernel columns per (sub-)kernel: k, or ceil(k / s) when transposed
+  int subs = 1;          // sub-kernels: 1, or s² when transposed (index ry · s + rx)
+  int steps = 0;         // dot steps per kernel row: taps · cs / kStepChannels
+  int blocks = 0;        // output channel blocks of kLanes
+  int oc_padded = 0;     // blocks · kLanes
+  size_t step_bytes = 0;   // weight bytes of one (block, step): kLanes · kStepChannels · kElemBytes
+  size_t block_bytes = 0;  // one block of one sub-kernel: taps · steps · step_bytes
+  size_t sub_bytes = 0;    // all blocks of one sub-kernel
+  size_t weight_bytes = 0;
+  // int32 parameter arrays of oc_padded entries each, after the weights:
+  //   bias[subs] (zero point folded in), multiplier, left, right, round_mask, round_threshold, then float
+  //   scale; finally one int32 flag word (1 when some channel needs a left shift).
+  size_t params_offset = 0;
+  size_t total_bytes = 0;
+
+  PackLayout(const ConvGeometry& g, bool transposed) {
+    cs = channel_stride(g.in_c);
+    taps = transposed ? (g.kernel + g.stride - 1) / g.stride : g.kernel;
+    subs = transposed ? g.stride * g.stride : 1;
+    steps = taps * cs / T::kStepChannels;
+    blocks = (g.out_c + T::kLanes - 1) / T::kLanes;
+    oc_padded = blocks * T::kLanes;
+    step_bytes = size_t(T::kLanes) * T::kStepChannels * T::kElemBytes;
+    block_bytes = size_t(taps) * steps * step_bytes;
+    sub_bytes = size_t(blocks) * block_bytes;
+    weight_bytes = align64(size_t(subs) * sub_bytes);
+    params_offset = weight_bytes;
+    total_bytes = align64(params_offset + (size_t(subs) + 6) * oc_padded * 4 + 4);
+  }
+};
+
+template <class T>
+struct PackedView {
+  const uint8_t* weights;
+  const int32_t* bias;  // [subs][oc_padded]
+  const int32_t* multiplier;
+  const int32_t* left;
+  const int32_t* right;
+  const int32_t* round_mask;
+  const int32_t* round_threshold;
+  const float* scale;
+  bool any_left_shift;
+  bool int_min_multiplier;  // some multiplier is INT32_MIN: the high multiply must saturate
+
+  PackedView(const PackLayout<T>& l, const void* packed) {
+    const auto* base = static_cast<const uint8_t*>(packed);
+    weights = base;
+    bias = reinterpret_cast<const int32_t*>(base + l.params_offset);
+    multiplier = bias + size_t(l.subs) * l.oc_padded;
+    left = multiplier + l.oc_padded;
+    right = left + l.oc_padded;
+    round_mask = right + l.oc_padded;
+    round_threshold = round_mask + l.oc_padded;
+    scale = reinterpret_cast<const float*>(round_threshold + l.oc_padded);
+    const int32_t flags = reinterpret_cast<const int32_t*>(scale + l.oc_padded)[0];
+    any_left_shift = (flags & 1) != 0;
+    int_min_multiplier = (flags & 2) != 0;
+  }
+};
+
+template <class T>
+size_t simd_packed_size(const ConvGeometry& g, bool transposed) {
+  return PackLayout<T>(g, transposed).total_bytes;
+}
+
+// Weight of output channel o, input channel i, for sub-kernel (ry, rx) tap (dy, dx); 0 outside the kernel.
+inline int32_t source_weight(const ConvGeometry& g, const ConvParams& p, bool transposed, int taps, int ry, int rx,
+                             int dy, int dx, int o, int i) {
+  if (o >= g.out_c || i >= g.in_c) return 0;
+  int ky = dy, kx = dx;
+  if (transposed) {
+    // Sub-kernel row dy reads input row q − (taps − 1) + dy, i.e. kernel row ry + s · (taps − 1 − dy).
+    ky = ry + g.stride * (taps - 1 - dy);
+    kx = rx + g.stride * (taps - 1 - dx);
+    if (ky >= g.kernel || kx >= g.kernel) return 0;
+  }
+  return p.weights[((int64_t(o) * g.kernel + ky) * g.kernel + kx) * g.in_c + i];
+}
+
+template <class T>
+void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void* packed) {
+  const PackLayout<T> l(g, transposed);
+  auto* base = static_cast<uint8_t*>(packed);
+  std::memset(base, 0, l.total_bytes);
+  const int s = transposed ? g.stride : 1;
+  auto* bias = reinterpret_cast<int32_t*>(base + l.params_offset);
+  for (int ry = 0; ry < s; ++ry)
+    for (int rx = 0; rx < s; ++rx) {
+      const int sub = ry * s + rx;
+      uint8_t* wsub = base + size_t(sub) * l.sub_bytes;
+      for (int b = 0; b < l.blocks; ++b)
+        for (int dy = 0; dy < l.taps; ++dy)
+          for (int j = 0; j < l.steps; ++j) {
+            uint8_t* dst = wsub + size_t(b) * l.block_bytes + (size_t(dy) * l.steps + j) * l.step_bytes;
+            const int first = j * T::kStepChannels;  // position along the kernel row, in channels
+            for (int lane = 0; lane < T::kLanes; ++lane)
+              for (int e = 0; e < T::kStepChannels; ++e) {
+                const int dx = (first + e) / l.cs, i = (first + e) % l.cs;
+                const int32_t w = source_weight(g, p, transposed, l.taps, ry, rx, dy, dx, b * T::kLanes + lane, i);
+                const size_t at = size_t(lane) * T::kStepChannels + e;
+                if constexpr (T::kElemBytes == 1) {
+                  dst[at] = uint8_t(int8_t(w));
+                } else {
+                  const int16_t w16 = int16_t(w);
+                  std::memcpy(dst + 2 * at, &w16, 2);
+                }
+              }
+          }
+      // bias − zero_point · Σw over every tap the sub-kernel reads (padding reads the zero point).
+      for (int o = 0; o < l.oc_padded; ++o) {
+        int32_t sum = 0;
+        for (int dy = 0; dy < l.taps; ++dy)
+          for (int dx = 0; dx < l.taps; ++dx)
+            for (int i = 0; i < g.in_c; ++i) sum += source_weight(g, p, transposed, l.taps, ry, rx, dy, dx, o, i);
+        const int32_t b0 = (o < g.out_c && p.bias) ? p.bias[o] : 0;
+        bias[size_t(sub) * l.oc_padded + o] = b0 - p.input_zero_point * sum;
+      }
+    }
+  int32_t* mult = bias + size_t(l.subs) * l.oc_padded;
+  int32_t* left = mult + l.oc_padded;
+  int32_t* right = left + l.oc_padded;
+  int32_t* mask = right + l.oc_padded;
+  int32_t* threshold = mask + l.oc_padded;
+  auto* scale = reinterpret_cast<float*>(threshold + l.oc_padded);
+  int32_t any_left = 0, int_min = 0;
+  for (int o = 0; o < l.oc_padded; ++o) {
+    const bool real = o < g.out_c;
+    mult[o] = real && p.multiplier ? p.multiplier[o] : 0;
+    const int32_t shift = real && p.shift ? p.shift[o] : 0;
+    left[o] = shift > 0 ? shift : 0;
+    right[o] = shift > 0 ? 0 : -shift;
+    mask[o] = int32_t((int64_t(1) << right[o]) - 1);
+    threshold[o] = mask[o] >> 1;
+    scale[o] = real && p.output_scale ? p.output_scale[o] : 0.0f;
+    any_left |= left[o] > 0;
+    int_min |= mult[o] == std::numeric_limits<int32_t>::min();
+  }
+  reinterpret_cast<int32_t*>(scale + l.oc_padded)[0] = any_left | (int_min << 1);
+}
+
+// ---- Vector fixed point (lane by lane equal to fixed_point.hpp) -------------------------------------------
+
+// multiply_by_quantized_multiplier. The saturating left shift only runs when some channel has one, and the
+// INT32_MIN × INT32_MIN saturation of the high multiply only when a multiplier can be INT32_MIN (never for
+// the quantizer's multipliers in [2^30, 2^31 − 1]); both flags are per layer, so the branches are predictable.
+template <class T, bool kLeft>
+inline typename T::V requantize(typename T::V acc, typename T::V mult, typename T::V left, typename T::V right,
+                                typename T::V mask, typename T::V threshold, bool saturate = true) {
+  if constexpr (kLeft) acc = T::sat_left_shift(acc, left);
+  return T::rdbp(saturate ? T::srdhm(acc, mult) : T::srdhm_unsaturated(acc, mult), right, mask, threshold);
+}
+
+// Per-channel output-stage constants of one block.
+template <class T>
+struct BlockParams {
+  typename T::V mult, left, right, mask, threshold;
+};
+
+// Output-stage constants shared by the whole call.
+template <class T>
+struct StageParams {
+  typename T::V zero_point, clamp_min, clamp_max;
+  // residual
+  typename T::V r_zero_point, r_mult, r_left, r_right, r_mask, r_threshold, fine_mask, fine_threshold, fine_shift;
+  bool r_left_shift = false;
+};
+
+template <class T>
+StageParams<T> make_stage_params(const OutputStage& st) {
+  StageParams<T> s;
+  s.zero_point = T::set1(st.zero_point);
+  s.clamp_min = T::set1(st.clamp_min);
+  s.clamp_max = T::set1(st.clamp_max);
+  const int32_t rs = st.residual_shift;
+  const int32_t rl = rs > 0 ? rs : 0, rr = rs > 0 ? 0 : -rs;
+  s.r_zero_point = T::set1(st.residual ? st.residual->zero_point : 0);
+  s.r_mult = T::set1(st.residual_multiplier);
+  s.r_left = T::set1(rl);
+  s.r_right = T::set1(rr);
+  s.r_mask = T::set1(int32_t((int64_t(1) << rr) - 1));
+  s.r_threshold = T::set1(int32_t((int64_t(1) << rr) - 1) >> 1);
+  s.r_left_shift = rl > 0;
+  const int32_t fine_mask = (1 << kResidualFineBits) - 1;
+  s.fine_mask = T::set1(fine_mask);
+  s.fine_threshold = T::set1(fine_mask >> 1);
+  s.fine_shift = T::set1(kResidualFineBits);
+  return s;
+}
+
+// ---- The tile ---------------------------------------------------------------------------------------------
+
+enum class Epilogue { u8, u8_residual, f32_heads };
+
+struct TileArgs {
+  const uint8_t* in;        // activation bytes of pixel 0 of the tile at kernel tap (0, 0), step 0
+  int64_t in_row_stride;    // bytes between kernel rows
+  int64_t in_pixel_step;    // bytes between the inputs of consecutive tile pixels
+  int taps;                 // kernel rows
+  int steps;                // dot steps per kernel row
+  const uint8_t* weights;   // block 0 of this tile, row 0, step 0
+  size_t block_bytes;       // between channel blocks
+  const int32_t* bias;      // [oc] of this sub-kernel, at the tile's first block
+  int first_channel;        // of the tile's first block (indexes the per-channel arrays)
+  int out_c;                // valid output channels of the layer
+  uint8_t* out;             // output pixel 0 of the tile, channel first_channel (u8 epilogues)
+  int64_t out_pixel_step;   // bytes between consecutive tile pixels in the output
+  const uint8_t* residual;  // residual pixel 0, channel first_channel (u8_residual)
+  int64_t residual_pixel_step;
+  float* const* planes;     // heads: plane pointers at the tile's first pixel
+  int64_t plane_pixel_step;  // floats between consecutive tile pixels
+};
+
+// Output stage of a tile, straight from the registers.
+template <class T, int OCB, int P, Epilogue E>
+inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const PackedView<T>& pk,
+                       const StageParams<T>& sp) {
+  using V = typename T::V;
+#pragma GCC unroll 4
+  for (int b = 0; b < OCB; ++b) {
+    const int c0 = a.first_channel + b * T::kLanes;
+    const int n = std::min(T::kLanes, a.out_c - c0);
+    if (n <= 0) break;
+    if constexpr (E == Epilogue::f32_heads) {
+      alignas(64) float values[T::kLanes];
+      for (int p = 0; p < P; ++p) {
+        T::cvt_f32_mul(acc[b][p], pk.scale + c0, values);
+        for (int o = 0; o < n; ++o) a.planes[c0 + o][p * a.plane_pixel_step] = values[o];
+      }
+    } else {
+      const V mult = T::load(pk.multiplier + c0), left = T::load(pk.left + c0), right = T::load(pk.right + c0);
+      const V mask = T::load(pk.round_mask + c0), threshold = T::load(pk.round_threshold + c0);
+#pragma GCC unroll 32
+      for (int p = 0; p < P; ++p) {
+        V v = pk.any_left_shift
+                  ? requantize<T, true>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier)
+                  : requantize<T, false>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier);
+        if constexpr (E == Epilogue::u8_residual) {
+          const V r = T::sub(T::load_u8(a.residual + p * a.residual_pixel_step + b * T::kLanes, n), sp.r_zero_point);
+          const V rq = sp.r_left_shift
+                           ? requantize<T, true>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold)
+                           : requantize<T, false>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold);
+          v = T::rdbp(T::add(v, rq), sp.fine_shift, sp.fine_mask, sp.fine_threshold);
+        }
+        v = T::min(T::max(T::add(v, sp.zero_point), sp.clamp_min), sp.clamp_max);
+        T::store_u8(a.out + p * a.out_pixel_step + b * T::kLanes, v, n);
+      }
+    }
+  }
+}
+
+template <class T, int OCB, int P, Epilogue E>
+void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
+  using V = typename T::V;
+  V acc[OCB][P];
+#pragma GCC unroll 4
+  for (int b = 0; b < OCB; ++b) {
+    const V bias = T::load(a.bias + b * T::kLanes);
+#pragma GCC unroll 32
+    for (int p = 0; p < P; ++p) acc[b][p] = bias;
+  }
+  const size_t step_bytes = size_t(T::kLanes) * T::kStepChannels * T::kElemBytes;
+  for (int ky = 0; ky < a.taps; ++ky) {
+    const uint8_t* row = a.in + ky * a.in_row_stride;
+    const uint8_t* wrow = a.weights + size_t(ky) * a.steps * step_bytes;
+    for (int j = 0; j < a.steps; ++j) {
+      V w[OCB];
+#pragma GCC unroll 4
+      for (int b = 0; b < OCB; ++b) w[b] = T::load_w(wrow + b * a.block_bytes + j * step_bytes);
+      const uint8_t* x = row + 4 * j;
+#pragma GCC unroll 32
+      for (int p = 0; p < P; ++p) {
+        const V xb = T::bcast(x + p * a.in_pixel_step);
+#pragma GCC unroll 4
+        for (int b = 0; b < OCB; ++b) acc[b][p] = T::dot(acc[b][p], xb, w[b]);
+      }
+    }
+  }
+  store_tile<T, OCB, P, E>(acc, a, pk, sp);
+}
+
+// One channel block, stride 1, the KW taps of a kernel row held in registers: each broadcast input pixel
+// feeds every output of the tile it touches (up to KW dot products instead of one). This is what makes layers
+// with a single block of output channels (C = 16: conv1, conv5, conv6; the heads) compute-bound rather than
+// bound by one broadcast load per dot product.
+template <class T, int KW, int P, Epilogue E>
+void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
+  using V = typename T::V;
+  V acc[1][P];
+  const V bias = T::load(a.bias);
+#pragma GCC unroll 32
+  for (int p = 0; p < P; ++p) acc[0][p] = bias;
+  const size_t step_bytes = size_t(T::kLanes) * T::kStepChannels * T::kElemBytes;
+  const int per_pixel = a.steps / KW;  // dot steps per input pixel (channel_stride / kStepChannels)
+  for (int ky = 0; ky < a.taps; ++ky) {
+    const uint8_t* row = a.in + ky * a.in_row_stride;
+    const uint8_t* wrow = a.weights + size_t(ky) * a.steps * step_bytes;
+    for (int j = 0; j < per_pixel; ++j) {
+      V w[KW];
+#pragma GCC unroll 16
+      for (int kx = 0; kx < KW; ++kx) w[kx] = T::load_w(wrow + size_t(kx * per_pixel + j) * step_bytes);
+      const uint8_t* x = row + 4 * j;
+#pragma GCC unroll 64
+      for (int xi = 0; xi < P + KW - 1; ++xi) {
+        const V xb = T::bcast(x + xi * a.in_pixel_step);
+#pragma GCC unroll 16
+        for (int kx = 0; kx < KW; ++kx) {
+          const int p = xi - kx;
+          if (p >= 0 && p < P) acc[0][p] = T::dot(acc[0][p], xb, w[kx]);
+        }
+      }
+    }
+  }
+  store_tile<T, 1, P, E>(acc, a, pk, sp);
+}
+
+// Tile functions indexed by pixel count, for one (OCB, epilogue).
+template <class T>
+using TileFn = void (*)(const TileArgs&, const PackedView<T>&, const StageParams<T>&);
+
+template <class T, int OCB, Epilogue E, int... Ps>
+constexpr auto make_tile_table(std::integer_sequence<int, Ps...>) {
+  struct Table {
+    TileFn<T> fn[sizeof...(Ps) + 1];
+  };
+  return Table{{nullptr, &conv_tile<T, OCB, Ps + 1, E>...}};
+}
+
+template <class T, int OCB, Epilogue E>
+struct TileTable {
+  static constexpr int kMaxP = OCB == 1 ? T::kMaxP1 : T::kMaxP2;
+  static constexpr auto table = make_tile_table<T, OCB, E>(std::make_integer_sequence<int, kMaxP>{});
+};
+
+template <class T, int KW, Epilogue E, int... Ps>
+constexpr auto make_kw_tile_table(std::integer_sequence<int, Ps...>) {
+  struct Table {
+    TileFn<T> fn[sizeof...(Ps) + 1];
+  };
+  return Table{{nullptr, &conv_tile_kw<T, KW, Ps + 1, E>...}};
+}
+
+// Register budget: KW weights + P accumulators + a broadcast within T::kRegisters.
+template <class T, int KW, Epilogue E>
+struct KwTileTable {
+  static constexpr int kMaxP = std::min(24, T::kRegisters - KW - 2);
+  static constexpr auto table = make_kw_tile_table<T, KW, E>(std::make_integer_sequence<int, kMaxP>{});
+};
+
+// ---- One output row (or one sub-pixel phase of it) --------------------------------------------------------
+
+struct RowJob {
+  const uint8_t* in;         // input bytes (u8 or widened) of output pixel 0 at tap (0, 0)
+  int64_t in_row_stride;
+  int64_t in_pixel_step;
+  bool unit_stride;            // consecutive outputs read consecutive input pixels
+  int taps, steps;
+  const uint8_t* sub_weights;  // this sub-kernel's weights (block 0)
+  const int32_t* sub_bias;     // this sub-kernel's bias (channel 0)
+  int count;                   // output pixels in this row / phase
+  uint8_t* out;                // output pixel 0, channel 0
+  int64_t out_pixel_step;
+  const uint8_t* residual;
+  int64_t residual_pixel_step;
+  float* planes[kMaxHeads];
+  int64_t plane_pixel_step;
+};
+
+template <class T, Epilogue E>
+void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp,
+             int out_c) {
+  TileArgs a{};
+  a.in_row_stride = job.in_row_stride;
+  a.in_pixel_step = job.in_pixel_step;
+  a.taps = job.taps;
+  a.steps = job.steps;
+  a.block_bytes = l.block_bytes;
+  a.out_c = out_c;
+  a.out_pixel_step = job.out_pixel_step;
+  a.residual_pixel_step = job.residual_pixel_step;
+  a.plane_pixel_step = job.plane_pixel_step;
+  float* planes[kMaxHeads];
+  a.planes = planes;
+  // A single channel block at stride 1 with a 2- or 9-tap kernel row takes the kernel-width blocked tile.
+  const bool kw_path = T::kKernelWidthBlocking && l.blocks == 1 && E != Epilogue::u8_residual && job.unit_stride &&
+                       (job.taps == 2 || job.taps == 9);
+  for (int b = 0; b < l.blocks;) {
+    const int ocb = (l.blocks - b >= 2 && E != Epilogue::f32_heads) ? 2 : 1;
+    int max_p = ocb == 2 ? T::kMaxP2 : T::kMaxP1;
+    if constexpr (T::kKernelWidthBlocking)
+      if (kw_path) max_p = job.taps == 2 ? KwTileTable<T, 2, E>::kMaxP : KwTileTable<T, 9, E>::kMaxP;
+    a.weights = job.sub_weights + size_t(b) * l.block_bytes;
+    a.bias = job.sub_bias + b * T::kLanes;
+    a.first_channel = b * T::kLanes;
+    for (int x = 0; x < job.count;) {
+      // Even tiles: the remainder is spread rather than left as one narrow tile.
+      const int left = job.count - x;
+      const int tiles = (left + max_p - 1) / max_p;
+      const int p = (left + tiles - 1) / tiles;
+      a.in = job.in + x * job.in_pixel_step;
+      if constexpr (E == Epilogue::f32_heads) {
+        for (int o = 0; o < out_c; ++o) planes[o] = job.planes[o] + x * job.plane_pixel_step;
+      } else {
+        a.out = job.out + x * job.out_pixel_step + a.first_channel;
+        if constexpr (E == Epilogue::u8_residual) a.residual = job.residual + x * job.residual_pixel_step + a.first_channel;
+      }
+      if constexpr (E != Epilogue::u8_residual && T::kKernelWidthBlocking) {
+        if (kw_path) {
+          if (job.taps == 2) KwTileTable<T, 2, E>::table.fn[p](a, pk, sp);
+          else KwTileTable<T, 9, E>::table.fn[p](a, pk, sp);
+          x += p;
+          continue;
+        }
+      }
+      if (ocb == 2) TileTable<T, 2, (E == Epilogue::f32_heads ? Epilogue::u8 : E)>::table.fn[p](a, pk, sp);
+      else TileTable<T, 1, E>::table.fn[p](a, pk, sp);
+      x += p;
+    }
+    b += ocb;
+  }
+}
+
+// ---- Input rows: u8 in place, or widened to int16 in scratch (AVX2) -----------------------------------------
+
+// Geometry of the input columns a call may read: [-margin, in_w + margin).
+inline int read_margin(const ConvGeometry& g, bool transposed) { return input_halo(g, transposed); }
+
+template <class T>
+size_t simd_scratch_size(const ConvGeometry& g, bool transposed) {
+  if constexpr (T::kElemBytes == 1) {
+    return 0;
+  } else {
+    const PackLayout<T> l(g, transposed);
+    const int margin = read_margin(g, transposed);
+    // taps widened rows, plus one spare step of slack for the last broadcast.
+    return align64(size_t(l.taps) * (size_t(g.in_w) + 2 * margin) * l.cs * 2 + 64);
+  }
+}
+
+// Pointer to input row iy (column -margin) in the layout the tiles read; widens when the traits want int16.
+template <class T>
+struct RowSource {
+  const ActivationView& in;
+  int margin;
+  int cs;
+  uint8_t* scratch;
+  int64_t widened_row_bytes;
+
+  RowSource(const ActivationView& v, const ConvGeometry& g, bool transposed, void* s)
+      : in(v), margin(read_margin(g, transposed)), cs(channel_stride(g.in_c)), scratch(static_cast<uint8_t*>(s)),
+        widened_row_bytes(int64_t(g.in_w + 2 * margin) * channel_stride(g.in_c) * 2) {}
+
+  // Makes `rows` consecutive input rows starting at iy readable; returns (pointer to column 0 of the first
+  // row, row stride, pixel stride) in the tile's element layout.
+  void prepare(int iy, int rows, const uint8_t*& col0, int64_t& row_stride, int64_t& pixel_bytes) const {
+    if constexpr (T::kElemBytes == 1) {
+      col0 = in.pixel(iy, 0);
+      row_stride = in.row_stride;
+      pixel_bytes = in.pixel_stride;
+    } else {
+      const int64_t bytes = int64_t(in.w + 2 * margin) * cs;
+      for (int r = 0; r < rows; ++r)
+        T::widen_row(reinterpret_cast<int16_t*>(scratch + r * widened_row_bytes), in.pixel(iy + r, -margin), bytes);
+      col0 = scratch + int64_t(margin) * cs * 2;
+      row_stride = widened_row_bytes;
+      pixel_bytes = int64_t(cs) * 2;
+    }
+  }
+};
+
+// ---- The ops ------------------------------------------------------------------------------------------------
+
+template <class T, Epilogue E>
+void conv_rows(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& st,
+               const ActivationView* out, const FloatPlanes* planes, int row_begin, int row_end, void* scratch) {
+  const PackLayout<T> l(g, false);
+  const PackedView<T> pk(l, packed);
+  const StageParams<T> sp = make_stage_params<T>(st);
+  const RowSource<T> src(in, g, false, scratch);
+  RowJob job{};
+  job.taps = l.taps;
+  job.steps = l.steps;
+  job.sub_weights = pk.weights;
+  job.sub_bias = pk.bias;
+  job.count = g.out_w;
+  for (int oy = row_begin; oy < row_end; ++oy) {
+    const uint8_t* col0;
+    int64_t row_stride, pixel_bytes;
+    src.prepare(oy * g.stride - g.pad_top, g.kernel, col0, row_stride, pixel_bytes);
+    job.in = col0 - g.pad_left * pixel_bytes;
+    job.in_row_stride = row_stride;
+    job.in_pixel_step = g.stride * pixel_bytes;
+    job.unit_stride = g.stride == 1;
+    if constexpr (E == Epilogue::f32_heads) {
+      for (int o = 0; o < g.out_c; ++o) job.planes[o] = planes->planes[o] + int64_t(oy) * planes->row_stride;
+      job.plane_pixel_step = 1;
+    } else {
+      job.out = out->pixel(oy, 0);
+      job.out_pixel_step = out->pixel_stride;
+      if constexpr (E == Epilogue::u8_residual) {
+        job.residual = st.residual->pixel(oy, 0);
+        job.residual_pixel_step = st.residual->pixel_stride;
+      }
+    }
+    run_row<T, E>(job, l, pk, sp, g.out_c);
+  }
+}
+
+template <class T>
+void simd_conv(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& st,
+               const ActivationView& out, int row_begin, int row_end, void* scratch) {
+  if (st.residual) conv_rows<T, Epilogue::u8_residual>(g, packed, in, st, &out, nullptr, row_begin, row_end, scratch);
+  else conv_rows<T, Epilogue::u8>(g, packed, in, st, &out, nullptr, row_begin, row_end, scratch);
+}
+
+template <class T>
+void simd_heads(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
+                int row_begin, int row_end, void* scratch) {
+  conv_rows<T, Epilogue::f32_heads>(g, packed, in, OutputStage{}, nullptr, &out, row_begin, row_end, scratch);
+}
+
+template <class T, Epilogue E>
+void conv_transpose_rows(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& st,
+                         const ActivationView& out, int row_begin, int row_end, void* scratch) {
+  const PackLayout<T> l(g, true);
+  const PackedView<T> pk(l, packed);
+  const StageParams<T> sp = make_stage_params<T>(st);
+  const RowSource<T> src(in, g, true, scratch);
+  const int s = g.stride, t = l.taps;
+  RowJob job{};
+  job.taps = t;
+  job.steps = l.steps;
+  job.out_pixel_step = int64_t(s) * out.pixel_stride;
+  if constexpr (E == Epilogue::u8_residual) job.residual_pixel_step = int64_t(s) * st.residual->pixel_stride;
+  for (int oy = row_begin; oy < row_end; ++oy) {
+    const int ry = (oy + g.pad_top) % s, q = (oy + g.pad_top) / s;
+    const uint8_t* col0;
+    int64_t row_stride, pixel_bytes;
+    src.prepare(q - (t - 1), t, col0, row_stride, pixel_bytes);
+    job.in_row_stride = row_stride;
+    job.in_pixel_step = pixel_bytes;
+    job.unit_stride = true;
+    for (int rx = 0; rx < s; ++rx) {
+      // Output columns ox ≡ rx − pad_left (mod s); the first one reads input column q0 − (taps − 1).
+      const int ox0 = ((rx - g.pad_left) % s + s) % s;
+      if (ox0 >= g.out_w) continue;
+      job.count = (g.out_w - ox0 + s - 1) / s;
+      const int q0 = (ox0 + g.pad_left) / s;
+      job.in = col0 + int64_t(q0 - (t - 1)) * pixel_bytes;
+      const int sub = ry * s + rx;
+      job.sub_weights = pk.weights + size_t(sub) * l.sub_bytes;
+      job.sub_bias = pk.bias + size_t(sub) * l.oc_padded;
+      job.out = out.pixel(oy, ox0);
+      if constexpr (E == Epilogue::u8_residual) job.residual = st.residual->pixel(oy, ox0);
+      run_row<T, E>(job, l, pk, sp, g.out_c);
+    }
+  }
+}
+
+template <class T>
+void simd_conv_transpose(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& st,
+                         const ActivationView& out, int row_begin, int row_end, void* scratch) {
+  if (st.residual) conv_transpose_rows<T, Epilogue::u8_residual>(g, packed, in, st, out, row_begin, row_end, scratch);
+  else conv_transpose_rows<T, Epilogue::u8>(g, packed, in, st, out, row_begin, row_end, scratch);
+}
+
+// ---- Input quantization (float CHW → u8 HWC) -----------------------------------------------------------------
+
+// kLanes pixels at a time when the output pixel is one 32-bit group (channel_stride 4: the 1-, 3- and
+// 4-channel network inputs) and the traits support that channel count; the row tail and every other case
+// use the scalar reference, which is the same function of each element.
+template <class T>
+void simd_quantize_input(const float* input, const float* inv_scale, const ActivationView& out, int row_begin,
+                         int row_end) {
+  if (out.pixel_stride != 4 || !T::quantize_supports(out.c)) {
+    quantize_input_ref(input, inv_scale, out, row_begin, row_end);
+    return;
+  }
+  const int64_t plane = int64_t(out.h) * out.w;
+  for (int y = row_begin; y < row_end; ++y) {
+    const float* src = input + int64_t(y) * out.w;
+    int x = 0;
+    for (; x + T::kLanes <= out.w; x += T::kLanes)
+      T::quantize_pixels(src + x, plane, out.c, inv_scale, out.zero_point, out.pixel(y, x));
+    for (; x < out.w; ++x) {
+      uint8_t* dst = out.pixel(y, x);
+      for (int c = 0; c < out.c; ++c) dst[c] = quantize_input_value(src[c * plane + x], inv_scale[c], out.zero_point);
+    }
+  }
+}
+
+// ---- Lane-by-lane entry points of the vector fixed point (tests) --------------------------------------------
+
+template <class T>
+void simd_srdhm_array(const int32_t* a, const int32_t* b, int32_t* out, size_t n) {
+  for (size_t i = 0; i + T::kLanes <= n; i += T::kLanes) T::store(out + i, T::srdhm(T::load(a + i), T::load(b + i)));
+  for (size_t i = n / T::kLanes * T::kLanes; i < n; ++i) out[i] = saturating_rounding_doubling_high_mul(a[i], b[i]);
+}
+
+template <class T>
+void simd_rdbp_array(const int32_t* x, const int32_t* exponent, int32_t* out, size_t n) {
+  for (size_t i = 0; i + T::kLanes <= n; i += T::kLanes) {
+    alignas(64) int32_t mask[T::kLanes], threshold[T::kLanes];
+    for (int k = 0; k < T::kLanes; ++k) {
+      mask[k] = int32_t((int64_t(1) << exponent[i + k]) - 1);
+      threshold[k] = mask[k] >> 1;
+    }
+    T::store(out + i, T::rdbp(T::load(x + i), T::load(exponent + i), T::load(mask), T::load(threshold)));
+  }
+  for (size_t i = n / T::kLanes * T::kLanes; i < n; ++i) out[i] = rounding_divide_by_pot(x[i], exponent[i]);
+}
+
+template <class T>
+void simd_mbqm_array(const int32_t* x, const int32_t* multiplier, const int32_t* shift, int32_t* out, size_t n) {
+  for (size_t i = 0; i + T::kLanes <= n; i += T::kLanes) {
+    alignas(64) int32_t left[T::kLanes], right[T::kLanes], mask[T::kLanes], threshold[T::kLanes];
+    for (int k = 0; k < T::kLanes; ++k) {
+      const int32_t s = shift[i + k];
+      left[k] = s > 0 ? s : 0;
+      right[k] = s > 0 ? 0 : -s;
+      mask[k] = int32_t((int64_t(1) << right[k]) - 1);
+      threshold[k] = mask[k] >> 1;
+    }
+    T::store(out + i, requantize<T, true>(T::load(x + i), T::load(multiplier + i), T::load(left), T::load(right),
+                                          T::load(mask), T::load(threshold)));
+  }
+  for (size_t i = n / T::kLanes * T::kLanes; i < n; ++i)
+    out[i] = multiply_by_quantized_multiplier(x[i], multiplier[i], shift[i]);
+}
+
+}  // namespace
+}  // namespace grconv::kernels::int8

@@ -1,0 +1,310 @@
+// Acceptance, over real DDS processes on the loopback configuration: a grasp publisher (grasps computed
+// from a rendered synthetic RGB-D frame), grconv-controller and grconv-sim-baxter.
+//  - the simulated gripper reaches the grasp pose computed from the frame within 5 mm and 3°, and the
+//    pick-and-place completes (the gripper opens over the place position, the arm returns home);
+//  - killing the grasp publisher mid-motion makes the controller hold position within the watchdog period;
+//    restarted, the controller resumes and completes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <regex>
+
+#include "calib/camera.hpp"
+#include "calib/frames.hpp"
+#include "calib/kinematics/baxter.hpp"
+#include "calib/kinematics/forward.hpp"
+#include "calib/task/pick_place_config.hpp"
+#include "common/shared_data.hpp"
+#include "drivers/dds/domain_lease.hpp"
+#include "drivers/dds/messages.hpp"
+#include "drivers/dds/topics.hpp"
+#include "model/synth/scene_generator.hpp"
+#include "process.hpp"
+
+namespace grconv::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR) + "/" + name; }
+
+// Loopback DDS and a domain of our own for this process and its children.
+dds::DomainLease& dds_setup() {
+  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
+  static dds::DomainLease lease;
+  return lease;
+}
+
+struct FrameGrasp {
+  json message;                                // what the publisher sends
+  std::vector<Eigen::Vector3d> camera_points;  // per grasp, from the depth frame
+  std::vector<double> angles;
+};
+
+// Renders synthetic scene `index` and turns its ground-truth grasps into camera-frame grasps the way the
+// edge node does: the depth image at the grasp centre, deprojected with the camera's intrinsics.
+FrameGrasp grasps_from_frame(uint64_t seed, int index) {
+  const synth::SceneGenerator gen(seed);
+  const synth::SyntheticScene scene = gen.scene(index);
+  cv::Mat rgb, depth;
+  gen.render(scene, rgb, depth);
+  const synth::SceneCamera& cam = gen.config().camera;
+  calib::CameraIntrinsics k;
+  k.width = cam.width;
+  k.height = cam.height;
+  k.fx = cam.fx;
+  k.fy = cam.fy;
+  k.cx = cam.cx;
+  k.cy = cam.cy;
+  FrameGrasp out;
+  out.message = {{"rate_hz", 30.0}, {"image_width", cam.width}, {"image_height", cam.height},
+                 {"grasps", json::array()}};
+  for (const synth::SceneGrasp& g : scene.grasps) {
+    const int u = static_cast<int>(std::lround(g.u)), v = static_cast<int>(std::lround(g.v));
+    if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+    const float z = depth.at<float>(v, u);
+    if (!(z > 0.0f) || !std::isfinite(z)) continue;  // missing depth: the edge would mark it invalid
+    const Eigen::Vector3d p = calib::deproject(k, g.u, g.v, z);
+    out.camera_points.push_back(p);
+    out.angles.push_back(g.angle);
+    out.message["grasps"].push_back({{"u", g.u}, {"v", g.v}, {"angle", g.angle}, {"width_px", g.length},
+                                     {"quality", 0.9 - 0.1 * static_cast<double>(out.angles.size())},
+                                     {"x", p.x()}, {"y", p.y()}, {"z", p.z()},
+                                     {"width_m", g.length * z / cam.fx}});
+    if (out.angles.size() == 3) break;
+  }
+  return out;
+}
+
+struct Tick {
+  double t;
+  Eigen::Isometry3d tcp;
+  kin::JointVector q, qd;
+  double gripper_target;
+};
+
+std::vector<Tick> read_record(const std::string& path) {
+  std::vector<Tick> ticks;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_discarded()) continue;  // a partial last line
+    const json& l = j["left"];
+    Tick t;
+    t.t = j["t"].get<double>();
+    const auto p = l["tcp"].get<std::vector<double>>();
+    t.tcp = Eigen::Isometry3d::Identity();
+    t.tcp.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+    t.tcp.linear() = Eigen::Quaterniond(p[6], p[3], p[4], p[5]).toRotationMatrix();
+    const auto q = l["q"].get<std::vector<double>>(), qd = l["qd"].get<std::vector<double>>();
+    for (int i = 0; i < kin::kArmDof; ++i) {
+      t.q[i] = q[static_cast<size_t>(i)];
+      t.qd[i] = qd[static_cast<size_t>(i)];
+    }
+    t.gripper_target = l["gripper_target"].get<double>();
+    ticks.push_back(t);
+  }
+  return ticks;
+}
+
+class ControllerEndToEnd : public ::testing::Test {
+ protected:
+  TempDir dir;
+  task::PickPlaceConfig config;  // the controller's defaults: the demo scene
+  FrameGrasp frame;
+
+  void SetUp() override {
+    dds_setup();
+    for (const char* p : {"grconv-controller", "grconv-sim-baxter"})
+      ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
+    frame = grasps_from_frame(7, 0);
+    ASSERT_FALSE(frame.angles.empty()) << "the synthetic scene has no grasp with valid depth";
+    std::ofstream(dir / "grasps.json") << frame.message.dump();
+  }
+
+  std::unique_ptr<ChildProcess> start(const std::string& name, std::vector<std::string> args) {
+    args.insert(args.begin(), program(name));
+    static int n = 0;
+    const std::string base = dir / (name + std::to_string(n++));
+    return std::make_unique<ChildProcess>(args, base + ".out", base + ".err");
+  }
+  std::unique_ptr<ChildProcess> start_publisher() {
+    static int n = 0;
+    const std::string base = dir / ("publisher" + std::to_string(n++));
+    ::setenv("GRCONV_TEST_GRASP_PUBLISHER", (dir / "grasps.json").c_str(), 1);
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    auto p = std::make_unique<ChildProcess>(std::vector<std::string>{self}, base + ".out", base + ".err");
+    ::unsetenv("GRCONV_TEST_GRASP_PUBLISHER");
+    return p;
+  }
+
+  // The pose the controller must reach for grasp i: computed here from the frame's camera point.
+  Eigen::Vector3d expected_position(int i) const {
+    Eigen::Vector3d p = config.base_T_camera * frame.camera_points[static_cast<size_t>(i)];
+    p.z() = std::max(p.z() - config.grasp_depth_m, config.table_z_m + config.table_clearance_m);
+    return p;
+  }
+  double expected_yaw(int i) const {
+    return calib::closing_axis_yaw(config.base_T_camera, frame.camera_points[static_cast<size_t>(i)],
+                                   frame.angles[static_cast<size_t>(i)]);
+  }
+
+  static json summary_of(const ChildProcess& p) {
+    const std::string out = p.out();
+    const auto nl = out.find_last_of('\n', out.size() >= 2 ? out.size() - 2 : 0);
+    return json::parse(out.substr(nl == std::string::npos ? 0 : nl + 1), nullptr, false);
+  }
+};
+
+TEST_F(ControllerEndToEnd, ReachesTheGraspFromTheFrameAndCompletesPickAndPlace) {
+  auto sim = start("grconv-sim-baxter", {"--record", dir / "sim.jsonl"});
+  auto controller = start("grconv-controller", {"--cycles", "1", "--timeout", "90"});
+  auto publisher = start_publisher();
+  const int code = controller->wait(100s);
+  publisher->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  ASSERT_EQ(code, 0) << controller->err();
+  const json summary = summary_of(*controller);
+  ASSERT_FALSE(summary.is_discarded()) << controller->out();
+  EXPECT_EQ(summary["result"], "done") << controller->err();
+  EXPECT_EQ(summary["cycles"], 1);
+  const int index = summary["grasp_index"].get<int>();
+  ASSERT_GE(index, 0);
+  ASSERT_LT(index, static_cast<int>(frame.angles.size()));
+
+  const std::vector<Tick> ticks = read_record(dir / "sim.jsonl");
+  ASSERT_GT(ticks.size(), 100u);
+  // The simulated gripper when the close command arrived: at the grasp pose from the frame.
+  size_t close = 0;
+  while (close < ticks.size() && ticks[close].gripper_target != config.gripper_closed) ++close;
+  ASSERT_LT(close, ticks.size()) << "the gripper was never closed";
+  const Eigen::Isometry3d& tcp = ticks[close].tcp;
+  const double mm = (tcp.translation() - expected_position(index)).norm() * 1e3;
+  double deg = 180;
+  for (double yaw : {expected_yaw(index), expected_yaw(index) + std::numbers::pi}) {
+    const Eigen::Isometry3d want = calib::top_down_pose(expected_position(index), yaw);
+    deg = std::min(deg, Eigen::AngleAxisd(tcp.linear().transpose() * want.linear()).angle() / kDeg);
+  }
+  std::printf("[ e2e ] grasp %d: gripper %.2f mm and %.3f deg from the pose computed from the frame\n", index, mm, deg);
+  EXPECT_LE(mm, 5.0);
+  EXPECT_LE(deg, 3.0);
+  // Then it opened over the place position, and the arm went home.
+  size_t open = close;
+  while (open < ticks.size() && ticks[open].gripper_target != config.gripper_open) ++open;
+  ASSERT_LT(open, ticks.size()) << "the gripper never reopened";
+  EXPECT_LT((ticks[open].tcp.translation() - config.place_position_m).norm(), 5e-3);
+  EXPECT_LT((ticks.back().q - config.home_rad).cwiseAbs().maxCoeff(), 0.01);
+  // No joint ever left its position or speed limits.
+  const kin::ArmModel arm = kin::baxter_arm(kin::Limb::left);
+  for (const Tick& t : ticks) {
+    ASSERT_TRUE(arm.within_limits(t.q));
+    for (int i = 0; i < kin::kArmDof; ++i) ASSERT_LE(std::abs(t.qd[i]), arm.joints[i].max_speed * (1 + 1e-9));
+  }
+  // The controller logged each stage.
+  const std::string log = controller->err();
+  for (const char* s : {"grasp " , "IK solved", "latency:", "pregrasp:", "descend:", "close gripper", "lift:", "place:",
+                        "open gripper", "retreat:", "pick-and-place 1 done"})
+    EXPECT_NE(log.find(s), std::string::npos) << s << "\n" << log;
+}
+
+TEST_F(ControllerEndToEnd, HoldsPositionWhenTheGraspPublisherDies) {
+  const dds::Participant participant;
+  dds::Reader<msg::JointCommand> commands(participant, topics::kLeftJointCommand, topics::kCommandQos);
+  dds::Reader<msg::JointState> states(participant, topics::kJointStates, topics::kStateQos);
+  auto sim = start("grconv-sim-baxter", {});
+  auto controller = start("grconv-controller", {"--cycles", "1", "--timeout", "120"});
+  auto publisher = start_publisher();
+
+  // Wait for the pre-grasp motion to start; its duration is in the log.
+  double duration = 0;
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  const std::regex pregrasp(R"(pregrasp: \d+ waypoints, ([0-9.]+) s)");
+  while (std::chrono::steady_clock::now() < give_up && duration == 0) {
+    std::smatch m;
+    const std::string err = controller->err();
+    if (std::regex_search(err, m, pregrasp)) duration = std::stod(m[1]);
+    ASSERT_TRUE(controller->running()) << err;
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_GT(duration, 0.5) << controller->err();
+
+  struct Sample {
+    double t;
+    std::vector<double> v;
+  };
+  std::vector<Sample> cmd_log, vel_log;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto drain = [&] {
+    msg::JointCommand c;
+    while (commands.try_take(c)) cmd_log.push_back({now_s(), c.command});
+    msg::JointState s;
+    while (states.try_take(s)) vel_log.push_back({now_s(), std::vector<double>(s.velocity.begin(), s.velocity.begin() + 7)});
+  };
+  while (now_s() < 0.4 * duration) {  // mid-motion
+    drain();
+    std::this_thread::sleep_for(2ms);
+  }
+  const double t_kill = now_s();
+  publisher->signal(SIGKILL);
+  while (now_s() < t_kill + config.grasp_timeout_s + 2.0) {
+    drain();
+    std::this_thread::sleep_for(2ms);
+  }
+  // Moving before the kill …
+  auto changed = [](const Sample& a, const Sample& b) {
+    for (size_t i = 0; i < a.v.size(); ++i)
+      if (std::abs(a.v[i] - b.v[i]) > 1e-9) return true;
+    return false;
+  };
+  double last_change = -1, first_after = -1;
+  bool moving_before = false;
+  size_t after_kill = 0;
+  for (size_t k = 1; k < cmd_log.size(); ++k) {
+    if (changed(cmd_log[k - 1], cmd_log[k])) {
+      last_change = cmd_log[k].t;
+      if (cmd_log[k].t > t_kill - 0.3 && cmd_log[k].t <= t_kill) moving_before = true;
+    }
+    if (cmd_log[k].t > t_kill && first_after < 0) first_after = cmd_log[k].t;
+    after_kill += cmd_log[k].t > t_kill;
+  }
+  EXPECT_TRUE(moving_before) << "the arm was not moving when the publisher died";
+  // … held within the watchdog period (plus a command period and the last sample's age) …
+  const double held_after = last_change - t_kill;
+  std::printf("[ e2e ] publisher killed mid-motion: commands frozen %.3f s later (watchdog %.2f s)\n", held_after,
+              config.grasp_timeout_s);
+  EXPECT_LE(held_after, config.grasp_timeout_s + 0.1);
+  EXPECT_GT(after_kill, 100u) << "the controller must keep commanding the hold";
+  // … and the arm itself is still once the joint lag has settled.
+  double worst = 0;
+  for (const Sample& s : vel_log)
+    if (s.t > last_change + 0.5)
+      for (double v : s.v) worst = std::max(worst, std::abs(v));
+  EXPECT_LT(worst, 1e-3) << "joint speed while holding (rad/s)";
+  EXPECT_NE(controller->err().find("watchdog: grasps stale"), std::string::npos) << controller->err();
+
+  // Grasps again: the controller resumes where it stopped and completes the task.
+  auto restarted = start_publisher();
+  const int code = controller->wait(90s);
+  restarted->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(code, 0) << controller->err();
+  const json summary = summary_of(*controller);
+  EXPECT_EQ(summary["result"], "done");
+  EXPECT_EQ(summary["holds"], 1);
+  EXPECT_LE(summary["grasp_error_mm"].get<double>(), 5.0);
+}
+
+}  // namespace
+}  // namespace grconv::testing

@@ -1,0 +1,309 @@
+// The edge node's parts in one process: the newest-wins mailbox, latency percentiles, deprojection, the
+// grasp pipeline against the stages called by hand, and the node publishing over DDS.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+#include "drivers/camera/file_replay.hpp"
+#include "drivers/dds/topics.hpp"
+#include "drivers/edge/edge_node.hpp"
+#include "drivers/edge/frame_mailbox.hpp"
+#include "drivers/edge/grasp_pipeline.hpp"
+#include "drivers/edge/latency_window.hpp"
+#include "edge_test_support.hpp"
+#include "model/core/error.hpp"
+
+namespace grconv::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(FrameMailbox, NewestFrameWinsAndDropsAreCounted) {
+  edge::FrameMailbox box;
+  for (uint64_t i = 0; i < 3; ++i) {
+    box.back().sequence = i;
+    box.publish();
+  }
+  camera::Frame* f = box.take();
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->sequence, 2u);
+  EXPECT_EQ(box.dropped(), 2u);
+  EXPECT_EQ(box.published(), 3u);
+  box.back().sequence = 3;
+  box.publish();
+  box.close(true);
+  f = box.take();
+  ASSERT_NE(f, nullptr) << "draining hands out the last frame";
+  EXPECT_EQ(f->sequence, 3u);
+  EXPECT_EQ(box.take(), nullptr);
+}
+
+TEST(FrameMailbox, ClosingWithoutDrainDiscardsThePendingFrame) {
+  edge::FrameMailbox box;
+  box.back().sequence = 1;
+  box.publish();
+  box.close(false);
+  EXPECT_EQ(box.take(), nullptr);
+}
+
+TEST(FrameMailbox, ProducerNeverTouchesTheFrameBeingProcessed) {
+  edge::FrameMailbox box;
+  std::atomic<bool> bad{false};
+  std::thread consumer([&] {
+    while (camera::Frame* f = box.take()) {
+      const uint64_t seen = f->sequence;
+      std::this_thread::sleep_for(1ms);
+      if (f->sequence != seen) bad = true;
+    }
+  });
+  for (uint64_t i = 0; i < 2000; ++i) {
+    box.back().sequence = i;
+    box.publish();
+  }
+  box.close(true);
+  consumer.join();
+  EXPECT_FALSE(bad);
+  EXPECT_GT(box.dropped(), 0u);
+}
+
+TEST(LatencyWindow, NearestRankPercentiles) {
+  edge::LatencyWindow w(100);
+  EXPECT_EQ(w.summary().frames, 0u);
+  for (int i = 1; i <= 100; ++i) {
+    msg::StageLatency l;
+    l.total_ms = float(i);
+    l.network_ms = float(101 - i);
+    w.add(l);
+  }
+  const auto s = w.summary();
+  EXPECT_EQ(s.frames, 100u);
+  EXPECT_EQ(s.p50.total_ms, 50.f);
+  EXPECT_EQ(s.p90.total_ms, 90.f);
+  EXPECT_EQ(s.p99.total_ms, 99.f);
+  EXPECT_EQ(s.max.total_ms, 100.f);
+  EXPECT_EQ(s.p50.network_ms, 50.f);
+  msg::StageLatency big;
+  big.total_ms = 1000;
+  w.add(big);  // replaces the oldest (1 ms)
+  EXPECT_EQ(w.summary().max.total_ms, 1000.f);
+  EXPECT_EQ(w.summary().frames, 100u);
+}
+
+calib::CameraIntrinsics simple_camera() {
+  calib::CameraIntrinsics k;
+  k.width = 640;
+  k.height = 480;
+  k.fx = k.fy = 500;
+  k.cx = 320;
+  k.cy = 240;
+  return k;
+}
+
+TEST(Deprojection, MedianDepthIgnoresHoles) {
+  cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(1.0));
+  depth.at<float>(100, 100) = 0;
+  depth.at<float>(100, 101) = NAN;
+  depth.at<float>(101, 100) = 5.0f;  // an outlier the median ignores
+  std::vector<float> scratch;
+  EXPECT_FLOAT_EQ(edge::depth_at(depth, 100, 100, 2, scratch), 1.0f);
+  depth(cv::Rect(0, 0, 20, 20)).setTo(0);
+  EXPECT_TRUE(std::isnan(edge::depth_at(depth, 5, 5, 2, scratch)));
+  EXPECT_FLOAT_EQ(edge::depth_at(depth, -2, 478, 4, scratch), 1.0f) << "clipped at the image border";
+  EXPECT_TRUE(std::isnan(edge::depth_at(depth, -30, 700, 4, scratch))) << "entirely outside";
+}
+
+TEST(Deprojection, GraspOnAPlaneFacingTheCamera) {
+  cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(0.8));
+  std::vector<float> scratch;
+  for (double angle : {0.0, std::numbers::pi / 2, 0.3}) {
+    msg::Grasp g;
+    g.u = 370;
+    g.v = 190;
+    g.angle = float(angle);
+    g.width_px = 100;
+    edge::deproject_grasp(simple_camera(), depth, 2, g, scratch);
+    EXPECT_TRUE(g.depth_valid);
+    EXPECT_NEAR(g.x, 50 * 0.8 / 500, 1e-6);
+    EXPECT_NEAR(g.y, -50 * 0.8 / 500, 1e-6);
+    EXPECT_NEAR(g.z, 0.8, 1e-6);
+    EXPECT_NEAR(g.width_m, 100 * 0.8 / 500, 1e-6) << "angle " << angle;
+  }
+  msg::Grasp hole;
+  hole.u = 10;
+  hole.v = 10;
+  cv::Mat empty(480, 640, CV_32FC1, cv::Scalar(0));
+  edge::deproject_grasp(simple_camera(), empty, 2, hole, scratch);
+  EXPECT_FALSE(hole.depth_valid);
+  EXPECT_TRUE(std::isnan(hole.z));
+}
+
+struct PipelineFixture : ::testing::Test {
+  TempDir dir;
+  std::string model = write_random_model(dir / "random_c2.grcv", 2, 11);
+  std::unique_ptr<Network> network = load_network(model);
+};
+
+camera::Frame scene_frame(uint32_t seed) {
+  camera::Frame f;
+  make_scene(seed, f.image.rgb, f.image.depth);
+  f.intrinsics = simple_camera();
+  f.crop = centre_crop(480, 640);
+  f.sequence = seed;
+  f.capture_wall_ns = 1'000'000'000;
+  f.capture_mono_ns = dds::monotonic_ns();
+  f.name = "scene";
+  return f;
+}
+
+TEST_F(PipelineFixture, SameGraspsAsTheStagesByHand) {
+  edge::PipelineOptions o;
+  o.decode.max_grasps = 5;
+  edge::GraspPipeline pipeline(*network, o);
+  const camera::Frame frame = scene_frame(1);
+  msg::GraspArray out;
+  pipeline.run(frame, out);
+
+  Preprocessor pre;
+  Tensor input;
+  pre.run(frame.image, frame.crop, input);
+  NetworkOutputs maps;
+  network->run(input, maps);
+  GraspDecoder decoder(o.decode);
+  std::vector<Grasp> grasps;
+  decoder.decode(maps, grasps);
+
+  ASSERT_FALSE(grasps.empty()) << "the random model's Q bias should give peaks";
+  ASSERT_EQ(out.grasps.size(), grasps.size());
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    EXPECT_EQ(out.grasps[i].u, float(grasps[i].col + 208));
+    EXPECT_EQ(out.grasps[i].v, float(grasps[i].row + 128));
+    EXPECT_EQ(out.grasps[i].angle, grasps[i].angle);
+    EXPECT_EQ(out.grasps[i].width_px, grasps[i].length);
+    EXPECT_EQ(out.grasps[i].quality, grasps[i].quality);
+  }
+  EXPECT_EQ(out.frame_number, 1u);
+  EXPECT_EQ(out.roi_x, 208);
+  EXPECT_EQ(out.roi_width, 224);
+  EXPECT_EQ(out.header.stamp.sec, 1);
+  EXPECT_GT(out.latency.network_ms, 0.f);
+  EXPECT_GE(out.latency.total_ms, out.latency.network_ms);
+
+  // A second frame through the same pipeline gives the same answer for the same image.
+  msg::GraspArray again;
+  pipeline.run(frame, again);
+  ASSERT_EQ(again.grasps.size(), out.grasps.size());
+  EXPECT_EQ(again.grasps[0].u, out.grasps[0].u);
+}
+
+TEST_F(PipelineFixture, FrameWithoutDepthIsRejectedForAnRgbdModel) {
+  edge::GraspPipeline pipeline(*network, {});
+  camera::Frame frame = scene_frame(2);
+  frame.image.depth.release();
+  msg::GraspArray out;
+  EXPECT_THROW(pipeline.run(frame, out), Error);
+}
+
+struct EdgeNodeFixture : ::testing::Test {
+  TempDir dir;
+  std::string model = write_random_model(dir / "random_c2.grcv", 2, 5);
+  void SetUp() override {
+    dds_env();
+    std::filesystem::create_directories(dir / "frames");
+    for (int i = 0; i < 3; ++i) {
+      cv::Mat rgb, depth;
+      make_scene(uint32_t(40 + i), rgb, depth);
+      const std::string stem = std::string(1, char('a' + i)) + "_frame";
+      write_frame(dir / "frames", stem, rgb, depth);
+    }
+  }
+  edge::EdgeOptions options(double rate) {
+    edge::EdgeOptions o;
+    o.source = "replay:" + (dir / "frames");
+    o.source_options.rate_hz = rate;
+    o.source_options.log = [](const std::string&) {};
+    o.model_path = model;
+    o.status_period_s = 0.2;
+    return o;
+  }
+};
+
+TEST_F(EdgeNodeFixture, PublishesEveryFrameAndAFinalStatus) {
+  dds::Participant p;
+  dds::Reader<msg::GraspArray> grasps(p, topics::kGrasps, topics::kGraspsQos);
+  dds::Reader<msg::EdgeStatus> status(p, topics::kStatus, topics::kStatusQos);
+  edge::EdgeNode node(options(4), p);
+  node.start();
+  std::vector<uint64_t> frames;
+  msg::GraspArray g;
+  msg::EdgeStatus last;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < deadline && last.state != "finished") {
+    while (grasps.try_take(g)) frames.push_back(g.frame_number);
+    msg::EdgeStatus s;
+    if (status.take(s, 50ms)) last = s;
+  }
+  while (grasps.try_take(g)) frames.push_back(g.frame_number);
+  ASSERT_TRUE(node.wait_for(10s));
+  EXPECT_EQ(last.state, "finished");
+  EXPECT_EQ(last.frames_captured, 3u);
+  // On a loaded machine inference may be slower than the camera: then newer frames replace older ones.
+  EXPECT_EQ(last.frames_published + last.frames_dropped, 3u);
+  EXPECT_EQ(frames.size(), last.frames_published) << "every published array arrived";
+  EXPECT_TRUE(std::is_sorted(frames.begin(), frames.end()));
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.back(), 2u) << "the last frame is always processed";
+  EXPECT_EQ(last.frames_corrupt, 0u);
+  EXPECT_EQ(last.model_hash, model_file_hash(model));
+  EXPECT_EQ(last.window_frames, last.frames_published);
+  EXPECT_GT(last.p50.total_ms, 0.f);
+  EXPECT_GE(last.p99.total_ms, last.p50.total_ms);
+  EXPECT_EQ(last.model, "float32 reference");
+  EXPECT_TRUE(node.error().empty());
+}
+
+TEST_F(EdgeNodeFixture, CameraFasterThanInferenceDropsStaleFrames) {
+  dds::Participant p;
+  auto o = options(500);  // far faster than the network
+  o.model_path = write_random_model(dir / "random_c8.grcv", 8, 6);  // slower than decoding a frame file
+  o.source_options.max_frames = 30;
+  edge::EdgeNode node(o, p);
+  node.start();
+  ASSERT_TRUE(node.wait_for(60s));
+  const auto c = node.counters();
+  EXPECT_EQ(c.captured, 30u);
+  EXPECT_GT(c.dropped, 0u);
+  EXPECT_EQ(c.published + c.failed + c.dropped, c.captured) << "every frame is processed or counted as dropped";
+  // The worker never falls behind by more than the frame in hand: queueing would show as latency.
+  EXPECT_LT(node.latency().max.queue_ms, 1000.f);
+}
+
+TEST_F(EdgeNodeFixture, StopEndsAnEndlessSourceQuickly) {
+  dds::Participant p;
+  auto o = options(20);
+  o.source_options.loop = true;
+  edge::EdgeNode node(o, p);
+  node.start();
+  std::this_thread::sleep_for(300ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  node.request_stop();
+  ASSERT_TRUE(node.wait_for(10s));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s);
+  EXPECT_GT(node.counters().captured, 0u);
+}
+
+TEST_F(EdgeNodeFixture, BadSetUpIsAClearError) {
+  dds::Participant p;
+  auto o = options(5);
+  o.model_path = dir / "missing.grcv";
+  EXPECT_THROW(edge::EdgeNode(o, p), Error);
+  o = options(5);
+  o.source = "replay:" + (dir / "nothing-here");
+  EXPECT_THROW(edge::EdgeNode(o, p), Error);
+}
+
+}  // namespace
+}  // namespace grconv::testing

@@ -1,0 +1,70 @@
+// A frame through the int8 executor allocates nothing: every heap allocation in this test binary is counted
+// (global operator new replaced below, all threads), and several frames after the first must add none.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "int8_test_util.hpp"
+#include "kernels/int8/dispatch.hpp"
+#include "model/quant/calibration.hpp"
+#include "model/quant/int8_executor.hpp"
+#include "model/quant/quantizer.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+
+void* counted_alloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* counted_aligned_alloc(std::size_t n, std::align_val_t a) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t align = std::max<std::size_t>(std::size_t(a), sizeof(void*));
+  if (void* p = std::aligned_alloc(align, (n + align - 1) / align * align)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace grconv;
+namespace tu = grconv::testing;
+namespace k8 = grconv::kernels::int8;
+
+TEST(Int8Executor, NoAllocationPerFrame) {
+  const Architecture arch{8, 4, 4};
+  const ModelWeights w = tu::random_weights(arch, 42);
+  quant::Calibrator cal(w);
+  cal.add_frame(tu::random_input(4, 32, 32, 1));
+  const quant::QuantizedModel m = quant::quantize_model(w, cal.ranges({}));
+  const Tensor a = tu::random_input(4, 32, 32, 2), b = tu::random_input(4, 32, 32, 3);
+  for (kernels::Isa isa : kernels::available_isas())
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(::testing::Message() << kernels::isa_name(isa) << " x" << threads);
+      quant::Int8Executor ex(m, k8::int8_kernels(isa), {threads, 32, 32});
+      NetworkOutputs out;
+      ex.run(a, out);  // first frame: sizes the caller's output maps
+      const long before = g_allocations.load();
+      for (int frame = 0; frame < 4; ++frame) ex.run(frame % 2 ? a : b, out);
+      EXPECT_EQ(g_allocations.load() - before, 0) << "heap allocations in 4 frames";
+    }
+  // The counter does count: a sanity check that the replacement is live.
+  const long before = g_allocations.load();
+  void* p = ::operator new(16);
+  ::operator delete(p);
+  EXPECT_EQ(g_allocations.load() - before, 1);
+}

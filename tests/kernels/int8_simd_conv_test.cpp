@@ -1,0 +1,418 @@
+// Every SIMD int8 convolution (plain, transposed, heads) of every built ISA against the scalar reference at
+// tolerance 0: output bytes (float bits for the heads) equal, and nothing outside the interior channels written.
+// Sweeps channel counts below/at/above the vector block, tile widths, strides, every padding, odd sizes
+// (113, 225), the GR-ConvNet layer shapes, row splits, and page-fenced buffers for over-reads.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "kernels/int8/dispatch.hpp"
+#include "kernels/int8/int8_ops.hpp"
+#include "kernels/int8/simd_kernels.hpp"
+#include "simd_test_util.hpp"
+
+namespace grconv::testing {
+namespace {
+
+using Fence = FencedBytes::Fence;
+
+struct ConvCase {
+  k8::ConvGeometry g;
+  bool transposed = false;
+  bool residual = false;
+  int extra_in_halo = 0;  // the input halo may be larger than the minimum
+  int out_halo = 1;
+  bool relu = true;
+  Fence fence = Fence::none;
+  bool sensitive = false;  // small weights and inputs near the zero point, shift 0: no error hides in rounding
+  bool int_min_multiplier = false;  // channel 0 gets multiplier INT32_MIN (the saturating high-multiply path)
+};
+
+std::string describe(const ConvCase& c) {
+  std::ostringstream s;
+  const auto& g = c.g;
+  s << (c.transposed ? "conv_transpose" : "conv") << " in " << g.in_h << "x" << g.in_w << "x" << g.in_c << " out "
+    << g.out_h << "x" << g.out_w << "x" << g.out_c << " k" << g.kernel << " s" << g.stride << " pad " << g.pad_top
+    << "," << g.pad_left << (c.residual ? " +residual" : "") << (c.relu ? " relu" : "")
+    << " in_halo+" << c.extra_in_halo << " out_halo " << c.out_halo;
+  return s.str();
+}
+
+// The accumulator of one output element straight from the definition (for failure messages).
+int32_t definition_acc(const ConvCase& c, const RandomLayer& layer, const Activation& in, int oy, int ox, int o) {
+  const auto& g = c.g;
+  int64_t acc = layer.bias[size_t(o)];
+  for (int ky = 0; ky < g.kernel; ++ky)
+    for (int kx = 0; kx < g.kernel; ++kx) {
+      int iy, ix;
+      if (!c.transposed) {
+        iy = oy * g.stride - g.pad_top + ky, ix = ox * g.stride - g.pad_left + kx;
+      } else {
+        const int ny = oy + g.pad_top - ky, nx = ox + g.pad_left - kx;
+        if (ny < 0 || nx < 0 || ny % g.stride || nx % g.stride) continue;
+        iy = ny / g.stride, ix = nx / g.stride;
+      }
+      if (iy < 0 || ix < 0 || iy >= g.in_h || ix >= g.in_w) continue;
+      for (int i = 0; i < g.in_c; ++i)
+        acc += (int32_t(in.at(iy, ix, i)) - in.view.zero_point) *
+               int32_t(layer.weights[((size_t(o) * g.kernel + ky) * g.kernel + kx) * g.in_c + i]);
+    }
+  return int32_t(acc);
+}
+
+void run_conv_case(const SimdKernelSet& k, const ConvCase& c, uint32_t seed) {
+  const auto& g = c.g;
+  ASSERT_STREQ(k8::check_geometry(g, c.transposed), "") << describe(c);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> zp_dist(0, 255);
+  const int32_t in_zp = zp_dist(rng), res_zp = zp_dist(rng);
+  const int32_t out_zp = c.sensitive ? 128 : c.relu ? zp_dist(rng) % 64 : zp_dist(rng);
+  const int halo = k8::input_halo(g, c.transposed) + c.extra_in_halo;
+  Activation in(g.in_h, g.in_w, g.in_c, halo, in_zp, c.fence);
+  if (c.sensitive) in.fill_random(rng, std::max(0, in_zp - 3), std::min(255, in_zp + 3));
+  else in.fill_random(rng);
+  Activation residual(g.out_h, g.out_w, g.out_c, 1, res_zp, c.fence == Fence::none ? Fence::none : Fence::before);
+  residual.fill_random(rng);
+  RandomLayer layer(g, in_zp, rng, !c.residual, c.sensitive);
+  if (c.int_min_multiplier) layer.multiplier[0] = INT32_MIN;
+  if (c.residual)
+    for (auto& s : layer.shift) s = std::min(s + k8::kResidualFineBits, k8::kMaxShift);  // in 2^-8 output steps
+
+  k8::OutputStage stage;
+  stage.zero_point = out_zp;
+  stage.clamp_min = c.relu && !c.sensitive ? out_zp : std::uniform_int_distribution<int>(0, 20)(rng);
+  stage.clamp_max = std::uniform_int_distribution<int>(235, 255)(rng);
+  if (c.residual) {
+    stage.residual = &residual.view;
+    stage.residual_multiplier = std::uniform_int_distribution<int32_t>(int32_t(1) << 30, INT32_MAX)(rng);
+    stage.residual_shift = std::uniform_int_distribution<int>(6, 9)(rng);
+  }
+
+  // Reference.
+  Activation expected(g.out_h, g.out_w, g.out_c, c.out_halo, out_zp);
+  Aligned ref_packed(k8::ref_packed_size(g));
+  k8::ref_pack(g, layer.params, ref_packed.get());
+  if (c.transposed) k8::conv_transpose_ref(g, ref_packed.get(), in.view, stage, expected.view, 0, g.out_h, nullptr);
+  else k8::conv_ref(g, ref_packed.get(), in.view, stage, expected.view, 0, g.out_h, nullptr);
+
+  // SIMD, over a few row ranges (results must not depend on the split).
+  Activation actual(g.out_h, g.out_w, g.out_c, c.out_halo, out_zp,
+                    c.fence == Fence::none ? Fence::none : Fence::after);
+  const size_t packed_size = c.transposed ? k.conv_transpose_packed_size(g) : k.conv_packed_size(g);
+  Aligned packed(packed_size);
+  if (c.transposed) k.conv_transpose_pack(g, layer.params, packed.get());
+  else k.conv_pack(g, layer.params, packed.get());
+  Aligned scratch(c.transposed ? k.conv_transpose_scratch_size(g) : k.conv_scratch_size(g));
+  std::vector<int> cuts = {0, g.out_h};
+  if (g.out_h > 2) cuts.insert(cuts.begin() + 1, {g.out_h / 3, g.out_h / 3 + 1});
+  for (size_t i = 0; i + 1 < cuts.size(); ++i) {
+    if (c.transposed) k.conv_transpose_run(g, packed.get(), in.view, stage, actual.view, cuts[i], cuts[i + 1], scratch.get());
+    else k.conv_run(g, packed.get(), in.view, stage, actual.view, cuts[i], cuts[i + 1], scratch.get());
+  }
+
+  const auto want = expected.all_bytes(), got = actual.all_bytes();
+  ASSERT_EQ(want.size(), got.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    if (want[i] == got[i]) continue;
+    int y, x, o;
+    if (expected.interior_position(i, y, x, o)) {
+      FAIL() << kernels::isa_name(k.isa) << " " << describe(c) << ": output (y " << y << ", x " << x << ", channel "
+             << o << ") = " << int(got[i]) << ", reference " << int(want[i]) << "; accumulator "
+             << definition_acc(c, layer, in, y, x, o) << ", multiplier " << layer.multiplier[size_t(o)] << ", shift "
+             << layer.shift[size_t(o)] << ", zero points in " << in_zp << " out " << out_zp << " (seed " << seed << ")";
+    }
+    FAIL() << kernels::isa_name(k.isa) << " " << describe(c) << ": wrote byte " << i
+           << " outside the interior channels (" << int(want[i]) << " → " << int(got[i]) << ")";
+  }
+}
+
+class SimdConv : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override { GRCONV_REQUIRE_SIMD_SET(GetParam(), set_); }
+  SimdKernelSet set_{};
+};
+
+k8::ConvGeometry plain(int in_h, int in_w, int in_c, int out_c, int k, int s, int pad_top, int pad_left,
+                       int pad_bottom, int pad_right) {
+  k8::ConvGeometry g;
+  g.in_h = in_h, g.in_w = in_w, g.in_c = in_c, g.out_c = out_c, g.kernel = k, g.stride = s;
+  g.pad_top = pad_top, g.pad_left = pad_left;
+  g.out_h = (in_h + pad_top + pad_bottom - k) / s + 1;
+  g.out_w = (in_w + pad_left + pad_right - k) / s + 1;
+  return g;
+}
+
+k8::ConvGeometry transposed(int in_h, int in_w, int in_c, int out_c, int k, int s, int pad, int out_pad_h,
+                            int out_pad_w) {
+  k8::ConvGeometry g;
+  g.in_h = in_h, g.in_w = in_w, g.in_c = in_c, g.out_c = out_c, g.kernel = k, g.stride = s;
+  g.pad_top = g.pad_left = pad;
+  g.out_h = (in_h - 1) * s - 2 * pad + k + out_pad_h;
+  g.out_w = (in_w - 1) * s - 2 * pad + k + out_pad_w;
+  return g;
+}
+
+TEST_P(SimdConv, GrConvNetLayerShapesScaledDown) {
+  uint32_t seed = 1;
+  // conv1 (4 channels, 9×9 p4), conv2/conv3 (4×4 s2 p1), a residual pair (3×3 p1), conv6 as a plain 9×9
+  // conv, for C = 16 and C = 32, on small images.
+  for (int c : {16, 32}) {
+    run_conv_case(set_, {plain(19, 23, 4, c, 9, 1, 4, 4, 4, 4)}, seed++);
+    run_conv_case(set_, {plain(18, 26, c, 2 * c, 4, 2, 1, 1, 1, 1)}, seed++);
+    run_conv_case(set_, {plain(10, 14, 2 * c, 4 * c, 4, 2, 1, 1, 1, 1)}, seed++);
+    run_conv_case(set_, {plain(9, 13, 4 * c, 4 * c, 3, 1, 1, 1, 1, 1)}, seed++);
+    ConvCase res{plain(9, 13, 4 * c, 4 * c, 3, 1, 1, 1, 1, 1)};
+    res.residual = true, res.relu = false;
+    run_conv_case(set_, res, seed++);
+    ConvCase conv6{plain(11, 17, c, c, 9, 1, 4, 4, 4, 4)};
+    conv6.relu = false;
+    run_conv_case(set_, conv6, seed++);
+    run_conv_case(set_, {transposed(7, 9, 4 * c, 2 * c, 4, 2, 1, 1, 1), true}, seed++);  // conv4
+    run_conv_case(set_, {transposed(9, 8, 2 * c, c, 4, 2, 2, 1, 1), true}, seed++);      // conv5
+  }
+}
+
+TEST_P(SimdConv, ChannelCountsAroundTheBlock) {
+  uint32_t seed = 100;
+  for (int in_c : {1, 3, 4, 5, 8, 12, 16, 17, 20, 32, 33})
+    for (int out_c : {1, 3, 4, 5, 8, 9, 15, 16, 17, 24, 31, 32, 33, 40, 48, 64, 65}) {
+      ConvCase c{plain(4, 7, in_c, out_c, 3, 1, 1, 1, 1, 1)};
+      c.relu = (in_c + out_c) % 2 == 0;
+      c.int_min_multiplier = out_c % 4 == 1;
+      run_conv_case(set_, c, seed++);
+      if (HasFatalFailure()) return;
+    }
+}
+
+TEST_P(SimdConv, TileWidthsStridesAndEveryPadding) {
+  uint32_t seed = 1000;
+  for (int k : {1, 2, 3, 4, 5})
+    for (int s : {1, 2, 3})
+      for (int pt = 0; pt < k; ++pt)
+        for (int pb = 0; pb < k; ++pb) {
+          const int pl = (pt + 1) % k, pr = pb;
+          for (int w : {1, 2, 5, 11, 12, 13, 16, 17, 25, 31}) {
+            const k8::ConvGeometry g = plain(3 + (w % 3), w, 8, 20, k, s, pt, pl, pb, pr);
+            if (g.out_h < 1 || g.out_w < 1) continue;
+            if (k8::check_geometry(g, false)[0] != '\0') continue;  // stride leaves padding unused
+            ConvCase c{g};
+            c.extra_in_halo = w % 2;
+            c.out_halo = w % 3;
+            run_conv_case(set_, c, seed++);
+            if (HasFatalFailure()) return;
+          }
+        }
+}
+
+// One channel block at stride 1 with 2- or 9-tap rows (the kernel-width blocked tiles on AVX-512): every
+// tile width, channel tails, sub-pixel phases.
+TEST_P(SimdConv, KernelWidthBlockedTiles) {
+  uint32_t seed = 3000;
+  for (int out_c : {3, 16})
+    for (int w = 1; w <= 47; w += (w < 26 ? 1 : 7)) {
+      ConvCase nine{plain(2 + w % 2, w, 4 + 12 * (w % 2), out_c, 9, 1, 4, 4 - w % 3, 4, 8 - w % 5)};
+      nine.sensitive = w % 3 == 0;
+      if (nine.g.out_w >= 1 && k8::check_geometry(nine.g, false)[0] == '\0') run_conv_case(set_, nine, seed++);
+      ConvCase two{plain(3, w, 16, out_c, 2, 1, w % 2, 0, 0, w % 2)};
+      two.sensitive = w % 3 == 1;
+      run_conv_case(set_, two, seed++);
+      ConvCase sub{transposed(2, w, 32, out_c, 4, 2, 1 + w % 2, 1, w % 2), true};
+      sub.sensitive = w % 3 == 2;
+      run_conv_case(set_, sub, seed++);
+      if (HasFatalFailure()) return;
+    }
+}
+
+TEST_P(SimdConv, OddAndLargeSizes) {
+  uint32_t seed = 5000;
+  run_conv_case(set_, {plain(5, 113, 4, 16, 9, 1, 4, 4, 4, 4)}, seed++);
+  run_conv_case(set_, {plain(4, 225, 16, 16, 3, 1, 1, 1, 1, 1)}, seed++);
+  run_conv_case(set_, {plain(6, 225, 16, 32, 4, 2, 1, 1, 1, 1)}, seed++);
+  run_conv_case(set_, {transposed(3, 113, 32, 16, 4, 2, 2, 1, 1), true}, seed++);
+  run_conv_case(set_, {plain(1, 1, 4, 16, 1, 1, 0, 0, 0, 0)}, seed++);
+  run_conv_case(set_, {plain(1, 1, 4, 16, 3, 1, 1, 1, 1, 1)}, seed++);
+  run_conv_case(set_, {plain(28, 28, 64, 64, 3, 1, 1, 1, 1, 1)}, seed++);
+  ConvCase res{plain(20, 20, 128, 128, 3, 1, 1, 1, 1, 1)};
+  res.residual = true, res.relu = false;
+  run_conv_case(set_, res, seed++);
+}
+
+TEST_P(SimdConv, TransposedEveryStridePaddingAndOutputPadding) {
+  uint32_t seed = 8000;
+  for (int k : {1, 2, 3, 4, 5, 9})
+    for (int s : {1, 2, 3})
+      for (int p = 0; p < k; ++p)
+        for (int op = 0; op < s; ++op)
+          for (int w : {1, 2, 6, 13}) {
+            const k8::ConvGeometry g = transposed(2 + w % 3, w, 12, 17, k, s, p, (op + 1) % s, op);
+            if (g.out_h < 1 || g.out_w < 1) continue;
+            ConvCase c{g, true};
+            c.extra_in_halo = op % 2;
+            run_conv_case(set_, c, seed++);
+            if (HasFatalFailure()) return;
+          }
+}
+
+// Every tap matters: a wrong weight, a missed tap or a shifted window changes the output byte.
+TEST_P(SimdConv, SmallAccumulatorsSeeEveryTap) {
+  uint32_t seed = 20000;
+  std::vector<ConvCase> cases = {
+      {plain(7, 19, 4, 32, 9, 1, 4, 4, 4, 4)},          {plain(8, 14, 16, 32, 4, 2, 1, 1, 1, 1)},
+      {plain(6, 15, 32, 64, 3, 1, 1, 1, 1, 1)},         {plain(5, 17, 16, 16, 9, 1, 4, 4, 4, 4)},
+      {plain(6, 13, 5, 17, 3, 2, 2, 1, 0, 2)},          {transposed(6, 7, 32, 16, 4, 2, 1, 1, 1), true},
+      {transposed(7, 5, 16, 16, 4, 2, 2, 1, 1), true},  {transposed(5, 6, 8, 9, 5, 3, 2, 2, 1), true},
+  };
+  for (auto& c : cases) {
+    c.sensitive = true;
+    run_conv_case(set_, c, seed++);
+    if (HasFatalFailure()) return;
+  }
+  ConvCase r{plain(6, 15, 64, 64, 3, 1, 1, 1, 1, 1)};
+  r.sensitive = true, r.residual = true;
+  run_conv_case(set_, r, seed++);
+}
+
+TEST_P(SimdConv, ResidualWithChannelTails) {
+  uint32_t seed = 9000;
+  for (int c : {4, 5, 16, 17, 33, 64}) {
+    ConvCase r{plain(5, 14, c, c, 3, 1, 1, 1, 1, 1)};
+    r.residual = true;
+    r.relu = c % 2 == 1;
+    run_conv_case(set_, r, seed++);
+    if (HasFatalFailure()) return;
+  }
+}
+
+// Buffers that end (or begin) exactly at their declared guard bytes, next to an inaccessible page.
+TEST_P(SimdConv, StaysInsideTheDeclaredGuardBytes) {
+  uint32_t seed = 9500;
+  for (int c : {4, 5, 16, 17, 32}) {
+    ConvCase a{plain(6, 13, c, c + 3, 3, 1, 1, 1, 1, 1)};
+    a.fence = Fence::after;
+    a.out_halo = 0;
+    run_conv_case(set_, a, seed++);
+    ConvCase b = a;
+    b.fence = Fence::before;
+    b.residual = true;
+    run_conv_case(set_, b, seed++);
+    ConvCase t{transposed(5, 7, c, c, 4, 2, 1, 1, 1), true};
+    t.fence = Fence::after;
+    t.out_halo = 0;
+    run_conv_case(set_, t, seed++);
+    ConvCase nine{plain(5, 9, c, 16, 9, 1, 4, 4, 4, 4)};
+    nine.fence = Fence::before;
+    nine.out_halo = 0;
+    run_conv_case(set_, nine, seed++);
+  }
+}
+
+// ---- Heads: float output, compared bit for bit ---------------------------------------------------------------
+
+void run_heads_case(const SimdKernelSet& k, int h, int w, int in_c, int heads, uint32_t seed, Fence fence) {
+  k8::ConvGeometry g = plain(h, w, in_c, heads, 2, 1, 0, 0, 0, 0);
+  std::mt19937 rng(seed);
+  const int32_t zp = std::uniform_int_distribution<int>(0, 255)(rng);
+  Activation in(g.in_h, g.in_w, g.in_c, k8::input_halo(g, false), zp, fence);
+  in.fill_random(rng);
+  RandomLayer layer(g, zp, rng, false);
+  std::vector<std::vector<float>> want(static_cast<size_t>(heads)), got(static_cast<size_t>(heads));
+  const int64_t row_stride = g.out_w + 3;
+  k8::FloatPlanes pw, pg;
+  pw.row_stride = pg.row_stride = row_stride;
+  for (int o = 0; o < heads; ++o) {
+    want[size_t(o)].assign(size_t(row_stride * g.out_h), -7.0f);
+    got[size_t(o)].assign(size_t(row_stride * g.out_h), -7.0f);
+    pw.planes[o] = want[size_t(o)].data();
+    pg.planes[o] = got[size_t(o)].data();
+  }
+  Aligned ref_packed(k8::ref_packed_size(g));
+  k8::ref_pack(g, layer.params, ref_packed.get());
+  k8::heads_ref(g, ref_packed.get(), in.view, pw, 0, g.out_h, nullptr);
+  Aligned packed(k.conv_packed_size(g));
+  k.conv_pack(g, layer.params, packed.get());
+  Aligned scratch(k.conv_scratch_size(g));
+  const int cut = g.out_h / 2;
+  k.heads_run(g, packed.get(), in.view, pg, 0, cut, scratch.get());
+  k.heads_run(g, packed.get(), in.view, pg, cut, g.out_h, scratch.get());
+  for (int o = 0; o < heads; ++o)
+    for (size_t i = 0; i < want[size_t(o)].size(); ++i) {
+      uint32_t a, b;
+      std::memcpy(&a, &want[size_t(o)][i], 4);
+      std::memcpy(&b, &got[size_t(o)][i], 4);
+      ASSERT_EQ(a, b) << kernels::isa_name(k.isa) << " heads " << h << "x" << w << "x" << in_c << " → " << heads
+                      << ": plane " << o << " (y " << i / size_t(row_stride) << ", x " << i % size_t(row_stride)
+                      << ") = " << got[size_t(o)][i] << ", reference " << want[size_t(o)][i];
+    }
+}
+
+TEST_P(SimdConv, HeadsBitExactFloat) {
+  uint32_t seed = 12000;
+  for (int in_c : {4, 5, 16, 17, 32})
+    for (int heads : {1, 2, 4, 5, 8})
+      for (int w : {2, 3, 17, 30}) {
+        run_heads_case(set_, 3 + w % 4, w, in_c, heads, seed++, Fence::none);
+        if (HasFatalFailure()) return;
+      }
+  run_heads_case(set_, 9, 225, 16, 4, seed++, Fence::after);
+  run_heads_case(set_, 9, 225, 32, 4, seed++, Fence::before);
+}
+
+// ---- Input quantization ----------------------------------------------------------------------------------
+
+TEST_P(SimdConv, QuantizeInputMatchesTheReference) {
+  std::mt19937 rng(777);
+  for (int c : {1, 2, 3, 4, 5})
+    for (int w : {1, 15, 16, 17, 33, 225}) {
+      const int h = 3;
+      std::vector<float> input(static_cast<size_t>(c * h * w)), inv_scale(static_cast<size_t>(c));
+      std::normal_distribution<float> n(0.0f, 1.5f);
+      for (auto& v : input) v = n(rng);
+      for (int ch = 0; ch < c; ++ch) inv_scale[size_t(ch)] = std::ldexp(1.0f, 3 + ch);  // exact products
+      // Edge values: exact ties, huge, infinite, signed zero, the clamp itself.
+      const float edges[] = {0.0625f, 0.1875f, -0.0625f, -0.3125f, 1e9f, -1e9f, INFINITY, -INFINITY, -0.0f,
+                             8192.0f, 3.0e38f, 8191.9375f};
+      for (size_t i = 0; i < std::size(edges) && i < input.size(); ++i) input[i * 7 % input.size()] = edges[i];
+      const int32_t zp = int32_t(rng() % 256);
+      Activation want(h, w, c, 1, zp), got(h, w, c, 1, zp);
+      k8::quantize_input_ref(input.data(), inv_scale.data(), want.view, 0, h);
+      set_.quantize_input(input.data(), inv_scale.data(), got.view, 0, 1);
+      set_.quantize_input(input.data(), inv_scale.data(), got.view, 1, h);
+      const auto a = want.all_bytes(), b = got.all_bytes();
+      for (size_t i = 0; i < a.size(); ++i) {
+        int y, x, ch;
+        if (a[i] == b[i]) continue;
+        if (want.interior_position(i, y, x, ch))
+          FAIL() << GetParam() << " quantize_input c " << c << " w " << w << ": (y " << y << ", x " << x << ", c "
+                 << ch << ") input " << input[size_t(ch) * h * w + size_t(y) * w + x] << " → " << int(b[i])
+                 << ", reference " << int(a[i]);
+        FAIL() << GetParam() << " quantize_input c " << c << " w " << w << ": wrote byte " << i << " outside the interior";
+      }
+    }
+}
+
+// ---- The dispatch table serves these kernels ------------------------------------------------------------------
+
+TEST_P(SimdConv, DispatchTableUsesThisIsa) {
+  const auto& table = k8::int8_kernels(set_.isa);
+  EXPECT_EQ(table.isa, set_.isa);
+  const std::string suffix = std::string("__") + kernels::isa_name(set_.isa);
+  EXPECT_TRUE(std::string(table.conv.name).ends_with(suffix)) << table.conv.name;
+  EXPECT_TRUE(std::string(table.conv_transpose.name).ends_with(suffix)) << table.conv_transpose.name;
+  EXPECT_TRUE(std::string(table.heads.name).ends_with(suffix)) << table.heads.name;
+  EXPECT_TRUE(std::string(table.quantize_input_name).ends_with(suffix)) << table.quantize_input_name;
+  EXPECT_EQ(table.conv.run, set_.conv_run);
+  EXPECT_EQ(table.conv_transpose.run, set_.conv_transpose_run);
+  EXPECT_EQ(table.heads.run, set_.heads_run);
+}
+
+INSTANTIATE_TEST_SUITE_P(Isa, SimdConv, ::testing::ValuesIn(built_simd_isa_names()),
+                         [](const auto& p) { return p.param; });
+
+}  // namespace
+}  // namespace grconv::testing
