@@ -9,6 +9,14 @@
 // Each reports the median and p99 of its samples as counters (p50_ms / p99_ms, hop_p50_us / hop_p99_us).
 #include <benchmark/benchmark.h>
 
+#if !__has_include("grconv_grasps.h")  // configured with GRCONV_WITH_DDS=OFF: nothing to measure
+#include <cstdio>
+int main() {
+  std::puts("bench_edge_latency: built without Cyclone DDS (GRCONV_WITH_DDS=OFF); nothing to measure");
+  return 0;
+}
+#else
+
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -88,7 +96,13 @@ void BM_CameraFrameToPublish(benchmark::State& state) {
   grconv::dds::Participant participant;
   grconv::dds::Writer<grconv::msg::GraspArray> writer(participant, grconv::topics::kGrasps, grconv::topics::kGraspsQos);
   std::string label;
-  auto network = bench_network(label);
+  std::unique_ptr<grconv::Network> network;
+  try {
+    network = bench_network(label);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
   grconv::edge::PipelineOptions options;
   options.decode.max_grasps = 5;
   grconv::edge::GraspPipeline pipeline(*network, options);
@@ -215,3 +229,4 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   return 0;
 }
+#endif  // grconv_grasps.h

@@ -256,6 +256,31 @@ HandEyeResult refine_eye_to_hand(const std::vector<HandEyeStation>& stations, co
   return out;
 }
 
+int align_board_orders(std::vector<HandEyeStation>& stations, const Chessboard& board, const CameraIntrinsics& camera) {
+  auto angle = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+    return Eigen::AngleAxisd(a.transpose() * b).angle();
+  };
+  int flipped = 0;
+  for (size_t j = 1; j < stations.size(); ++j) {
+    HandEyeStation& s = stations[j];
+    if (s.corners.empty()) throw Error("board order: station " + std::to_string(j) + " has no corners");
+    std::vector<cv::Point2f> reversed(s.corners.rbegin(), s.corners.rend());
+    const Eigen::Isometry3d alt = board_pose(reversed, board, camera);
+    double keep = 0, flip = 0;
+    for (size_t i = 0; i < j; ++i) {
+      const double robot = angle(stations[i].base_T_gripper.linear(), s.base_T_gripper.linear());
+      keep += std::abs(angle(stations[i].camera_T_board.linear(), s.camera_T_board.linear()) - robot);
+      flip += std::abs(angle(stations[i].camera_T_board.linear(), alt.linear()) - robot);
+    }
+    if (flip < keep) {
+      s.corners = std::move(reversed);
+      s.camera_T_board = alt;
+      ++flipped;
+    }
+  }
+  return flipped;
+}
+
 Eigen::Isometry3d board_pose(const std::vector<cv::Point2f>& corners, const Chessboard& board,
                              const CameraIntrinsics& camera) {
   const std::vector<cv::Point3f> model = board_points(board);

@@ -49,6 +49,14 @@ void hand_eye_residual(const std::vector<HandEyeStation>& stations, HandEyeResul
 HandEyeResult refine_eye_to_hand(const std::vector<HandEyeStation>& stations, const Chessboard& board,
                                  const CameraIntrinsics& camera, const HandEyeResult& initial);
 
+// Chessboard corners come in one of two orders (OpenCV may start from either end of a board that looks the
+// same turned by π), so some stations' board frames can be turned by π about the board normal, which breaks
+// hand-eye. The relative rotation between two stations has the same angle seen by the robot and by the
+// camera (hand-eye's invariant): each station in turn keeps or reverses its corner order (re-solving its
+// board pose), whichever agrees better with the stations decided before it. Needs the corners; returns how
+// many stations were reversed.
+int align_board_orders(std::vector<HandEyeStation>& stations, const Chessboard& board, const CameraIntrinsics& camera);
+
 // Camera ← board from detected corners (cv::solvePnP, iterative).
 Eigen::Isometry3d board_pose(const std::vector<cv::Point2f>& corners, const Chessboard& board,
                              const CameraIntrinsics& camera);

@@ -28,6 +28,9 @@ if [[ ! -f "$model" ]]; then
 fi
 
 frame_rgb=$(ls "$scene"/*/pcd*r.png "$scene"/pcd*r.png 2>/dev/null | head -1 || true)
+if [[ -z "$frame_rgb" ]]; then  # no bundled scene: a real Cornell frame from ../shared when present
+  frame_rgb=$(ls "$root"/../shared/data/cornell/*/pcd*r.png 2>/dev/null | head -1 || true)
+fi
 if [[ -z "$frame_rgb" ]]; then
   echo "demo: no sample scene in scenes/ (generate one: grconv synth --seed 7 --count 4 --out scenes)" >&2
   exit 1

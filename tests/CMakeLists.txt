@@ -25,5 +25,11 @@ foreach(dir IN LISTS test_dirs)
     GRCONV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     GRCONV_BIN_DIR="${PROJECT_BINARY_DIR}/firmware-host")
   grconv_warnings(test_${area})
+  # Tests run the programs as real processes: build them first.
+  foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim)
+    if(TARGET ${program})
+      add_dependencies(test_${area} ${program})
+    endif()
+  endforeach()
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()

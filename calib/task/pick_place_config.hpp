@@ -43,7 +43,7 @@ struct PickPlaceConfig {
   double gripper_timeout_s = 2.0;           // a gripper stage ends after this even without state
   // Watchdog.
   double grasp_timeout_s = 0.5;             // newest grasp array older than this: hold
-  double joint_state_timeout_s = 0.1;       // newest joint state older than this: hold
+  double joint_state_timeout_s = 0.2;       // newest joint state older than this: hold
   double resume_after_s = 0.2;              // inputs fresh again for this long: resume
   int cycles = 1;                           // pick-and-place cycles before finishing (0 = run forever)
   kin::IkOptions ik;

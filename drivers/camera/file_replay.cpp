@@ -1,6 +1,7 @@
 #include "drivers/camera/file_replay.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -110,8 +111,10 @@ FileReplaySource::~FileReplaySource() = default;
 
 std::string FileReplaySource::describe() const {
   const char* kind = kind_ == ReplayKind::cornell ? "cornell" : kind_ == ReplayKind::jacquard ? "jacquard" : "replay";
-  return std::string(kind) + ":" + folder_ + " (" + std::to_string(items_.size()) + " frames, " +
-         std::to_string(pacer_.rate_hz()) + " Hz" + (loop_ ? ", looping" : "") + ")";
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g Hz", pacer_.rate_hz());
+  return std::string(kind) + ":" + folder_ + " (" + std::to_string(items_.size()) + " frames, " + rate +
+         (loop_ ? ", looping" : "") + ")";
 }
 
 bool FileReplaySource::load(size_t index, Frame& frame, std::string& why) {

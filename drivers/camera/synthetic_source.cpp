@@ -1,6 +1,7 @@
 #include "drivers/camera/synthetic_source.hpp"
 
 #include <climits>
+#include <cstdio>
 
 #include "model/core/error.hpp"
 #include "model/synth/scene_generator.hpp"
@@ -23,8 +24,10 @@ class SyntheticSource final : public FrameSource {
   }
 
   std::string describe() const override {
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%g Hz", pacer_.rate_hz());
     return "synthetic:" + std::to_string(generator_.seed()) + " (" + std::to_string(intrinsics_.width) + "x" +
-           std::to_string(intrinsics_.height) + ", " + std::to_string(pacer_.rate_hz()) + " Hz)";
+           std::to_string(intrinsics_.height) + ", " + rate + ")";
   }
 
   bool next(Frame& frame) override {

@@ -8,13 +8,15 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "calib/calib_file.hpp"
+#include "calib/kinematics/baxter.hpp"
 #include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place.hpp"
-#include "calib/calib_file.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/dds_joint_sink.hpp"
 #include "drivers/robot/limb_joints.hpp"
+#include "grconv-controller/trajectory_plot.hpp"
 #include "model/core/error.hpp"
 #include "model/synth/scene_camera.hpp"
 
@@ -26,7 +28,7 @@ void on_signal(int) { g_stop = 1; }
 using namespace grconv;
 
 struct Options {
-  std::string config, hand_eye, scene_camera, limb;
+  std::string config, hand_eye, scene_camera, limb, plot;
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0;
   int domain = -1;
@@ -79,6 +81,11 @@ int run(const Options& o) {
   std::string why, last_why;
   msg::GripperCommand gripper_cmd;
   gripper_cmd.gripper = limb + "_gripper";
+
+  // The plot records each control period (storage reserved up front: two minutes at the command rate).
+  controller::TrajectoryPlot plot(kin::baxter_arm(config.limb, config.hand_to_tip_m));
+  if (!o.plot.empty()) plot.reserve(static_cast<size_t>(config.rate_hz * 120));
+  task::Stage plotted_stage = task::Stage::waiting;
 
   const auto period = std::chrono::duration<double>(1.0 / config.rate_hz);
   const auto start = std::chrono::steady_clock::now();
@@ -147,6 +154,11 @@ int run(const Options& o) {
       gripper_writer.write(gripper_cmd, wall);
     }
     for (const auto& e : machine.take_events()) log_line(e.t_s, task::stage_name(e.stage), e.text);
+    if (!o.plot.empty() && out.send_joints && have_joints) {
+      plot.add(now_s, out.q_command, q);
+      if (out.stage != plotted_stage) plot.mark(now_s, task::stage_name(out.stage));
+      plotted_stage = out.stage;
+    }
     if (machine.plan() && !announced_plan && machine.stage() == task::Stage::pregrasp) {
       char buf[200];
       std::snprintf(buf, sizeof buf,
@@ -162,6 +174,10 @@ int run(const Options& o) {
     std::this_thread::sleep_until(next);
   }
   sink.deactivate();
+  if (!o.plot.empty()) {
+    plot.write_png(o.plot);
+    std::fprintf(stderr, "[controller] wrote the joint-trajectory plot to %s\n", o.plot.c_str());
+  }
 
   const task::ControlStats& s = machine.stats();
   nlohmann::json summary;
@@ -191,8 +207,8 @@ int run(const Options& o) {
   std::fprintf(stderr, "[controller] %s: %d cycle(s), %d grasp(s) refused, %d hold(s)\n",
                summary["result"].get<std::string>().c_str(), s.cycles_done, s.grasps_refused, s.holds);
   if (machine.faulted()) return 3;
-  if (machine.stage() == task::Stage::done || (g_stop && o.timeout_s <= 0)) return 0;
-  return g_stop ? 0 : 2;
+  if (machine.stage() == task::Stage::done || g_stop) return 0;  // finished, or stopped by a signal
+  return 2;                                                       // --timeout ran out
 }
 
 }  // namespace
@@ -209,6 +225,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--rate", o.rate_hz, "Command rate in Hz (overrides the config)")->check(CLI::PositiveNumber);
   app.add_option("--timeout", o.timeout_s, "Give up (exit 2) after this many seconds")->check(CLI::NonNegativeNumber);
+  app.add_option("--plot", o.plot, "Write the joint-trajectory plot (commanded and measured, stages marked) as PNG");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);

@@ -12,7 +12,10 @@
 #include <random>
 #include <vector>
 
+#include <time.h>
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -109,20 +112,32 @@ void run_bench(const BenchArgs& args) {
 
   using clock = std::chrono::steady_clock;
   auto ms_since = [](clock::time_point t0) { return std::chrono::duration<double, std::milli>(clock::now() - t0).count(); };
-  std::vector<double> pre_ms, net_ms, dec_ms, total_ms;
+  // Process CPU time of the network stage (all threads, spinning included): when the wall time is far above
+  // cpu / threads, other work was sharing the cores, and the report says so.
+  auto process_cpu_ms = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+  };
+  double load_before[1] = {0};
+  if (getloadavg(load_before, 1) != 1) load_before[0] = -1;
+  std::vector<double> pre_ms, net_ms, dec_ms, total_ms, net_cpu_ms;
   const bool progress = isatty(fileno(stderr));
   for (int i = 0; i < args.warmup + args.frames; ++i) {
     const auto t0 = clock::now();
     preprocess.run(frame, crop, input);
     const double a = ms_since(t0);
+    const double cpu0 = process_cpu_ms();
     const auto t1 = clock::now();
     network->run(input, outputs);
     const double b = ms_since(t1);
+    const double b_cpu = process_cpu_ms() - cpu0;
     const auto t2 = clock::now();
     decoder.decode(outputs, grasps);
     const double c = ms_since(t2);
     if (i < args.warmup) continue;
     pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
+    net_cpu_ms.push_back(b_cpu);
     if (progress && (i + 1 - args.warmup) % 20 == 0)
       std::fprintf(stderr, "\rbench: %d/%d frames", i + 1 - args.warmup, args.frames);
   }
@@ -169,6 +184,8 @@ void run_bench(const BenchArgs& args) {
       {"peak_loop", machine_loop},
       {"isa_peak_gmac_per_s", isa_peak},
       {"pct_of_peak", machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0},
+      {"network_process_cpu_ms", stats(net_cpu_ms).median_ms},
+      {"loadavg_1min_before", load_before[0]},
       {"budget_ms", kBudgetMs},
       {"within_budget", tot.median_ms <= kBudgetMs},
       {"network", description},
@@ -185,6 +202,11 @@ void run_bench(const BenchArgs& args) {
               gmacs, gmac_per_s, machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0, machine_loop.c_str(),
               machine_peak, args.threads, args.threads == 1 ? "" : "s", tot.median_ms, kBudgetMs,
               tot.median_ms <= kBudgetMs ? "within" : "OVER");
+  if (load_before[0] > 0.5 * double(sysconf(_SC_NPROCESSORS_ONLN)))
+    std::printf("note: load average %.1f on %ld CPUs before the run: other work shared the cores (network CPU time "
+                "%.2f ms per frame over %d thread%s)\n",
+                load_before[0], sysconf(_SC_NPROCESSORS_ONLN), stats(net_cpu_ms).median_ms, args.threads,
+                args.threads == 1 ? "" : "s");
   if (!args.json.empty()) {
     std::ofstream out(args.json);
     if (!out) throw Error("bench: cannot write " + args.json);

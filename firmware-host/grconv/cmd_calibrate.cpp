@@ -160,6 +160,8 @@ void run_hand_eye(const HandEyeArgs& a) {
     stations.push_back({base_T_gripper, calib::board_pose(*corners, board, camera), *corners});
   }
   std::fprintf(stderr, "calibrate: board found at %zu of %zu stations\n", stations.size(), j["stations"].size());
+  const int flipped = calib::align_board_orders(stations, board, camera);
+  if (flipped > 0) std::fprintf(stderr, "calibrate: %d station(s) saw the board's corners in reverse order\n", flipped);
   const calib::HandEyeResult linear = calib::calibrate_eye_to_hand(stations, method);
   const calib::HandEyeResult r = calib::refine_eye_to_hand(stations, board, camera, linear);
   calib::write_hand_eye(a.out, r);

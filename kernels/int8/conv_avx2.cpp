@@ -34,4 +34,4 @@ struct Avx2Madd : Ymm {
 }  // namespace
 }  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avx2, Avx2Madd)
+GRCONV_DEFINE_INT8_SIMD_KERNELS(avx2, Avx2Madd, simd_heads<Avx2Madd>)

@@ -65,6 +65,7 @@ struct Avx512Vnni {
     const V q = _mm512_srav_epi32(x, exponent);
     return _mm512_mask_add_epi32(q, _mm512_cmpgt_epi32_mask(remainder, threshold), q, _mm512_set1_epi32(1));
   }
+  static V shift_left(V x, int count) { return _mm512_sll_epi32(x, _mm_cvtsi32_si128(count)); }
   static V sat_left_shift(V x, V left) {
     const V y = _mm512_sllv_epi32(x, left);
     const __mmask16 overflow = _mm512_cmpneq_epi32_mask(_mm512_srav_epi32(y, left), x);
@@ -110,7 +111,129 @@ struct Avx512Vnni {
   }
 };
 
+
+// The heads (≤ 4 outputs, channel_stride 16 or 32: C = 16, 32) with every lane busy: lane (q, o) of an
+// accumulator is head o of pixel q of a group of 4 consecutive pixels. The 4 pixels' bytes are contiguous;
+// 128-bit lane q gets 16 bytes of pixel q (CS 32: one qword permute per half), vpshufd broadcasts each
+// 4-channel group within the lanes, and the generic packed weights serve as they are: their first 128 bits
+// (channels 0..3 of step j) broadcast to all four lanes. 4× fewer dot products than 16-channel blocks with
+// 4 useful lanes; the float maps are written 16 pixels at a time after an in-register transpose.
+constexpr int kHeadGroups = 8;  // groups of 4 pixels per tile: 8 accumulators, 8 weights, operands
+
+// 128-bit lane q ← bytes [16·half, 16·half + 16) of pixel q, for 4 pixels of `CS` bytes starting at p (CS 16:
+// one load; CS 32: two loads and one qword permute). `have` bytes from p may be read (a partial last group).
+template <int CS>
+inline __m512i pixel_quarters(const uint8_t* p, int half, int64_t have, const __m512i& pick_half0,
+                              const __m512i& pick_half1) {
+  if constexpr (CS == 16) {
+    (void)half, (void)pick_half0, (void)pick_half1;
+    return have >= 64 ? _mm512_loadu_si512(p) : _mm512_maskz_loadu_epi8((__mmask64(1) << std::max<int64_t>(have, 0)) - 1, p);
+  } else {
+    __m512i a, b;
+    if (have >= 128) {
+      a = _mm512_loadu_si512(p), b = _mm512_loadu_si512(p + 64);
+    } else {
+      const int64_t n0 = std::clamp<int64_t>(have, 0, 64), n1 = std::clamp<int64_t>(have - 64, 0, 64);
+      a = _mm512_maskz_loadu_epi8(n0 >= 64 ? ~__mmask64(0) : (__mmask64(1) << n0) - 1, p);
+      b = _mm512_maskz_loadu_epi8(n1 >= 64 ? ~__mmask64(0) : (__mmask64(1) << n1) - 1, p + 64);
+    }
+    return _mm512_permutex2var_epi64(a, half ? pick_half1 : pick_half0, b);
+  }
+}
+
+template <int CS, int G>
+void heads_tile(const ConvGeometry& g, const PackedView<Avx512Vnni>& pk, const PackLayout<Avx512Vnni>& l,
+                const ActivationView& in, int oy, int x0, int valid, const FloatPlanes& out) {
+  constexpr int kGroups = CS / 4, kHalves = CS / 16;
+  const int k = g.kernel;
+  // CS 32: qwords (2·half, 2·half + 1) of pixel q = a:b qword 4q + 2·half (+1).
+  const __m512i pick_half0 = _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13);
+  const __m512i pick_half1 = _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15);
+  const __m512i bias = _mm512_broadcast_i32x4(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pk.bias)));
+  __m512i acc[G];
+#pragma GCC unroll 8
+  for (int i = 0; i < G; ++i) acc[i] = bias;
+  for (int ky = 0; ky < k; ++ky) {
+    const uint8_t* row = in.pixel(oy * g.stride - g.pad_top + ky, x0 - g.pad_left);
+    for (int kx = 0; kx < k; ++kx) {
+      const uint8_t* wtap = pk.weights + (size_t(ky) * l.steps + size_t(kx) * kGroups) * 64;
+#pragma GCC unroll 2
+      for (int h = 0; h < kHalves; ++h) {
+        __m512i w[4];
+#pragma GCC unroll 4
+        for (int j = 0; j < 4; ++j)
+          w[j] = _mm512_broadcast_i32x4(_mm_load_si128(reinterpret_cast<const __m128i*>(wtap + (4 * h + j) * 64)));
+#pragma GCC unroll 8
+        for (int i = 0; i < G; ++i) {
+          const int64_t have = (int64_t(valid) - 4 * i + k - 1 - kx) * CS;  // bytes of this row left from p
+          const __m512i x = pixel_quarters<CS>(row + (int64_t(4 * i) + kx) * CS, h, have, pick_half0, pick_half1);
+          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_AAAA), w[0]);
+          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_BBBB), w[1]);
+          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_CCCC), w[2]);
+          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_DDDD), w[3]);
+        }
+      }
+    }
+  }
+  const __m512 scale = _mm512_broadcast_f32x4(_mm_loadu_ps(pk.scale));
+  float* dst[4];
+  for (int o = 0; o < g.out_c; ++o) dst[o] = out.planes[o] + int64_t(oy) * out.row_stride + x0;
+  // 4 accumulators = 16 pixels: transpose lanes (q, o) of 4 vectors into one 16-pixel vector per head.
+  const __m512i gather_head = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
+  int i = 0;
+  for (; i + 4 <= G && 4 * (i + 4) <= valid && g.out_c == 4; i += 4) {
+    __m512 v[4];
+    for (int t = 0; t < 4; ++t) v[t] = _mm512_mul_ps(_mm512_cvtepi32_ps(acc[i + t]), scale);
+    // h01: heads 0 (low half) and 1 (high half) of pixels 0..7; likewise for pixels 8..15 and heads 2, 3.
+    const __m512i two = _mm512_set1_epi32(2);
+    const __m512 h01_lo = _mm512_permutex2var_ps(v[0], gather_head, v[1]);
+    const __m512 h01_hi = _mm512_permutex2var_ps(v[2], gather_head, v[3]);
+    const __m512 h23_lo = _mm512_permutex2var_ps(v[0], _mm512_add_epi32(gather_head, two), v[1]);
+    const __m512 h23_hi = _mm512_permutex2var_ps(v[2], _mm512_add_epi32(gather_head, two), v[3]);
+    _mm512_storeu_ps(dst[0] + 4 * i, _mm512_shuffle_f32x4(h01_lo, h01_hi, _MM_SHUFFLE(1, 0, 1, 0)));
+    _mm512_storeu_ps(dst[1] + 4 * i, _mm512_shuffle_f32x4(h01_lo, h01_hi, _MM_SHUFFLE(3, 2, 3, 2)));
+    _mm512_storeu_ps(dst[2] + 4 * i, _mm512_shuffle_f32x4(h23_lo, h23_hi, _MM_SHUFFLE(1, 0, 1, 0)));
+    _mm512_storeu_ps(dst[3] + 4 * i, _mm512_shuffle_f32x4(h23_lo, h23_hi, _MM_SHUFFLE(3, 2, 3, 2)));
+  }
+  for (; i < G; ++i) {
+    alignas(64) float v[16];
+    _mm512_store_ps(v, _mm512_mul_ps(_mm512_cvtepi32_ps(acc[i]), scale));
+    for (int q = 0; q < 4 && 4 * i + q < valid; ++q)
+      for (int o = 0; o < g.out_c; ++o) dst[o][4 * i + q] = v[4 * q + o];
+  }
+}
+
+using HeadsTileFn = void (*)(const ConvGeometry&, const PackedView<Avx512Vnni>&, const PackLayout<Avx512Vnni>&,
+                             const ActivationView&, int, int, int, const FloatPlanes&);
+template <int CS, int... Gs>
+constexpr auto make_heads_table(std::integer_sequence<int, Gs...>) {
+  struct Table {
+    HeadsTileFn fn[sizeof...(Gs) + 1];
+  };
+  return Table{{nullptr, &heads_tile<CS, Gs + 1>...}};
+}
+constexpr auto kHeadsTiles16 = make_heads_table<16>(std::make_integer_sequence<int, kHeadGroups>{});
+constexpr auto kHeadsTiles32 = make_heads_table<32>(std::make_integer_sequence<int, kHeadGroups>{});
+
+void heads_4x4(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
+               int row_begin, int row_end, void* scratch) {
+  if (g.out_c > 4 || (in.pixel_stride != 16 && in.pixel_stride != 32) || g.stride != 1) {
+    simd_heads<Avx512Vnni>(g, packed, in, out, row_begin, row_end, scratch);
+    return;
+  }
+  const PackLayout<Avx512Vnni> l(g, false);
+  const PackedView<Avx512Vnni> pk(l, packed);
+  for (int oy = row_begin; oy < row_end; ++oy)
+    for (int x = 0; x < g.out_w;) {
+      const int left = g.out_w - x, groups = std::min(kHeadGroups, (left + 3) / 4);
+      const int valid = std::min(left, 4 * groups);
+      const HeadsTileFn tile = in.pixel_stride == 16 ? kHeadsTiles16.fn[groups] : kHeadsTiles32.fn[groups];
+      tile(g, pk, l, in, oy, x, valid, out);
+      x += valid;
+    }
+}
+
 }  // namespace
 }  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avx512vnni, Avx512Vnni)
+GRCONV_DEFINE_INT8_SIMD_KERNELS(avx512vnni, Avx512Vnni, heads_4x4)

@@ -24,4 +24,4 @@ struct AvxVnni : Ymm {
 }  // namespace
 }  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avxvnni, AvxVnni)
+GRCONV_DEFINE_INT8_SIMD_KERNELS(avxvnni, AvxVnni, simd_heads<AvxVnni>)

@@ -20,7 +20,7 @@
 //   kLanes, kStepChannels, kElemBytes (1: u8 activations, 2: activations widened to int16 in scratch),
 //   kMaxP1 / kMaxP2 (tile widths with 1 / 2 channel blocks), V, zero(), load_w(p), bcast(p), dot(acc, x, w),
 //   load(p) / set1(v) / add / sub / max / min, srdhm(a, b), srdhm_unsaturated(a, b) (b ≠ INT32_MIN),
-//   rdbp(x, exponent, mask, threshold_base),
+//   rdbp(x, exponent, mask, threshold_base), shift_left(x, count) (one count for all lanes),
 //   sat_left_shift(x, left), cvt_f32_mul(acc, scale_ptr, out_floats), store_u8(dst, v, n),
 //   load_u8(src, n), widen_row(dst_i16, src_u8, bytes).
 #include <algorithm>
@@ -209,6 +209,10 @@ struct StageParams {
   // residual
   typename T::V r_zero_point, r_mult, r_left, r_right, r_mask, r_threshold, fine_mask, fine_threshold, fine_shift;
   bool r_left_shift = false;
+  // The usual residual multiplier (s_res / s_out · 2^8: a left shift, no right shift, not INT32_MIN): with
+  // |r − zero_point| ≤ 255 the shift cannot saturate below 2^23, so the term is one shift and one high multiply.
+  bool r_fast = false;
+  int r_left_count = 0;
 };
 
 template <class T>
@@ -226,6 +230,8 @@ StageParams<T> make_stage_params(const OutputStage& st) {
   s.r_mask = T::set1(int32_t((int64_t(1) << rr) - 1));
   s.r_threshold = T::set1(int32_t((int64_t(1) << rr) - 1) >> 1);
   s.r_left_shift = rl > 0;
+  s.r_fast = rr == 0 && rl <= 22 && st.residual_multiplier != std::numeric_limits<int32_t>::min();
+  s.r_left_count = rl;
   const int32_t fine_mask = (1 << kResidualFineBits) - 1;
   s.fine_mask = T::set1(fine_mask);
   s.fine_threshold = T::set1(fine_mask >> 1);
@@ -282,7 +288,8 @@ inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const Pa
                   : requantize<T, false>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier);
         if constexpr (E == Epilogue::u8_residual) {
           const V r = T::sub(T::load_u8(a.residual + p * a.residual_pixel_step + b * T::kLanes, n), sp.r_zero_point);
-          const V rq = sp.r_left_shift
+          const V rq = sp.r_fast ? T::srdhm_unsaturated(T::shift_left(r, sp.r_left_count), sp.r_mult)
+                       : sp.r_left_shift
                            ? requantize<T, true>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold)
                            : requantize<T, false>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold);
           v = T::rdbp(T::add(v, rq), sp.fine_shift, sp.fine_mask, sp.fine_threshold);

@@ -37,8 +37,9 @@ GRCONV_DECLARE_INT8_SIMD_KERNELS(avx512vnni)
 GRCONV_DECLARE_INT8_SIMD_KERNELS(avxvnni)
 GRCONV_DECLARE_INT8_SIMD_KERNELS(avx2)
 
-// Defines the whole entry-point set of one ISA from its traits (used once, in conv_<isa>.cpp).
-#define GRCONV_DEFINE_INT8_SIMD_KERNELS(isa, Traits)                                                           \
+// Defines the whole entry-point set of one ISA from its traits (used once, in conv_<isa>.cpp); `heads` is the
+// heads kernel (simd_heads<Traits> or an ISA-specific one with the same signature).
+#define GRCONV_DEFINE_INT8_SIMD_KERNELS(isa, Traits, heads)                                                           \
   namespace grconv::kernels::int8::isa {                                                                     \
   size_t conv_packed_size(const ConvGeometry& g) { return simd_packed_size<Traits>(g, false); }             \
   void conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) { simd_pack<Traits>(g, p, false, packed); } \
@@ -59,7 +60,7 @@ GRCONV_DECLARE_INT8_SIMD_KERNELS(avx2)
   }                                                                                                          \
   void heads_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out, \
                  int row_begin, int row_end, void* scratch) {                                                \
-    simd_heads<Traits>(g, packed, in, out, row_begin, row_end, scratch);                                     \
+    heads(g, packed, in, out, row_begin, row_end, scratch);                                                  \
   }                                                                                                          \
   void quantize_input(const float* input, const float* inv_scale, const ActivationView& out, int row_begin,  \
                       int row_end) {                                                                         \

@@ -50,6 +50,7 @@ struct Ymm {
     const V q = _mm256_srav_epi32(x, exponent);
     return _mm256_sub_epi32(q, _mm256_cmpgt_epi32(remainder, threshold));  // true is −1
   }
+  static V shift_left(V x, int count) { return _mm256_sll_epi32(x, _mm_cvtsi32_si128(count)); }
   static V sat_left_shift(V x, V left) {
     const V y = _mm256_sllv_epi32(x, left);
     const V fits = _mm256_cmpeq_epi32(_mm256_srav_epi32(y, left), x);

@@ -163,6 +163,11 @@ ModelFile parse_model_file(std::span<const uint8_t> bytes, const std::string& wh
       if (dim > (uint64_t(1) << 32)) throw Error(what + ": tensor '" + name + "' has absurd dimension");
       t.shape.push_back(int64_t(dim));
     }
+    uint64_t elements = 1;  // overflow-safe: every dimension ≤ 2^32 and the product capped at 2^40
+    for (int64_t d : t.shape) {
+      elements = d == 0 ? 0 : (elements > (uint64_t(1) << 40) / uint64_t(d) ? (uint64_t(1) << 41) : elements * uint64_t(d));
+    }
+    if (elements > (uint64_t(1) << 40)) throw Error(what + ": tensor '" + name + "' is implausibly large");
     const auto offset = r.get<uint64_t>("tensor offset");
     const auto nbytes = r.get<uint64_t>("tensor size");
     if (nbytes != uint64_t(shape_numel(t.shape)) * t.item_size())

@@ -108,6 +108,7 @@ NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
   if (m[1] == "True") throw Error(what + ": Fortran-order arrays are not supported");
   if (!std::regex_search(header, m, shape_re)) throw Error(what + ": .npy header has no shape");
   const std::string dims = m[1];
+  if (dims.find('-') != std::string::npos) throw Error(what + ": negative .npy dimension");
   static const std::regex int_re(R"(\d+)");
   for (auto it = std::sregex_iterator(dims.begin(), dims.end(), int_re); it != std::sregex_iterator(); ++it) {
     const auto v = std::stoll(it->str());
@@ -125,11 +126,12 @@ NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
 
 std::vector<uint8_t> serialize_npy(const NpyArray& array) {
   std::string header = "{'descr': '" + std::string(descr_of(array.dtype)) + "', 'fortran_order': False, 'shape': (";
-  for (size_t i = 0; i < array.shape.size(); ++i) header += std::to_string(array.shape[i]) + ", ";
-  if (array.shape.size() > 1) header.resize(header.size() - 1), header.back() = ')';
-  else if (array.shape.size() == 1) header.back() = ')', header.pop_back(), header += ",)";
-  else header += ")";
-  header += ", }";
+  for (size_t i = 0; i < array.shape.size(); ++i) {
+    if (i) header += ", ";
+    header += std::to_string(array.shape[i]);
+  }
+  if (array.shape.size() == 1) header += ",";  // Python's one-element tuple
+  header += "), }";
   const size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header += '\n';

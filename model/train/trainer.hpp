@@ -36,7 +36,7 @@ struct TrainOptions {
   bool augment = true;       // random rotation and zoom
   double zoom_min = 0.5;
   int val_limit = 0;         // validation images per epoch (0 = all)
-  int threads = 2;           // LibTorch intra-op threads
+  int threads = 1;           // LibTorch intra-op threads (1: OpenMP spin-waits badly on a shared, busy machine)
   uint64_t seed = 1;         // initialisation, sampling order, augmentation, dropout
   double time_limit_s = 0;   // > 0: end the running epoch early once training has used this long
   std::string init_model;    // optional float model file to start from (fine-tuning)

@@ -219,6 +219,27 @@ TEST(HandEye, AWrongCameraPoseShowsInTheResidual) {
   EXPECT_GT(r.max_mm, 3.0);
 }
 
+// Stations whose detector returned the corners from the other end: the board frame turns by π and hand-eye
+// fails until align_board_orders puts them back.
+TEST(HandEye, AlignsReversedCornerOrders) {
+  const HandEyeScene scene;
+  auto stations = make_stations(scene, 12, 0.1, 8);
+  int reversed = 0;
+  for (size_t i = 0; i < stations.size(); i += 3) {
+    std::reverse(stations[i].corners.begin(), stations[i].corners.end());
+    stations[i].camera_T_board = board_pose(stations[i].corners, scene.board, scene.camera);
+    reversed += i > 0;
+  }
+  const HandEyeResult broken = calibrate_eye_to_hand(stations);
+  EXPECT_GT(broken.rms_mm, 10.0);  // inconsistent board frames
+  // Station 0 was reversed too: the others are aligned to it, so all but the reversed ones flip back.
+  const int flipped = align_board_orders(stations, scene.board, scene.camera);
+  EXPECT_EQ(flipped, static_cast<int>(stations.size()) - 1 - reversed);
+  const HandEyeResult r = refine_eye_to_hand(stations, scene.board, scene.camera, calibrate_eye_to_hand(stations));
+  EXPECT_LT((r.base_T_camera.translation() - scene.base_T_camera.translation()).norm(), 1e-3);
+  EXPECT_LT(r.rms_mm, 1.0);
+}
+
 TEST(HandEye, RejectsBadInput) {
   const HandEyeScene scene;
   auto stations = make_stations(scene, 3, 0.0, 7);

@@ -1,12 +1,19 @@
 // CanJointSink behind the controller's JointCommandSink interface, on simulated drives in their own process.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <thread>
 
 #include "can_test_support.hpp"
 #include "drivers/can/can_joint_sink.hpp"
 #include "drivers/can/socketcan_transport.hpp"
+
+extern char** environ;
 
 namespace grconv::can {
 namespace {
@@ -96,6 +103,41 @@ TEST_F(CanJointSinkOnSim, SilentDriveMakesWriteFailSoTheControllerStops) {
     }
   }
   EXPECT_TRUE(refused) << "write() kept accepting targets with a drive gone";
+}
+
+// A simulator started on its own (`--listen @name`, as a demo would), found by `can:unix:@name`; SIGTERM ends it.
+TEST(CanJointSinkFactory, ConnectsToAListeningSimulator) {
+  const std::string address = "@grconv-can-sink-test-" + std::to_string(::getpid());
+  std::vector<std::string> args{testing::drive_sim_program(), "--listen", address, "--config", testing::bundled_config()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  ASSERT_EQ(::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  std::unique_ptr<CanJointSink> sink;
+  for (int i = 0; i < 200 && !sink; ++i) {  // until it listens
+    try {
+      sink = make_can_joint_sink("unix:" + address, testing::bundled_config());
+    } catch (const CanError& e) {
+      ASSERT_EQ(e.kind(), CanErrorKind::no_such_interface) << e.what();
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+  ASSERT_TRUE(sink) << "the simulator never listened at " << address;
+  sink->configure(kLeftArm);
+  sink->activate();
+  const std::vector<double> goal{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
+  sink->write(goal, 0);
+  std::vector<double> q(7);
+  const auto deadline = std::chrono::steady_clock::now() + 2s;
+  while (std::chrono::steady_clock::now() < deadline && !(sink->read_positions(q) && std::abs(q[6] - 0.7) < 1e-5))
+    std::this_thread::sleep_for(5ms);
+  EXPECT_NEAR(q[6], 0.7, 1e-5);
+  sink.reset();  // deactivates, NMT pre-operational, disconnects: the simulator waits for the next master
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
 }
 
 TEST(CanJointSinkFactory, NamesWhatIsMissing) {

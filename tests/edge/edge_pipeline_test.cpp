@@ -277,8 +277,10 @@ TEST_F(EdgeNodeFixture, CameraFasterThanInferenceDropsStaleFrames) {
   EXPECT_EQ(c.captured, 30u);
   EXPECT_GT(c.dropped, 0u);
   EXPECT_EQ(c.published + c.failed + c.dropped, c.captured) << "every frame is processed or counted as dropped";
-  // The worker never falls behind by more than the frame in hand: queueing would show as latency.
-  EXPECT_LT(node.latency().max.queue_ms, 1000.f);
+  // A frame waits at most for the frame in hand to finish: a queue would make waits grow frame after frame.
+  const auto m = node.latency().max;
+  const float slowest_frame = m.preprocess_ms + m.network_ms + m.decode_ms + m.deproject_ms;
+  EXPECT_LT(m.queue_ms, 1.5f * slowest_frame + 200.f);
 }
 
 TEST_F(EdgeNodeFixture, StopEndsAnEndlessSourceQuickly) {

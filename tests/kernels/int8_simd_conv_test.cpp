@@ -91,7 +91,10 @@ void run_conv_case(const SimdKernelSet& k, const ConvCase& c, uint32_t seed) {
   if (c.residual) {
     stage.residual = &residual.view;
     stage.residual_multiplier = std::uniform_int_distribution<int32_t>(int32_t(1) << 30, INT32_MAX)(rng);
-    stage.residual_shift = std::uniform_int_distribution<int>(6, 9)(rng);
+    // Mostly the quantizer's case (a left shift of 6–9: the fast path); sometimes a right shift or an INT32_MIN
+    // multiplier (the general path).
+    stage.residual_shift = std::uniform_int_distribution<int>(-3, 9)(rng);
+    if (seed % 5 == 0) stage.residual_multiplier = INT32_MIN;
   }
 
   // Reference.
@@ -359,8 +362,11 @@ TEST_P(SimdConv, HeadsBitExactFloat) {
         run_heads_case(set_, 3 + w % 4, w, in_c, heads, seed++, Fence::none);
         if (HasFatalFailure()) return;
       }
-  run_heads_case(set_, 9, 225, 16, 4, seed++, Fence::after);
-  run_heads_case(set_, 9, 225, 32, 4, seed++, Fence::before);
+  for (int in_c : {4, 5, 16, 17, 32}) {
+    run_heads_case(set_, 5, 225, in_c, 4, seed++, Fence::after);
+    run_heads_case(set_, 5, 226, in_c, 3, seed++, Fence::before);
+    run_heads_case(set_, 4, 31, in_c, 4, seed++, Fence::after);
+  }
 }
 
 // ---- Input quantization ----------------------------------------------------------------------------------
