@@ -30,7 +30,7 @@ using namespace grconv;
 struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
   int cycles = -1;
-  double rate_hz = 0, timeout_s = 0;
+  double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
 };
 
@@ -49,6 +49,7 @@ int run(const Options& o) {
   if (!o.limb.empty()) config.limb = kin::parse_limb(o.limb);
   if (o.cycles >= 0) config.cycles = o.cycles;
   if (o.rate_hz > 0) config.rate_hz = o.rate_hz;
+  if (o.grasp_timeout_s > 0) config.grasp_timeout_s = o.grasp_timeout_s;
   config.validate();
 
   task::PickPlaceMachine machine(config);
@@ -224,6 +225,9 @@ int main(int argc, char** argv) {
   app.add_option("--cycles", o.cycles, "Pick-and-place cycles before exiting; 0 = run until stopped")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--rate", o.rate_hz, "Command rate in Hz (overrides the config)")->check(CLI::PositiveNumber);
+  app.add_option("--grasp-timeout", o.grasp_timeout_s,
+                 "Watchdog: hold when the newest grasps are older than this (s; overrides the config, default 0.5)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--timeout", o.timeout_s, "Give up (exit 2) after this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--plot", o.plot, "Write the joint-trajectory plot (commanded and measured, stages marked) as PNG");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));

@@ -54,9 +54,9 @@ struct HeadsOp {
 
 struct Int8Kernels {
   Isa isa = Isa::scalar;
-  ConvOp conv;            // plain convolution, any k / stride / padding (conv1-3, residual blocks, conv6)
+  ConvOp conv;            // plain convolution, any k / stride / padding (conv1-3, residual blocks)
   ConvOp conv_transpose;  // transposed convolution (conv4, conv5: 4×4 stride 2)
-  HeadsOp heads;          // the four 2×2 heads as one 4-output convolution, float out
+  HeadsOp heads;          // 4-output convolution, float out: in GR-ConvNet heads ∘ conv6, 10×10 pad 4 over conv5
   QuantizeInputFn quantize_input = nullptr;
   const char* quantize_input_name = nullptr;
 };

@@ -38,7 +38,8 @@
 //   out = uint8(clamp(v, clamp_min, clamp_max)); ReLU is clamp_min = zero_point. 0 ≤ clamp_min ≤
 //   clamp_max ≤ 255.
 //
-// HEADS: one convolution with out_c = 4 (pos, cos, sin, width) dequantized straight to float:
+// HEADS: one convolution with out_c = 4 (pos, cos, sin, width) dequantized straight to float (in
+// GR-ConvNet it is heads ∘ conv6, both linear, composed by the quantizer: 10×10, padding 4, over conv5):
 //   out[o][y][x] = float(acc[o]) · output_scale[o]   (int32 → float rounds to nearest even, then one
 //   float32 multiply: cvtdq2ps + mulps give the same bits).
 //

@@ -155,11 +155,12 @@ std::map<std::string, Tensor> float_activations(const Architecture& arch, const 
   const auto graph = int8_graph(arch);
   for (size_t li = 0; li < graph.size(); ++li) {
     const auto& g = graph[li];
-    if (g.kind == QLayerKind::heads) {
+    if (g.kind == QLayerKind::heads) {  // conv6 (folded layer li) then the heads, in float
       if (!outputs) break;
+      const Tensor conv6 = run_float_layer(layers.at(li), t.at(g.input));
       Tensor* maps[4] = {&outputs->pos, &outputs->cos, &outputs->sin, &outputs->width};
       for (size_t head = 0; head < 4; ++head) {
-        *maps[head] = run_float_layer(layers.at(li + head), t.at(g.input));
+        *maps[head] = run_float_layer(layers.at(li + 1 + head), conv6);
         maps[head]->shape = {maps[head]->dim(1), maps[head]->dim(2)};
       }
       break;

@@ -95,7 +95,7 @@ class Calibrator {
 TensorRange choose_range(const Histogram& h, const CalibrationOptions& options, bool relu);
 
 // Every int8 activation of the float model for one input, by int8 tensor name ("input", "conv1", ...,
-// "res3.mid", ..., "conv6"), each [C, H, W], and (when `outputs` is given) the four maps. For calibration and
+// "res3.mid", ..., "conv5"), each [C, H, W], and (when `outputs` is given) the four maps. For calibration and
 // for layer-by-layer error reports.
 std::map<std::string, Tensor> float_activations(const Architecture& arch, const std::vector<FoldedLayer>& layers,
                                                 const Tensor& input, NetworkOutputs* outputs = nullptr);

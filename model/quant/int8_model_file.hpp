@@ -2,7 +2,7 @@
 // QuantizedModel ↔ model file (kind int8; docs/model-format.md, "int8 models"). Tensors per layer L:
 //   L.weight_q i8 [out, k, k, in] (OHWI), L.bias_q i32 [out], L.weight_scale f32 [out],
 //   L.multiplier i32 [out], L.shift i32 [out] (not for heads), heads.output_scale f32 [heads];
-//   per activation T (input, conv1, ..., res<r>.mid, res<r>, ..., conv6): activation.T.scale f64 [channels].
+//   per activation T (input, conv1, ..., res<r>.mid, res<r>, conv4, conv5): activation.T.scale f64 [channels].
 // Metadata (JSON): {"int8": {"version": 1, "tensors": {T: {"zero_point": z}},
 //   "residual": {L: {"multiplier": m, "shift": e}}, "calibration": {...provenance...}}}.
 #include <string>

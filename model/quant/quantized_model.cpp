@@ -45,9 +45,9 @@ std::vector<QuantizedLayer> int8_graph(const Architecture& arch) {
   }
   add("conv4", QLayerKind::conv_transpose, 4 * c, 2 * c, 4, 2, 1, 1, true, x, "conv4");
   add("conv5", QLayerKind::conv_transpose, 2 * c, c, 4, 2, 2, 1, true, "conv4", "conv5");
-  // ConvTranspose2d(k 9, s 1, p 4) == Conv2d(k 9, p 9 − 1 − 4 = 4) with the kernel flipped.
-  add("conv6", QLayerKind::conv, c, c, 9, 1, 4, 0, false, "conv5", "conv6");
-  add("heads", QLayerKind::heads, c, arch.heads, 2, 1, 0, 0, false, "conv6", "");
+  // conv6 (ConvTranspose2d k 9, s 1, p 4 == Conv2d k 9, p 4 with the kernel flipped) has no BN and no ReLU,
+  // and the heads are linear: heads ∘ conv6 is ONE convolution, k 9 + 2 − 1 = 10, padding 4, C → 4.
+  add("heads", QLayerKind::heads, c, arch.heads, 10, 1, 4, 0, false, "conv5", "");
   return g;
 }
 

@@ -27,7 +27,7 @@ const char* to_string(QLayerKind kind);
 
 struct QuantizedLayer {
   // Wiring and geometry (from int8_graph).
-  std::string name;  // "conv1", "res1.conv1", ..., "conv6", "heads"
+  std::string name;  // "conv1", "res1.conv1", ..., "conv5", "heads"
   QLayerKind kind = QLayerKind::conv;
   int in_channels = 0, out_channels = 0, kernel = 1, stride = 1, padding = 0, output_padding = 0;
   bool relu = false;
@@ -54,8 +54,10 @@ struct QuantizedModel {
 
 // The int8 graph of an architecture: layers in execution order with geometry and wiring, no numbers.
 // conv1..conv3, res<r>.conv1 (→ res<r>.mid), res<r>.conv2 (→ res<r>, residual = block input), conv4, conv5
-// (transposed), conv6 (a transposed 9×9 stride-1 run as a plain convolution with flipped weights), heads
-// (pos, cos, sin, width as one 4-output 2×2 convolution).
+// (transposed), heads: conv6 (linear) and the four 2×2 heads (linear) composed into one 4-output 10×10
+// convolution of conv5's output, dequantized to float. The composition is exact in real arithmetic, needs
+// 4·C·100 instead of C·C·81 + 4·C·4 MACs per pixel, and removes the quantization of conv6's output, the
+// largest single error source of the unfused graph (docs/quantization.md).
 std::vector<QuantizedLayer> int8_graph(const Architecture& arch);
 
 // Activation tensor names in production order, "input" first.

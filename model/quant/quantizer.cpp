@@ -30,6 +30,38 @@ std::vector<float> to_ohwi(const FoldedLayer& l, bool flip) {
   return w;
 }
 
+// heads ∘ conv6 as one convolution (all in double): with conv6 as a plain convolution C6[c][i][ky][kx]
+// (flipped transposed kernel, padding 4) and head h's kernel H[h][c][a][b] (2×2, no padding),
+//   K[h][dy][dx][i] = Σ_c Σ_{a+ky=dy, b+kx=dx} H[h][c][a][b] · C6[c][i][ky][kx],
+//   bias[h] = b_h + Σ_c Σ_{a,b} H[h][c][a][b] · b6[c].
+// The heads read conv6 only at its valid outputs, so zero-padding conv5 by 4 reproduces conv6's padding.
+void compose_conv6_heads(const FoldedLayer& conv6, const std::vector<const FoldedLayer*>& heads, std::vector<float>& w,
+                         std::vector<float>& bias) {
+  const int c6 = conv6.spec.out_channels, in = conv6.spec.in_channels, k6 = conv6.spec.kernel;
+  const std::vector<float> c6w = to_ohwi(conv6, conv6.spec.op == LayerOp::conv_transpose);  // [c][ky][kx][i]
+  const int kh = heads.at(0)->spec.kernel, k = k6 + kh - 1;
+  w.assign(heads.size() * size_t(k) * k * in, 0.0f);
+  bias.assign(heads.size(), 0.0f);
+  std::vector<double> acc(size_t(k) * k * in);
+  for (size_t h = 0; h < heads.size(); ++h) {
+    const FoldedLayer& head = *heads[h];  // PyTorch [1][c][a][b]
+    std::fill(acc.begin(), acc.end(), 0.0);
+    double b = head.bias.data.at(0);
+    for (int c = 0; c < c6; ++c)
+      for (int a = 0; a < kh; ++a)
+        for (int bb = 0; bb < kh; ++bb) {
+          const double hw = head.weight.data[(size_t(c) * kh + a) * kh + bb];
+          b += hw * conv6.bias.data[size_t(c)];
+          for (int ky = 0; ky < k6; ++ky)
+            for (int kx = 0; kx < k6; ++kx)
+              for (int i = 0; i < in; ++i)
+                acc[((size_t(a + ky) * k) + bb + kx) * in + i] += hw * c6w[((size_t(c) * k6 + ky) * k6 + kx) * in + i];
+        }
+    for (size_t j = 0; j < acc.size(); ++j) w[h * acc.size() + j] = float(acc[j]);
+    bias[h] = float(b);
+  }
+}
+
 k8::QuantizedMultiplier encode(double m, const std::string& where) {
   k8::QuantizedMultiplier q;
   if (!k8::quantize_multiplier(m, q))
@@ -181,12 +213,10 @@ QuantizedModel quantize_model(const ModelWeights& weights, const CalibrationResu
     QuantizedLayer& l = m.layers[li];
     std::vector<float> w, b;
     if (l.kind == QLayerKind::heads) {
-      // The four heads (folded layers li .. li+3) stacked as output channels of one convolution.
-      for (size_t h = 0; h < size_t(m.arch.heads); ++h) {
-        const auto part = to_ohwi(folded.at(li + h), false);
-        w.insert(w.end(), part.begin(), part.end());
-        b.push_back(folded.at(li + h).bias.data.at(0));
-      }
+      // Folded layer li is conv6, li + 1 .. li + 4 the heads.
+      std::vector<const FoldedLayer*> heads;
+      for (size_t h = 0; h < size_t(m.arch.heads); ++h) heads.push_back(&folded.at(li + 1 + h));
+      compose_conv6_heads(folded.at(li), heads, w, b);
     } else {
       const FoldedLayer& f = folded.at(li);
       const bool flip = f.spec.op == LayerOp::conv_transpose && l.kind == QLayerKind::conv;  // conv6

@@ -9,8 +9,8 @@
 //   channel in [−127, 127] (scale = max|w|/127);
 //   bias: round(b / s_w) in int32; multipliers s_w / s_out[o] as Q31 + shift (× 2^8 with a fused residual,
 //   whose own multiplier is s_res[c] / s_out[c] × 2^8);
-//   conv6 (transposed, stride 1) becomes a plain convolution with the kernel flipped; the four heads one
-//   4-output convolution dequantized to float (output_scale = s_w).
+//   conv6 and the four heads (all linear) are composed into one 4-output 10×10 convolution dequantized to
+//   float (output_scale = s_w).
 #include <nlohmann/json.hpp>
 
 #include "model/quant/calibration.hpp"

@@ -376,7 +376,8 @@ TEST_F(MasterWithSimulatedDrives, DeactivateAndShutdownLeaveDrivesDisabled) {
   EXPECT_THROW(master_->set_targets(std::vector<double>(8, 0.0)), CanError);
   master_->shutdown();
   std::this_thread::sleep_for(50ms);
-  for (const auto& n : sim_stats()["nodes"]) {
+  const nlohmann::json stats = sim_stats();  // named: a range-for over a temporary's member would dangle
+  for (const auto& n : stats["nodes"]) {
     EXPECT_EQ(n["state"], "ready to switch on") << n.dump();
     EXPECT_EQ(n["nmt"], "pre-operational") << n.dump();
   }

@@ -312,5 +312,65 @@ TEST_F(ControllerEndToEnd, HoldsPositionWhenTheGraspPublisherDies) {
   EXPECT_LE(summary["grasp_error_mm"].get<double>(), 5.0);
 }
 
+// The whole chain with the real edge node: grconv-edge replays a synthetic scene through the reference
+// network (imported from ../shared) and publishes its grasps; the controller must put the simulated
+// gripper on the pose computed from the grasp the edge node published. The float reference model is slow
+// on a small machine, so the grasp watchdog is widened for this run.
+TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
+  GRCONV_REQUIRE_SHARED("models/grconvnet3_cornell_rgbd_ch16/epoch_30_iou_0.97");
+  ASSERT_TRUE(std::filesystem::exists(program("grconv-edge"))) << "grconv-edge is not built";
+  ASSERT_TRUE(std::filesystem::exists(program("grconv"))) << "grconv is not built";
+  const std::string model = dir / "reference.grcv", scene = dir / "scene";
+  auto import = start("grconv", {"import", "--from", shared_path("models/grconvnet3_cornell_rgbd_ch16/epoch_30_iou_0.97"),
+                                 "--out", model});
+  ASSERT_EQ(import->wait(120s), 0) << import->err();
+  auto synth = start("grconv", {"synth", "--seed", "7", "--count", "1", "--out", scene});
+  ASSERT_EQ(synth->wait(120s), 0) << synth->err();
+  std::ofstream(dir / "controller.json") << R"({"grasp_timeout_s": 30, "scene_camera_file": ")" << scene
+                                         << R"(/camera.json", "comment": "float reference model: slow frames"})";
+
+  const dds::Participant participant;
+  dds::Reader<msg::GraspArray> grasps(participant, topics::kGrasps, topics::kGraspsQos);
+  auto sim = start("grconv-sim-baxter", {"--record", dir / "sim.jsonl"});
+  auto edge = start("grconv-edge", {"--source", "replay:" + scene, "--model", model, "--rate", "2", "--loop",
+                                    "--threads", "2"});
+  auto controller = start("grconv-controller", {"--config", dir / "controller.json", "--cycles", "1", "--timeout", "150"});
+  msg::GraspArray array;
+  bool have_array = false;
+  for (int k = 0; k < 1500 && controller->running(); ++k) have_array = grasps.take(array, 100ms) || have_array;
+  const int code = controller->wait(150s);
+  edge->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  ASSERT_EQ(code, 0) << controller->err() << edge->err();
+  ASSERT_TRUE(have_array);
+  const json summary = summary_of(*controller);
+  ASSERT_EQ(summary["result"], "done") << controller->err();
+  const int index = summary["grasp_index"].get<int>();
+  ASSERT_LT(index, static_cast<int>(array.grasps.size()));
+  const msg::Grasp& g = array.grasps[static_cast<size_t>(index)];
+  ASSERT_TRUE(g.depth_valid);
+
+  // The expected pose from the edge node's own numbers (every replayed frame is the same scene).
+  const task::PickPlaceConfig c = task::read_pick_place_config(dir / "controller.json");
+  const Eigen::Vector3d p_cam(g.x, g.y, g.z);
+  Eigen::Vector3d want = c.base_T_camera * p_cam;
+  want.z() = std::max(want.z() - c.grasp_depth_m, c.table_z_m + c.table_clearance_m);
+  const double yaw = calib::closing_axis_yaw(c.base_T_camera, p_cam, g.angle);
+  const std::vector<Tick> ticks = read_record(dir / "sim.jsonl");
+  size_t close = 0;
+  while (close < ticks.size() && ticks[close].gripper_target != c.gripper_closed) ++close;
+  ASSERT_LT(close, ticks.size());
+  const Eigen::Isometry3d& tcp = ticks[close].tcp;
+  const double mm = (tcp.translation() - want).norm() * 1e3;
+  double deg = 180;
+  for (double y : {yaw, yaw + std::numbers::pi})
+    deg = std::min(deg, Eigen::AngleAxisd(tcp.linear().transpose() * calib::top_down_pose(want, y).linear()).angle() / kDeg);
+  std::printf("[ e2e edge ] grasp %d at pixel (%.1f, %.1f), q %.3f: gripper %.2f mm and %.3f deg from its pose\n", index,
+              g.u, g.v, g.quality, mm, deg);
+  EXPECT_LE(mm, 5.0);
+  EXPECT_LE(deg, 3.0);
+}
+
 }  // namespace
 }  // namespace grconv::testing

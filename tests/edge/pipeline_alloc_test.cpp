@@ -37,9 +37,8 @@ class FixedMapsNetwork final : public Network {
   const Architecture& arch() const override { return arch_; }
   std::string description() const override { return "fixed maps"; }
   void run(const Tensor&, NetworkOutputs& out) override {
-    const Shape shape{224, 224};
     for (Tensor* t : {&out.pos, &out.cos, &out.sin, &out.width})
-      if (t->shape != shape) *t = Tensor(shape);
+      if (t->shape != shape_) *t = Tensor(shape_);
     for (int r = 0; r < 224; ++r)
       for (int c = 0; c < 224; ++c) {
         const float d1 = float((r - 60) * (r - 60) + (c - 70) * (c - 70)), d2 = float((r - 150) * (r - 150) + (c - 160) * (c - 160));
@@ -52,6 +51,7 @@ class FixedMapsNetwork final : public Network {
 
  private:
   Architecture arch_;
+  Shape shape_{224, 224};
 };
 
 TEST(PipelineAllocations, NoneOnceWarm) {

@@ -102,7 +102,8 @@ TEST(Calibration, HistogramGrowsExactlyAndAnswersQuantiles) {
 
 TEST(Quantizer, ProducesAConsistentModel) {
   const QuantizedModel m = small_model({8, 4, 4});
-  EXPECT_EQ(m.layers.size(), size_t(3 + 2 * kResidualBlocks + 3 + 1));
+  EXPECT_EQ(m.layers.size(), size_t(3 + 2 * kResidualBlocks + 2 + 1));  // conv6 fused into the heads
+  EXPECT_EQ(m.layers.back().kernel, 10);
   EXPECT_EQ(m.tensors.at("conv1").zero_point, 0);  // after a ReLU
   EXPECT_EQ(m.tensors.at("input").scale.size(), 4u);
   EXPECT_NE(m.tensors.at("res3").zero_point, 0);  // signed (no ReLU after the residual add)
@@ -235,7 +236,7 @@ TEST(Int8Executor, ThreadsAndIsasAreBitExactWithScalar) {
       EXPECT_EQ(got.cos.data, expect.cos.data);
       EXPECT_EQ(got.sin.data, expect.sin.data);
       EXPECT_EQ(got.width.data, expect.width.data);
-      for (const char* t : {"conv1", "res5", "conv6"}) EXPECT_EQ(ex.activation_bytes(t), ref.activation_bytes(t)) << t;
+      for (const char* t : {"conv1", "res5", "conv5"}) EXPECT_EQ(ex.activation_bytes(t), ref.activation_bytes(t)) << t;
     }
 }
 

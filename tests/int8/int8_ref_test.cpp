@@ -380,8 +380,10 @@ TEST(Int8Ref, GeometryHelpers) {
   EXPECT_EQ(k8::input_halo(conv_geometry(56, 56, 64, 64, 3, 1, 1), false), 1);             // residual
   EXPECT_EQ(k8::input_halo(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1), true), 1);     // conv4 → 113
   EXPECT_EQ(k8::input_halo(transposed_geometry(113, 113, 32, 16, 4, 2, 2, 1), true), 1);   // conv5 → 225
-  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 16, 9, 1, 4), false), 4);           // conv6
-  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 2, 1, 0), false), 0);            // heads
+  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 16, 9, 1, 4), false), 4);           // conv6 (unfused)
+  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 2, 1, 0), false), 0);            // heads (unfused)
+  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 10, 1, 4), false), 4);           // heads ∘ conv6
+  EXPECT_EQ(conv_geometry(225, 225, 16, 4, 10, 1, 4).out_h, 224);
   EXPECT_EQ(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1).out_h, 113);
   EXPECT_EQ(transposed_geometry(113, 113, 32, 16, 4, 2, 2, 1).out_h, 225);
 
