@@ -3,7 +3,7 @@
 // splits them. Each line: median ms, GMAC/s, % of the measured vpdpbusd peak for that thread count, and the
 // speed-up over the scalar reference measured in the same run.
 //
-//   bench_kernels [--benchmark_filter=C32/conv6] [--channels=16|32] [--no_scalar]
+//   bench_kernels [--benchmark_filter=C32/conv6] [--channels=16|32] [--no_scalar] [--tasks_per_thread=4]
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -55,6 +55,8 @@ struct Activation {
         for (int ch = 0; ch < c; ++ch) view.pixel(y, x)[ch] = uint8_t(d(rng));
   }
 };
+
+int kTasksPerThread = 4;  // --tasks_per_thread=N: how finely a layer is split (the executor uses 4)
 
 k8::ConvGeometry geometry_of(const bench::LayerShape& l) {
   k8::ConvGeometry g;
@@ -125,7 +127,7 @@ struct LayerRun {
 
   void run(kernels::ThreadPool& pool) {
     const int rows = g.out_h;
-    const int tasks = pool.threads() == 1 ? 1 : std::min(rows, pool.threads() * 4);
+    const int tasks = pool.threads() == 1 ? 1 : std::min(rows, pool.threads() * kTasksPerThread);
     const k8::ConvOp& op = transposed ? table->conv_transpose : table->conv;
     pool.parallel_for(tasks, [&](int task, int worker) {
       const int r0 = int(int64_t(rows) * task / tasks), r1 = int(int64_t(rows) * (task + 1) / tasks);
@@ -183,6 +185,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--channels=", 11) == 0) channel_sizes = {std::atoi(argv[i] + 11)};
     else if (std::strcmp(argv[i], "--no_scalar") == 0) with_scalar = false;
+    else if (std::strncmp(argv[i], "--tasks_per_thread=", 19) == 0) kTasksPerThread = std::max(1, std::atoi(argv[i] + 19));
     else rest.push_back(argv[i]);
   }
   std::vector<kernels::Isa> isas;

@@ -24,7 +24,7 @@ fi
 
 echo "== system: grconv-sim-baxter, grconv-controller, grconv-edge ($source_arg) on DDS domain $GRCONV_DDS_DOMAIN"
 "$bin/grconv-sim-baxter" --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)
-"$bin/grconv-controller" --cycles 1 --timeout 240 "${camera_args[@]}" > "$log/controller.log" 2>&1 &
+"$bin/grconv-controller" --cycles 1 --timeout 240 --grasp-timeout 30 --plot "$root/out/demo/joints.png" "${camera_args[@]}" > "$log/controller.log" 2>&1 &
 controller=$!
 "$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 > "$log/edge.log" 2>&1 & pids+=($!)
 echo "== one GraspArray from rt/grconv/grasps:"

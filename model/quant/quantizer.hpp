@@ -1,7 +1,7 @@
 #pragma once
 // Float GR-ConvNet3 + calibration ranges → QuantizedModel (docs/quantization.md):
-//   activations: uint8 with one zero point per tensor and one scale per channel (per_channel_activations,
-//   the default) or per tensor; after a ReLU the zero point is 0 and scale[c] = hi[c]/255; otherwise the
+//   activations: uint8 with one zero point per tensor and one scale per tensor (the default) or per channel
+//   (per_channel_activations); after a ReLU the zero point is 0 and scale[c] = hi[c]/255; otherwise the
 //   shared zero point z is the one that gives the finest scales, scale[c] = max(−lo[c]/z, hi[c]/(255 − z)).
 //   The residual stream (conv3, res1 .. res5) shares one per-channel shape so residual multipliers stay
 //   per tensor.
@@ -19,7 +19,7 @@
 namespace grconv::quant {
 
 struct QuantizeOptions {
-  bool per_channel_activations = true;
+  bool per_channel_activations = false;  // measured: no better on Cornell, much worse under a dataset shift
 };
 
 // One tensor's quantization from its channel ranges (lo ≤ 0 ≤ hi). `profile` (optional, one entry per

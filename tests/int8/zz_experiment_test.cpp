@@ -1,46 +1,55 @@
 #include <gtest/gtest.h>
+#include <chrono>
 #include <cmath>
 #include "common/shared_data.hpp"
+#include "kernels/int8/dispatch.hpp"
 #include "model/decode/grasp_decoder.hpp"
+#include "model/io/npy.hpp"
 #include "model/io/reference_weights.hpp"
 #include "model/quant/calibration.hpp"
 #include "model/quant/calibration_source.hpp"
 #include "model/quant/compare.hpp"
+#include "model/quant/int8_executor.hpp"
 #include "model/quant/quantizer.hpp"
 using namespace grconv;
 namespace tu = grconv::testing;
-// Fake-quant float forward: quantize-dequantize the tensors in `q` (per tensor quant) after each layer.
-static NetworkOutputs forward(const Architecture& arch, const std::vector<FoldedLayer>& layers, const Tensor& x0, const quant::QuantizedModel& m, const std::set<std::string>& q) {
-  auto fq = [&](const std::string& name, Tensor& t) {
-    if (!q.count(name)) return;
-    const auto& tq = m.tensors.at(name); size_t plane = size_t(t.dim(1) * t.dim(2));
-    for (size_t c = 0; c < size_t(t.dim(0)); ++c) { double s = tq.scale[c]; for (size_t j = 0; j < plane; ++j) { float& v = t.data[c*plane+j]; double qq = std::clamp(std::nearbyint(v / s) + tq.zero_point, 0.0, 255.0); v = float(s * (qq - tq.zero_point)); } }
-  };
-  std::map<std::string, Tensor> t; Tensor x = x0; x.shape = {4, 224, 224}; fq("input", x); t["input"] = x;
-  auto graph = quant::int8_graph(arch); NetworkOutputs out;
-  for (size_t li = 0; li < graph.size(); ++li) { const auto& g = graph[li];
-    if (g.kind == quant::QLayerKind::heads) { Tensor* maps[4] = {&out.pos, &out.cos, &out.sin, &out.width}; for (size_t h = 0; h < 4; ++h) { *maps[h] = run_float_layer(layers.at(li + h), t.at(g.input)); maps[h]->shape = {224, 224}; } break; }
-    Tensor y = run_float_layer(layers.at(li), t.at(g.input));
-    if (!g.residual.empty()) for (size_t i = 0; i < y.data.size(); ++i) y.data[i] += t.at(g.residual).data[i];
-    fq(g.output, y); t[g.output] = std::move(y); }
-  return out;
-}
-TEST(ZZExperiment, Ablation) {
+using clk = std::chrono::steady_clock;
+TEST(ZZExperiment, Methods) {
   const auto w = read_weights_npz(tu::shared_path("models/grconvnet3_cornell_rgbd_ch16/weights.npz"));
-  const auto folded = fold_model(w);
   quant::FrameSource cornell(tu::shared_path("data/cornell/yoon-dongmin_Cornell-Dataset"), w.arch, "cornell");
-  quant::Calibrator cal(w);
-  for (size_t i = 5; i < 10; ++i) cal.add_frame(cornell.load(i));
-  for (auto method : {quant::CalibrationMethod::mse, quant::CalibrationMethod::minmax}) {
-  auto m = quant::quantize_model(w, cal.ranges({method, 0}), {}, {false});
-  const Tensor x = cornell.load(3);
-  const auto f = forward(w.arch, folded, x, m, {});
-  GraspDecoder dec; std::vector<Grasp> a, b; dec.decode(f, a);
-  auto report = [&](const std::string& what, const std::set<std::string>& q) {
-    auto o = forward(w.arch, folded, x, m, q); dec.decode(o, b); auto c = quant::compare_outputs(f, o); auto g = quant::compare_grasps(a[0], b[0]);
-    printf("%s %-10s wmax %.4f wmean %.5f posmax %.4f | len %.2f vs %.2f (%.1f%%) %.1fpx %.1fdeg\n", quant::to_string(method), what.c_str(), c.width.max_abs, c.width.mean_abs, c.pos.max_abs, b[0].length, a[0].length, 100*g.width_rel, g.position_px, g.angle_deg); fflush(stdout); };
-  std::set<std::string> all;
-  for (const auto& n : quant::int8_tensor_names(w.arch)) { all.insert(n); report(n, {n}); }
-  report("ALL", all);
+  quant::FrameSource jac(tu::shared_path("data/jacquard/SteveHao74_ggcnn_shahao/Jacquard_Samples/Samples"), w.arch, "jacquard");
+  std::vector<Tensor> cx; for (size_t i = 0; i < cornell.size(); ++i) cx.push_back(cornell.load(i));
+  auto g = read_npz(tu::shared_path("models/grconvnet3_cornell_rgbd_ch16/golden_0.npz"));
+  const Tensor gx = g.at("x").to_float();
+  NetworkOutputs gf{g.at("pos").to_float(), g.at("cos").to_float(), g.at("sin").to_float(), g.at("width").to_float()};
+  for (Tensor* t : {&gf.pos, &gf.cos, &gf.sin, &gf.width}) t->shape = {224, 224};
+  quant::Calibrator cal_a(w), cal_b(w), cal_j(w);
+  std::vector<NetworkOutputs> cf(10);
+  for (size_t i = 0; i < 10; ++i) cf[i] = (i < 5 ? cal_a : cal_b).add_frame(cx[i]);
+  for (size_t i = 0; i < jac.size(); ++i) cal_j.add_frame(jac.load(i));
+  for (bool per_channel : {false, true})
+  for (auto opt : {quant::CalibrationOptions{quant::CalibrationMethod::minmax, 0}, {quant::CalibrationMethod::percentile, 99.99}, {quant::CalibrationMethod::mse, 0}})
+  for (int calset = 0; calset < 2; ++calset) {
+    quant::ComparisonSummary sum; GraspDecoder dec; std::vector<Grasp> a, b; int ok = 0, n = 0; double wpx=0,wdeg=0,ww=0; double secs = 0; int runs = 0;
+    std::string fails;
+    auto eval = [&](quant::Int8Executor& ex, const Tensor& x, const NetworkOutputs& f, const std::string& name) {
+      NetworkOutputs q; auto t1 = clk::now(); ex.run(x, q); secs += std::chrono::duration<double>(clk::now()-t1).count(); ++runs;
+      sum.add(quant::compare_outputs(f, q)); dec.decode(f, a); dec.decode(q, b);
+      if (!a.empty() && !b.empty()) { auto gg = quant::compare_grasps(a[0], b[0]); ++n; bool k = gg.within(2,5,0.1); ok += k; if (!k) { char buf[128]; snprintf(buf, sizeof buf, " %s(%.1fpx %.1fdeg %.0f%%)", name.c_str(), gg.position_px, gg.angle_deg, 100*gg.width_rel); fails += buf; } wpx = std::max(wpx,gg.position_px); wdeg=std::max(wdeg,gg.angle_deg); ww=std::max(ww,gg.width_rel);} };
+    quant::QuantizeOptions qo{per_channel};
+    if (calset == 0) {
+      auto ma = quant::quantize_model(w, cal_a.ranges(opt), {}, qo), mb = quant::quantize_model(w, cal_b.ranges(opt), {}, qo);
+      quant::Int8Executor exa(ma, kernels::int8::int8_kernels(kernels::Isa::scalar)), exb(mb, kernels::int8::int8_kernels(kernels::Isa::scalar));
+      for (size_t i = 0; i < 10; ++i) eval(i < 5 ? exb : exa, cx[i], cf[i], cornell.name(i));
+      eval(exa, gx, gf, "golden");
+    } else {
+      auto mj = quant::quantize_model(w, cal_j.ranges(opt), {}, qo);
+      quant::Int8Executor ex(mj, kernels::int8::int8_kernels(kernels::Isa::scalar));
+      for (size_t i = 0; i < 10; ++i) eval(ex, cx[i], cf[i], cornell.name(i));
+      eval(ex, gx, gf, "golden");
+    }
+    printf("%s %s %-10s %.2f: Qcorr min %.4f mean %.4f | max pos %.3f cos %.3f sin %.3f w %.3f | mean pos %.4f cos %.4f sin %.4f w %.4f | ok %d/%d worst %.1fpx %.1fdeg %.1f%% | %.2fs/frame |%s\n",
+      calset == 0 ? "2fold" : "jacq ", per_channel ? "perchan" : "pertens", quant::to_string(opt.method), opt.percentile, sum.worst.q_correlation, sum.mean_q_correlation, sum.worst.pos.max_abs, sum.worst.cos.max_abs, sum.worst.sin.max_abs, sum.worst.width.max_abs, sum.worst.pos.mean_abs, sum.worst.cos.mean_abs, sum.worst.sin.mean_abs, sum.worst.width.mean_abs, ok, n, wpx, wdeg, 100*ww, secs/runs, fails.c_str());
+    fflush(stdout);
   }
 }
