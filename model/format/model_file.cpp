@@ -197,7 +197,9 @@ std::string model_file_hash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   char buf[9];
-  std::snprintf(buf, sizeof buf, "%08x", crc32(bytes.data(), bytes.size()));
+  // The CRC of the bytes before the stored CRC (a CRC over the whole file is a constant residue).
+  const size_t covered = bytes.size() >= 4 ? bytes.size() - 4 : bytes.size();
+  std::snprintf(buf, sizeof buf, "%08x", crc32(bytes.data(), covered));
   return buf;
 }
 
