@@ -1,12 +1,15 @@
 // bench_kernels: every int8 kernel of every available ISA (scalar reference included) on the real GR-ConvNet
 // layer shapes (C = 16 and C = 32, 224×224 input), on 1 and 2 threads split by output rows as the executor
-// splits them. Each line: median ms, GMAC/s, % of the measured vpdpbusd peak for that thread count, and the
-// speed-up over the scalar reference measured in the same run.
+// splits them. Each line: median ms, GMAC/s, and % of the vpdpbusd zmm peak measured right after that
+// repetition on the same threads; repetitions are interleaved (bench_common.hpp). A summary table at the end
+// adds the speed-up over the scalar reference measured in the same run and the network total.
 //
 //   bench_kernels [--benchmark_filter=C32/conv6] [--channels=16|32] [--no_scalar] [--tasks_per_thread=4]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -138,9 +141,14 @@ struct LayerRun {
   }
 };
 
-std::map<std::string, double>& scalar_seconds() {
-  static std::map<std::string, double> m;
+// Seconds per run of every repetition, by "C<c>/<layer>/<isa>/<threads>", for the summary table.
+std::map<std::string, std::vector<double>>& run_seconds() {
+  static std::map<std::string, std::vector<double>> m;
   return m;
+}
+
+std::string key_of(int channels, const std::string& layer, kernels::Isa isa, int threads) {
+  return "C" + std::to_string(channels) + "/" + layer + "/" + kernels::isa_name(isa) + "/" + std::to_string(threads);
 }
 
 void bm_layer(benchmark::State& state, bench::LayerShape shape, int channels, kernels::Isa isa, int threads) {
@@ -158,22 +166,76 @@ void bm_layer(benchmark::State& state, bench::LayerShape shape, int channels, ke
   for (auto _ : state) layer.run(pool);
   const double seconds_per_run = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
                                  double(state.iterations());
+  run_seconds()[key_of(channels, shape.name, isa, threads)].push_back(seconds_per_run);
   const double macs = double(shape.macs);
   state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  const double peak = bench::machine_int8_peak(threads).gmac_per_s;
-  if (peak > 0)
-    state.counters["pct_peak"] =
-        benchmark::Counter(macs * 1e-9 / peak * 100.0, benchmark::Counter::kIsIterationInvariantRate);
-  // Speed-up over the scalar reference of the same layer and thread count (measured earlier in this run).
-  const std::string key = "C" + std::to_string(channels) + "/" + shape.name + "/" + std::to_string(threads);
-  if (isa == kernels::Isa::scalar) {
-    scalar_seconds()[key] = seconds_per_run;
-  } else if (auto it = scalar_seconds().find(key); it != scalar_seconds().end()) {
-    state.counters["x_scalar"] = benchmark::Counter(it->second, benchmark::Counter::kIsIterationInvariantRate);
-  }
+  const double peak = bench::machine_int8_peak(threads).gmac_per_s;  // right now, on the same threads
+  state.counters["peak_GMAC/s"] = peak;
+  if (peak > 0) state.counters["pct_peak"] = 100.0 * macs * 1e-9 / seconds_per_run / peak;
   state.SetLabel(isa == kernels::Isa::scalar ? "scalar" : std::string(layer.transposed ? table->conv_transpose.name
                                                                        : layer.heads     ? table->heads.name
                                                                                           : table->conv.name));
+}
+
+// Per channel size: one row per layer, for every ISA × thread count: median ms, GMAC/s, % of the median
+// peak measured during the run on that thread count, speed-up over scalar; then the network as the sum of
+// its layers (res1's shape stands for all five residual blocks).
+void print_summary(const std::vector<int>& channel_sizes, const std::vector<kernels::Isa>& isas) {
+  for (int c : channel_sizes) {
+    const auto layers = bench::grconv_layers(c);
+    std::printf("\nC = %d: median ms / GMAC/s / %% of the vpdpbusd zmm peak measured alongside (1T %.0f, 2T %.0f GMAC/s) "
+                "/ × scalar\n", c, bench::median_peak(1), bench::median_peak(2));
+    std::printf("%-11s", "layer");
+    for (kernels::Isa isa : isas)
+      for (int t : {1, 2}) std::printf(" %30s", (std::string(kernels::isa_name(isa)) + " " + std::to_string(t) + "T").c_str());
+    std::printf("\n");
+    std::map<std::pair<kernels::Isa, int>, double> total;
+    std::map<std::pair<kernels::Isa, int>, bool> complete;
+    int64_t total_macs = 0;
+    for (const auto& l : layers) {
+      const bool res = l.name.rfind("res", 0) == 0;
+      if (res && l.name.rfind("res1.", 0) != 0) {
+        total_macs += l.macs;
+        continue;
+      }
+      total_macs += l.macs;
+      std::printf("%-11s", l.name.c_str());
+      for (kernels::Isa isa : isas)
+        for (int t : {1, 2}) {
+          auto it = run_seconds().find(key_of(c, l.name, isa, t));
+          if (it == run_seconds().end()) {
+            std::printf(" %30s", "-");
+            complete[{isa, t}] = false;
+            continue;
+          }
+          if (!complete.count({isa, t})) complete[{isa, t}] = true;
+          const double sec = bench::median(it->second), g = double(l.macs) * 1e-9 / sec;
+          total[{isa, t}] += sec * (res ? 5 : 1);
+          auto sc = run_seconds().find(key_of(c, l.name, kernels::Isa::scalar, t));
+          const double x = sc == run_seconds().end() ? 0 : bench::median(sc->second) / sec;
+          char cell[64];
+          std::snprintf(cell, sizeof cell, "%7.3f %5.0f %3.0f%% %5.1fx", sec * 1e3, g,
+                        100 * g / std::max(1.0, bench::median_peak(t)), x);
+          std::printf(" %30s", cell);
+        }
+      std::printf("\n");
+    }
+    std::printf("%-11s", "network");
+    for (kernels::Isa isa : isas)
+      for (int t : {1, 2}) {
+        if (!complete[{isa, t}]) {
+          std::printf(" %30s", "-");
+          continue;
+        }
+        const double sec = total[{isa, t}], g = double(total_macs) * 1e-9 / sec;
+        const double x = complete[{kernels::Isa::scalar, t}] ? total[{kernels::Isa::scalar, t}] / sec : 0;
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%7.2f %5.0f %3.0f%% %5.1fx", sec * 1e3, g,
+                      100 * g / std::max(1.0, bench::median_peak(t)), x);
+        std::printf(" %30s", cell);
+      }
+    std::printf("\n");
+  }
 }
 
 }  // namespace
@@ -207,9 +269,8 @@ int main(int argc, char** argv) {
     }
   }
   benchmark::AddCustomContext("cpu_features", kernels::describe_cpu_features());
-  benchmark::AddCustomContext("peak_vnni_zmm_1t_gmacs", std::to_string(bench::machine_int8_peak(1).gmac_per_s));
-  benchmark::AddCustomContext("peak_vnni_zmm_2t_gmacs", std::to_string(bench::machine_int8_peak(2).gmac_per_s));
   int n = int(rest.size());
   grconv::bench::run_benchmarks(n, rest.data());
+  print_summary(channel_sizes, isas);
   return 0;
 }

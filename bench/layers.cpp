@@ -190,8 +190,9 @@ std::map<std::string, LayerTimes>& layer_times() {
   return m;
 }
 
-std::map<std::string, double>& scalar_network_seconds() {
-  static std::map<std::string, double> m;
+// Seconds per frame of every network/ repetition, by "C<c>/<isa>/<threads>".
+std::map<std::string, std::vector<double>>& network_seconds() {
+  static std::map<std::string, std::vector<double>> m;
   return m;
 }
 
@@ -228,8 +229,7 @@ void bm_layers(benchmark::State& state, int channels, kernels::Isa isa, int thre
   const double macs = double(bench::network_macs(channels));
   state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   const double peak = bench::machine_int8_peak(threads).gmac_per_s;
-  if (peak > 0)
-    state.counters["pct_peak"] = benchmark::Counter(macs * 1e-9 / peak * 100.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["peak_GMAC/s"] = peak;
 }
 
 void bm_network(benchmark::State& state, int channels, kernels::Isa isa, int threads) {
@@ -247,13 +247,11 @@ void bm_network(benchmark::State& state, int channels, kernels::Isa isa, int thr
                          double(state.iterations());
   const double macs = double(bench::network_macs(channels));
   state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  const double peak = bench::machine_int8_peak(threads).gmac_per_s;
-  if (peak > 0)
-    state.counters["pct_peak"] = benchmark::Counter(macs * 1e-9 / peak * 100.0, benchmark::Counter::kIsIterationInvariantRate);
-  const std::string key = "C" + std::to_string(channels) + "/" + std::to_string(threads);
-  if (isa == kernels::Isa::scalar) scalar_network_seconds()[key] = seconds;
-  else if (auto it = scalar_network_seconds().find(key); it != scalar_network_seconds().end())
-    state.counters["x_scalar"] = benchmark::Counter(it->second, benchmark::Counter::kIsIterationInvariantRate);
+  const double peak = bench::machine_int8_peak(threads).gmac_per_s;  // right now, on the same threads
+  state.counters["peak_GMAC/s"] = peak;
+  if (peak > 0) state.counters["pct_peak"] = 100.0 * macs * 1e-9 / seconds / peak;
+  network_seconds()["C" + std::to_string(channels) + "/" + kernels::isa_name(isa) + "/" + std::to_string(threads)]
+      .push_back(seconds);
   state.SetLabel(executor.description());
 }
 
@@ -300,16 +298,37 @@ void bm_decode(benchmark::State& state) {
   for (auto _ : state) decoder.decode(maps, grasps);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+using bench::median;
+
+void print_network_table(const std::vector<int>& channel_sizes) {
+  std::printf("\nwhole network through the executor: median ms / GMAC/s / %% of the vpdpbusd zmm peak measured "
+              "alongside (1T %.0f, 2T %.0f GMAC/s) / × scalar\n", bench::median_peak(1), bench::median_peak(2));
+  std::printf("%-6s %-11s %30s %30s\n", "C", "isa", "1 thread", "2 threads");
+  for (int c : channel_sizes)
+    for (kernels::Isa isa : kernels::available_isas()) {
+      std::printf("%-6d %-11s", c, kernels::isa_name(isa));
+      for (int t : {1, 2}) {
+        auto it = network_seconds().find("C" + std::to_string(c) + "/" + kernels::isa_name(isa) + "/" + std::to_string(t));
+        auto sc = network_seconds().find("C" + std::to_string(c) + "/scalar/" + std::to_string(t));
+        if (it == network_seconds().end()) {
+          std::printf(" %30s", "-");
+          continue;
+        }
+        const double sec = median(it->second), g = double(bench::network_macs(c)) * 1e-9 / sec;
+        char cell[64];
+        std::snprintf(cell, sizeof cell, "%7.2f %5.0f %3.0f%% %5.1fx", sec * 1e3, g,
+                      100 * g / std::max(1.0, bench::median_peak(t)),
+                      sc == network_seconds().end() ? 0.0 : median(sc->second) / sec);
+        std::printf(" %30s", cell);
+      }
+      std::printf("\n");
+    }
 }
 
 void print_layer_tables() {
   for (const auto& [key, t] : layer_times()) {
     const int threads = std::atoi(key.substr(key.find("threads:") + 8).c_str());
-    const double peak = bench::machine_int8_peak(threads).gmac_per_s;
+    const double peak = bench::median_peak(threads);
     std::printf("\nper layer, %s (medians over %zu frames; %% of the %.0f GMAC/s vpdpbusd peak)\n", key.c_str(),
                 t.seconds.empty() ? size_t(0) : t.seconds[0].size(), peak);
     std::printf("%-12s %9s %9s %8s\n", "layer", "ms", "GMAC/s", "% peak");
@@ -359,6 +378,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("cpu_features", kernels::describe_cpu_features());
   int n = int(rest.size());
   grconv::bench::run_benchmarks(n, rest.data());
+  print_network_table(channel_sizes);
   print_layer_tables();
   return 0;
 }

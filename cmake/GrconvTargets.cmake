@@ -8,7 +8,9 @@ function(grconv_warnings target)
 endfunction()
 
 # Each ISA's translation unit gets its own flags (no global -march=native):
-#   *_avx2.cpp -> AVX2+FMA, *_avxvnni.cpp -> AVX-VNNI, *_avx512vnni.cpp -> AVX-512 F/BW/VL/VNNI.
+#   *_avx2.cpp -> AVX2+FMA, *_avxvnni.cpp -> AVX-VNNI, *_avx512vnni.cpp -> AVX-512 F/BW/VL/VNNI;
+#   aarch64: *_neon.cpp -> the baseline (ARMv8-A has Advanced SIMD), *_neon_dotprod.cpp -> ARMv8.2-A+dotprod,
+#   *_neon_i8mm.cpp -> ARMv8.2-A+dotprod+i8mm.
 function(grconv_isa_flags)
   foreach(src IN LISTS ARGN)
     if(src MATCHES "_avx512vnni\\.cpp$")
@@ -18,6 +20,10 @@ function(grconv_isa_flags)
       set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-mavxvnni;-mavx2;-mfma")
     elseif(src MATCHES "_avx2\\.cpp$")
       set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+    elseif(src MATCHES "_neon_i8mm\\.cpp$")
+      set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-march=armv8.2-a+dotprod+i8mm")
+    elseif(src MATCHES "_neon_dotprod\\.cpp$")
+      set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
     endif()
   endforeach()
 endfunction()
@@ -44,7 +50,7 @@ function(grconv_library name)
     list(FILTER sources EXCLUDE REGEX "_avx512vnni\\.cpp$")
   endif()
   if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
-    list(FILTER sources EXCLUDE REGEX "_neon[a-z_]*\\.cpp$")
+    list(FILTER sources EXCLUDE REGEX "_neon[a-z0-9_]*\\.cpp$")
   endif()
   if(NOT sources)  # a layer with headers only (early in its life)
     add_library(grconv_${name} INTERFACE)

@@ -17,7 +17,7 @@ if [[ "${GRCONV_WITH_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)
 fi
 if [[ "${GRCONV_WITH_CROSS:-0}" == 1 ]]; then
-  packages+=(g++-aarch64-linux-gnu qemu-user-static)
+  packages+=(g++-aarch64-linux-gnu qemu-user-static googletest)
 fi
 
 missing=()

@@ -9,8 +9,13 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
-# GRCONV_QEMU_CPU picks the emulated core: cortex-a76 (dot product, the target floor), max (i8mm), cortex-a53.
+# GRCONV_QEMU_CPU picks the default emulated core: cortex-a76 (dot product, the target floor), max (i8mm),
+# cortex-a53 (plain NEON). The environment variable of the same name overrides it per run (qemu-aarch64.sh).
 if(NOT DEFINED GRCONV_QEMU_CPU)
   set(GRCONV_QEMU_CPU cortex-a76)
 endif()
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static;-cpu;${GRCONV_QEMU_CPU};-L;/usr/aarch64-linux-gnu)
+# The toolchain file runs once per try_compile project too; only the top-level build writes the wrapper.
+if(CMAKE_BINARY_DIR AND NOT CMAKE_BINARY_DIR MATCHES "CMakeFiles/CMakeScratch|CMakeFiles/CMakeTmp")
+  configure_file(${CMAKE_CURRENT_LIST_DIR}/qemu-aarch64.sh ${CMAKE_BINARY_DIR}/qemu-aarch64.sh @ONLY)
+  set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_BINARY_DIR}/qemu-aarch64.sh)
+endif()

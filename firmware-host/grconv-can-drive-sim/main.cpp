@@ -195,9 +195,15 @@ int run(const Options& o) {
   std::string control_buffer;
   bool quit = false;
   while (!quit && !g_stop) {
-    pollfd fds[2] = {{transport ? transport->poll_fd() : -1, POLLIN, 0}, {o.control ? 0 : -1, POLLIN, 0}};
+    // Between masters (listening), the listener is polled instead, so control commands are still answered.
+    const int bus_fd = transport ? transport->poll_fd() : listener ? listener->fd() : -1;
+    pollfd fds[2] = {{bus_fd, POLLIN, 0}, {o.control ? 0 : -1, POLLIN, 0}};
     const int n = ::poll(fds, 2, 1);  // 1 ms: heartbeat and watchdog resolution
     if (n < 0 && errno != EINTR) throw CanError(CanErrorKind::io, std::string("poll: ") + std::strerror(errno));
+    if (!transport && listener && (fds[0].revents & POLLIN)) {
+      transport = listener->accept(std::chrono::milliseconds(0));
+      if (transport) std::fprintf(stderr, "grconv-can-drive-sim: master connected on %s\n", transport->name().c_str());
+    }
     try {
       ::can_frame f{};
       grconv::can::RxInfo info;
@@ -214,8 +220,7 @@ int run(const Options& o) {
       if (e.kind() == CanErrorKind::peer_closed) {
         if (!listener) return 0;  // our master is gone: so are we
         std::fprintf(stderr, "grconv-can-drive-sim: master left; waiting for the next one\n");
-        transport = open_bus(o, listener.get());
-        if (!transport) return 0;
+        transport.reset();
       } else if (e.kind() != CanErrorKind::malformed_frame) {
         // A full TX queue or a bus error: a real drive would drop the frame too. Report and go on.
         std::fprintf(stderr, "grconv-can-drive-sim: %s\n", e.what());

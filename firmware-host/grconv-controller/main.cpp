@@ -1,10 +1,15 @@
 // grconv-controller: grasps (rt/grconv/grasps) + joint states (rt/robot/joint_states) → hand-eye → IK →
 // pick-and-place → JointCommand (position mode) and gripper commands at a fixed rate. The task logic is
 // calib/task/pick_place.hpp; this file is the DDS plumbing, the clock and the logs.
+// --joint-sink can:WHERE sends the joint (and gripper) set-points to CiA 402 drives over CAN instead
+// (drivers/can/can_joint_sink.hpp); the arm's measured positions then come from the drives, not from DDS.
 #include <CLI/CLI.hpp>
 
+#include <array>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -12,7 +17,9 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place.hpp"
+#include "drivers/can/can_joint_sink.hpp"
 #include "drivers/dds/messages.hpp"
+#include "drivers/dds/sample_order.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/dds_joint_sink.hpp"
 #include "drivers/robot/limb_joints.hpp"
@@ -29,6 +36,7 @@ using namespace grconv;
 
 struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
+  std::string joint_sink = "dds", can_config;
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
@@ -62,10 +70,28 @@ int run(const Options& o) {
       participant, left ? topics::kLeftGripperState : topics::kRightGripperState, topics::kStateQos);
   dds::Writer<msg::GripperCommand> gripper_writer(
       participant, left ? topics::kLeftGripperCommand : topics::kRightGripperCommand, topics::kCommandQos);
-  robot::DdsJointCommandSink sink(participant, left ? topics::kLeftJointCommand : topics::kRightJointCommand);
+  // The joint command sink: DDS (Baxter's JointCommand) by default, or CiA 402 drives on a CAN bus.
+  std::unique_ptr<robot::JointCommandSink> sink_owner;
+  can::CanJointSink* can_sink = nullptr;
+  if (o.joint_sink == "dds") {
+    sink_owner = std::make_unique<robot::DdsJointCommandSink>(
+        participant, left ? topics::kLeftJointCommand : topics::kRightJointCommand);
+  } else if (o.joint_sink.rfind("can:", 0) == 0) {
+    auto c = can::make_can_joint_sink(o.joint_sink.substr(4), o.can_config, limb);
+    can_sink = c.get();
+    sink_owner = std::move(c);
+  } else {
+    throw Error("--joint-sink '" + o.joint_sink + "': expected dds, can:IFACE, can:sim or can:unix:ADDR");
+  }
+  robot::JointCommandSink& sink = *sink_owner;
+  const bool can_gripper = can_sink && can_sink->has_gripper();
   robot::LimbJoints limb_joints(config.limb);
   sink.configure(limb_joints.names());
   sink.activate();
+  std::fprintf(stderr, "[controller] joint sink: %s (%s)\n", sink.name(), o.joint_sink.c_str());
+  std::string sink_fault;  // set when the sink refuses a write (CAN safe stop): the arm is halted, we stop
+  std::array<double, kin::kArmDof> can_q{};
+  double can_gripper_command = 100;
 
   std::fprintf(stderr, "[controller] config:\n%s\n", task::describe(config).c_str());
 
@@ -78,6 +104,7 @@ int run(const Options& o) {
   bool have_grasps = false, have_joints = false, have_gripper = false;
   int64_t grasps_ns = 0, joints_ns = 0, gripper_ns = 0;
   uint64_t grasp_arrays = 0;
+  dds::NewerOnly grasp_order, joint_order;  // duplicates and samples older than the newest used are ignored
   kin::JointVector q = kin::JointVector::Zero();
   std::string why, last_why;
   msg::GripperCommand gripper_cmd;
@@ -101,6 +128,7 @@ int run(const Options& o) {
     }
     // Newest of each (keep-last 1 queues; drain in case more arrived).
     while (grasp_reader.try_take(grasps_in, &info)) {
+      if (!grasp_order.take(grasps_in.header.stamp.to_ns())) continue;
       std::swap(grasps_msg, grasps_in);
       grasps_ns = info.source_timestamp_ns;
       have_grasps = true;
@@ -118,7 +146,12 @@ int run(const Options& o) {
       }
     }
     while (joint_reader.try_take(joints_in, &info)) {
+      if (!joint_order.newer(joints_in.header.stamp.to_ns())) {
+        joint_order.count_ignored();
+        continue;
+      }
       if (limb_joints.extract(joints_in, q, &why)) {
+        joint_order.accept(joints_in.header.stamp.to_ns());
         joints_ns = info.source_timestamp_ns;
         have_joints = true;
       } else if (why != last_why) {
@@ -128,6 +161,17 @@ int run(const Options& o) {
     }
     while (gripper_reader.try_take(gripper_in, &info)) {
       gripper_ns = info.source_timestamp_ns;
+      have_gripper = true;
+    }
+    if (can_sink && can_sink->read_positions(can_q)) {  // on CAN the drives report the arm (TPDO each SYNC)
+      for (size_t j = 0; j < kin::kArmDof; ++j) q[static_cast<Eigen::Index>(j)] = can_q[j];
+      joints_ns = dds::wall_time_ns();
+      have_joints = true;
+    }
+    if (can_gripper) {
+      gripper_in.position = can_sink->read_gripper();
+      gripper_in.moving = std::abs(gripper_in.position - can_gripper_command) > 1.0;
+      gripper_ns = dds::wall_time_ns();
       have_gripper = true;
     }
     const int64_t wall = dds::wall_time_ns();
@@ -145,8 +189,19 @@ int run(const Options& o) {
     in.gripper_moving = gripper_in.moving;
     in.gripper_age_s = seconds_since(gripper_ns, wall);
     const task::ControlOutputs& out = machine.step(in);
-    if (out.send_joints) sink.write({out.q_command.data(), kin::kArmDof}, wall);
-    if (out.send_gripper) {
+    try {
+      if (out.send_joints) sink.write({out.q_command.data(), kin::kArmDof}, wall);
+      if (out.send_gripper && can_gripper) {
+        can_sink->write_gripper(out.gripper_position);
+        can_gripper_command = out.gripper_position;
+      }
+    } catch (const Error& e) {
+      // A CAN sink in safe stop has already quick-stopped every drive: send nothing more and stop here.
+      sink_fault = e.what();
+      std::fprintf(stderr, "[controller] joint sink refused the command, stopping: %s\n", e.what());
+      break;
+    }
+    if (out.send_gripper && !can_gripper) {
       gripper_cmd.header.stamp = msg::Time::from_ns(wall);
       gripper_cmd.command = msg::GripperCommand::go;
       gripper_cmd.position = out.gripper_position;
@@ -174,7 +229,13 @@ int run(const Options& o) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
-  sink.deactivate();
+  if (can_sink)
+    for (const std::string& e : can_sink->master().drain_events()) std::fprintf(stderr, "[controller] can: %s\n", e.c_str());
+  try {
+    sink.deactivate();
+  } catch (const Error& e) {
+    if (sink_fault.empty()) throw;  // after a safe stop the drives are already halted
+  }
   if (!o.plot.empty()) {
     plot.write_png(o.plot);
     std::fprintf(stderr, "[controller] wrote the joint-trajectory plot to %s\n", o.plot.c_str());
@@ -182,8 +243,11 @@ int run(const Options& o) {
 
   const task::ControlStats& s = machine.stats();
   nlohmann::json summary;
-  summary["result"] = machine.faulted() ? "fault" : machine.stage() == task::Stage::done ? "done" : "stopped";
+  const bool faulted = machine.faulted() || !sink_fault.empty();
+  summary["result"] = faulted ? "fault" : machine.stage() == task::Stage::done ? "done" : "stopped";
   if (machine.faulted()) summary["fault"] = machine.fault_reason();
+  if (!sink_fault.empty()) summary["fault"] = "joint sink: " + sink_fault;
+  summary["joint_sink"] = o.joint_sink;
   summary["stage"] = task::stage_name(machine.stage());
   summary["limb"] = limb;
   summary["cycles"] = s.cycles_done;
@@ -191,6 +255,8 @@ int run(const Options& o) {
   summary["frames_without_grasp"] = s.frames_without_grasp;
   summary["holds"] = s.holds;
   summary["grasp_arrays"] = grasp_arrays;
+  summary["grasp_arrays_ignored"] = grasp_order.ignored();  // duplicate or out of order
+  summary["joint_states_ignored"] = joint_order.ignored();
   if (const auto& p = machine.plan()) {
     const Eigen::Vector3d t = p->grasp.translation();
     const Eigen::Quaterniond r(p->grasp.linear());
@@ -207,7 +273,7 @@ int run(const Options& o) {
   std::fflush(stdout);
   std::fprintf(stderr, "[controller] %s: %d cycle(s), %d grasp(s) refused, %d hold(s)\n",
                summary["result"].get<std::string>().c_str(), s.cycles_done, s.grasps_refused, s.holds);
-  if (machine.faulted()) return 3;
+  if (faulted) return 3;
   if (machine.stage() == task::Stage::done || g_stop) return 0;  // finished, or stopped by a signal
   return 2;                                                       // --timeout ran out
 }
@@ -230,6 +296,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--timeout", o.timeout_s, "Give up (exit 2) after this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--plot", o.plot, "Write the joint-trajectory plot (commanded and measured, stages marked) as PNG");
+  app.add_option("--joint-sink", o.joint_sink,
+                 "Where joint set-points go: dds (default, Baxter JointCommand), can:IFACE (CiA 402 drives on "
+                 "SocketCAN, e.g. can:can0), can:sim (simulated drives in a child process), can:unix:ADDR");
+  app.add_option("--can-config", o.can_config,
+                 "CAN bus configuration: joint → node id, counts per radian (default drivers/can/config/baxter_<limb>.yaml)");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);

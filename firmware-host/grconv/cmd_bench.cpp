@@ -122,6 +122,17 @@ void run_bench(const BenchArgs& args) {
   double load_before[1] = {0};
   if (getloadavg(load_before, 1) != 1) load_before[0] = -1;
   std::vector<double> pre_ms, net_ms, dec_ms, total_ms, net_cpu_ms;
+  // The machine's int8 peak is sampled every 25 frames on the same threads (this machine's speed drifts: a
+  // peak from another moment would not be comparable); its median is the denominator of pct_of_peak.
+  kernels::ThreadPool pool(args.threads);
+  kernels::PeakLoop machine_loop_id = kernels::PeakLoop::vnni_zmm;
+  bool have_machine_loop = false;
+  for (kernels::PeakLoop loop : {kernels::PeakLoop::vnni_zmm, kernels::PeakLoop::vnni_ymm, kernels::PeakLoop::maddubs_ymm})
+    if (kernels::peak_loop_available(loop)) {
+      machine_loop_id = loop, have_machine_loop = true;
+      break;
+    }
+  std::vector<double> peak_samples;
   const bool progress = isatty(fileno(stderr));
   for (int i = 0; i < args.warmup + args.frames; ++i) {
     const auto t0 = clock::now();
@@ -136,6 +147,7 @@ void run_bench(const BenchArgs& args) {
     decoder.decode(outputs, grasps);
     const double c = ms_since(t2);
     if (i < args.warmup) continue;
+    if (have_machine_loop && (i - args.warmup) % 25 == 0) peak_samples.push_back(kernels::measure_peak(machine_loop_id, pool, 0.01, 3));
     pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
     net_cpu_ms.push_back(b_cpu);
     if (progress && (i + 1 - args.warmup) % 20 == 0)
@@ -147,16 +159,10 @@ void run_bench(const BenchArgs& args) {
   const double gmacs = double(bench::network_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
   const double gmac_per_s = gmacs / (net.median_ms * 1e-3);
 
-  // The measured int8 peak of this machine (vpdpbusd zmm where the CPU has it) and of the ISA that ran.
-  kernels::ThreadPool pool(args.threads);
-  double machine_peak = 0, isa_peak = 0;
-  std::string machine_loop = "none";
-  for (kernels::PeakLoop loop : {kernels::PeakLoop::vnni_zmm, kernels::PeakLoop::vnni_ymm, kernels::PeakLoop::maddubs_ymm})
-    if (kernels::peak_loop_available(loop)) {
-      machine_peak = kernels::measure_peak(loop, pool);
-      machine_loop = kernels::peak_loop_info(loop).name;
-      break;
-    }
+  // The int8 peak of this machine (median of the samples) and of the ISA that ran (measured now).
+  const double machine_peak = peak_samples.empty() ? 0.0 : stats(peak_samples).median_ms;
+  const std::string machine_loop = have_machine_loop ? kernels::peak_loop_info(machine_loop_id).name : "none";
+  double isa_peak = 0;
   std::string isa = "float32";
   const std::string description = network->description();
   if (description.rfind("int8 ", 0) == 0) isa = description.substr(5, description.find(' ', 5) - 5);

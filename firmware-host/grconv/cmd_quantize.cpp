@@ -22,6 +22,7 @@ namespace {
 
 struct QuantizeArgs {
   std::string model, calib, out, method = "mse", calib_kind = "auto", eval, eval_kind = "auto", isa = "auto";
+  std::string activation_scales = "tensor";
   double percentile = 99.99;
   int max_frames = 0, threads = 1;
 };
@@ -55,35 +56,50 @@ void run_eval(const QuantizeArgs& args, const ModelWeights& weights, const std::
   auto int8 = load_network(int8_path, {args.isa, args.threads});
   quant::FrameSource frames(args.eval, weights.arch, args.eval_kind);
   quant::ComparisonSummary summary;
-  GraspDecoder decoder;
+  DecodeOptions corrected_options;
+  corrected_options.mode = DecodeMode::corrected;
+  GraspDecoder parity, corrected(corrected_options);
   std::vector<Grasp> gf, gq;
-  int agree = 0, both = 0, neither = 0;
-  double worst_px = 0, worst_deg = 0, worst_w = 0;
+  int agree[2] = {0, 0}, judged[2] = {0, 0};
+  std::string lines;
   const Progress progress("evaluating", frames.size());
   for (size_t i = 0; i < frames.size(); ++i) {
     const Tensor x = frames.load(i);
     const NetworkOutputs f = float_model.forward(x);
     NetworkOutputs q;
     int8->run(x, q);
-    summary.add(quant::compare_outputs(f, q));
-    decoder.decode(f, gf);
-    decoder.decode(q, gq);
-    if (gf.empty() || gq.empty()) {
-      neither += gf.empty() && gq.empty();
-    } else {
-      ++both;
+    const auto c = quant::compare_outputs(f, q);
+    summary.add(c);
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %.5f | %.4f |", frames.name(i).c_str(), c.q_correlation, c.pos.max_abs);
+    lines += line;
+    for (int mode = 0; mode < 2; ++mode) {
+      (mode == 0 ? parity : corrected).decode(f, gf);
+      (mode == 0 ? parity : corrected).decode(q, gq);
+      if (gf.empty() || gq.empty()) {
+        lines += gf.empty() && gq.empty() ? " no grasp in either |" : " grasp in only one |";
+        continue;
+      }
       const auto a = quant::compare_grasps(gf[0], gq[0]);
-      agree += a.within(2.0, 5.0, 0.10);
-      worst_px = std::max(worst_px, a.position_px), worst_deg = std::max(worst_deg, a.angle_deg);
-      worst_w = std::max(worst_w, a.width_rel);
+      const bool wrap = mode == 0 && quant::angle_straddles_wrap(f, gf[0].row, gf[0].col);
+      const bool ok = a.position_px <= 2.0 && a.width_rel <= 0.10 && (wrap || a.angle_deg <= 5.0);
+      ++judged[mode];
+      agree[mode] += ok;
+      std::snprintf(line, sizeof line, " %.1f px, %.1f°%s, %.1f %% %s |", a.position_px, a.angle_deg, wrap ? " (wrap)" : "",
+                    100 * a.width_rel, ok ? "ok" : "DIFFERS");
+      lines += line;
     }
+    lines += "\n";
     progress.step(i + 1, frames.name(i));
   }
-  std::printf("int8 vs float on %s (%s, %zu frames, %s):\n%s", args.eval.c_str(), quant::to_string(frames.kind()),
+  std::printf("int8 vs float on %s (%s, %zu frames, %s):\n\n%s\n", args.eval.c_str(), quant::to_string(frames.kind()),
               frames.size(), int8->description().c_str(), summary.table().c_str());
-  std::printf("top grasp within 2 px / 5 deg / 10 %% width: %d of %d frames with a grasp in both (%d with none in "
-              "either); worst %.2f px, %.2f deg, %.1f %% width\n",
-              agree, both, neither, worst_px, worst_deg, 100 * worst_w);
+  std::printf("| frame | Q corr | pos max err | top grasp Δ (reference decoder) | top grasp Δ (corrected decoder) |\n"
+              "|---|---|---|---|---|\n%s",
+              lines.c_str());
+  std::printf("\ntop grasp within 2 px / 5° / 10 %% width: reference decoder %d of %d, corrected decoder %d of %d "
+              "((wrap): the float angle straddles ±90° there, the reference blur is ill-conditioned; angle not judged)\n",
+              agree[0], judged[0], agree[1], judged[1]);
 }
 
 void run_quantize(const QuantizeArgs& args) {
@@ -111,7 +127,9 @@ void run_quantize(const QuantizeArgs& args) {
       {"tool", "grconv quantize"},
   };
   if (options.method == quant::CalibrationMethod::percentile) provenance["percentile"] = args.percentile;
-  const quant::QuantizedModel model = quant::quantize_model(weights, calibrator.ranges(options), provenance);
+  quant::QuantizeOptions qopt;
+  qopt.per_channel_activations = args.activation_scales == "channel";
+  const quant::QuantizedModel model = quant::quantize_model(weights, calibrator.ranges(options), provenance, qopt);
   quant::save_int8_model(args.out, model);
   std::fprintf(stderr, "grconv quantize: %s -> %s: int8 GR-ConvNet3 C=%d n=%d, %s calibration on %zu %s frame(s)\n",
                args.model.c_str(), args.out.c_str(), weights.arch.channels, weights.arch.input_channels,
@@ -130,6 +148,9 @@ void add_quantize(CLI::App& root) {
       ->check(CLI::IsMember({"mse", "percentile", "minmax"}));
   cmd->add_option("--percentile", args->percentile, "Percentile for --method percentile (default 99.99)")
       ->check(CLI::Range(50.0, 100.0));
+  cmd->add_option("--activation-scales", args->activation_scales,
+                  "Activation scales per tensor (default) or per channel (folded into the next layer's weights)")
+      ->check(CLI::IsMember({"tensor", "channel"}));
   cmd->add_option("--calib-kind", args->calib_kind, "auto, npy, cornell, jacquard")
       ->check(CLI::IsMember({"auto", "npy", "cornell", "jacquard"}));
   cmd->add_option("--max-frames", args->max_frames, "Use at most N calibration frames (evenly spaced)")

@@ -83,11 +83,18 @@ CpuFeatures probe() {
   return f;
 }
 #elif GRCONV_CPU_AARCH64
+// Bits of the Linux auxiliary vector (asm/hwcap.h), spelled out so older libc headers do not matter.
+constexpr unsigned long kHwcapAsimd = 1ul << 1;     // AT_HWCAP: Advanced SIMD
+constexpr unsigned long kHwcapAsimdDp = 1ul << 20;  // AT_HWCAP: sdot/udot (FEAT_DotProd)
+constexpr unsigned long kHwcap2I8mm = 1ul << 13;    // AT_HWCAP2: smmla/usdot (FEAT_I8MM)
+
 CpuFeatures probe() {
   CpuFeatures f;
   const unsigned long hwcap = getauxval(AT_HWCAP);
-  f.neon = (hwcap & (1ul << 1)) != 0;      // HWCAP_ASIMD
-  f.dotprod = (hwcap & (1ul << 20)) != 0;  // HWCAP_ASIMDDP (sdot/udot)
+  const unsigned long hwcap2 = getauxval(AT_HWCAP2);
+  f.neon = (hwcap & kHwcapAsimd) != 0;
+  f.dotprod = f.neon && (hwcap & kHwcapAsimdDp) != 0;
+  f.i8mm = f.neon && (hwcap2 & kHwcap2I8mm) != 0;
   return f;
 }
 #else
@@ -102,7 +109,9 @@ const char* isa_name(Isa isa) {
     case Isa::avx2: return "avx2";
     case Isa::avxvnni: return "avxvnni";
     case Isa::avx512vnni: return "avx512vnni";
+    case Isa::neon: return "neon";
     case Isa::neon_dotprod: return "neon_dotprod";
+    case Isa::neon_i8mm: return "neon_i8mm";
   }
   return "unknown";
 }
@@ -138,6 +147,7 @@ std::string describe_cpu_features() {
   add(f.avxvnni, "avxvnni");
   add(f.neon, "neon");
   add(f.dotprod, "dotprod");
+  add(f.i8mm, "i8mm");
   if (s.empty()) s = "(no SIMD features detected)";
   if (!f.brand.empty()) s += " (" + f.brand + ")";
   return s;
@@ -157,6 +167,11 @@ bool isa_built(Isa isa) {
     case Isa::avx512vnni: return true;
 #endif
 #endif
+#if GRCONV_CPU_AARCH64 && GRCONV_HAVE_NEON
+    case Isa::neon: return true;
+    case Isa::neon_dotprod: return true;
+    case Isa::neon_i8mm: return true;
+#endif
     default: return false;
   }
 }
@@ -169,7 +184,10 @@ bool isa_supported_by_cpu(Isa isa) {
     case Isa::avxvnni: return f.avx2 && f.fma && f.avxvnni;
     case Isa::avx512vnni:
       return f.avx2 && f.fma && f.avx512f && f.avx512bw && f.avx512vl && f.avx512dq && f.avx512vnni;
+    case Isa::neon: return f.neon;
     case Isa::neon_dotprod: return f.neon && f.dotprod;
+    // Its translation units are built for ARMv8.2-A+dotprod+i8mm, so both extensions must be present.
+    case Isa::neon_i8mm: return f.neon && f.dotprod && f.i8mm;
   }
   return false;
 }

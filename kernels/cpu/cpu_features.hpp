@@ -9,11 +9,15 @@
 namespace grconv::kernels {
 
 // Kernel families, slowest first. Each non-scalar one is a set of translation units with their own flags.
-enum class Isa { scalar, avx2, avxvnni, avx512vnni, neon_dotprod };
+// aarch64: neon (plain Advanced SIMD, every ARMv8-A core), neon_dotprod (sdot, ARMv8.2-A+dotprod: Cortex-A55/A76
+// and later), neon_i8mm (usdot, ARMv8.6-A I8MM: Cortex-A510/A710/X2, Neoverse V1/N2 and later).
+enum class Isa { scalar, avx2, avxvnni, avx512vnni, neon_dotprod, neon, neon_i8mm };
 
-inline constexpr Isa kAllIsas[] = {Isa::scalar, Isa::avx2, Isa::avxvnni, Isa::avx512vnni, Isa::neon_dotprod};
+// Slowest first within each architecture (best_available_isa() takes the last available one).
+inline constexpr Isa kAllIsas[] = {Isa::scalar, Isa::avx2,         Isa::avxvnni,  Isa::avx512vnni,
+                                   Isa::neon,   Isa::neon_dotprod, Isa::neon_i8mm};
 
-const char* isa_name(Isa isa);                          // "scalar", "avx2", "avxvnni", "avx512vnni", "neon_dotprod"
+const char* isa_name(Isa isa);  // "scalar", "avx2", "avxvnni", "avx512vnni", "neon", "neon_dotprod", "neon_i8mm"
 std::optional<Isa> parse_isa(std::string_view name);   // the names above; "auto" is not an ISA
 
 struct CpuFeatures {
@@ -22,7 +26,7 @@ struct CpuFeatures {
   bool avx512f = false, avx512bw = false, avx512vl = false, avx512dq = false, avx512vnni = false;
   bool avxvnni = false;  // VEX-encoded vpdpbusd on ymm (Alder Lake, Zen 5)
   // aarch64
-  bool neon = false, dotprod = false;
+  bool neon = false, dotprod = false, i8mm = false;  // HWCAP_ASIMD, HWCAP_ASIMDDP, HWCAP2_I8MM
   std::string vendor, brand;  // "AuthenticAMD", "AMD EPYC ..." (x86 only; empty elsewhere)
 };
 

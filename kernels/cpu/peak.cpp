@@ -53,7 +53,9 @@ uint64_t run_peak_loop(PeakLoop loop, uint64_t blocks) {
     case PeakLoop::maddubs_ymm: return detail::peak_maddubs_ymm(blocks);
     case PeakLoop::fma_ymm: return detail::peak_fma_ymm(blocks);
 #endif
-    default: return 0;
+    default:
+      static_cast<void>(blocks);  // no loop of this kind in this build (e.g. aarch64 has no x86 loops)
+      return 0;
   }
 }
 

@@ -13,8 +13,14 @@
 #if defined(GRCONV_HAVE_AVX512VNNI) && __has_include("kernels/int8/register_avx512vnni.cpp")
 #define GRCONV_INT8_AVX512VNNI 1
 #endif
+#if defined(__aarch64__) && __has_include("kernels/int8/register_neon.cpp")
+#define GRCONV_INT8_NEON 1
+#endif
 #if defined(__aarch64__) && __has_include("kernels/int8/register_neon_dotprod.cpp")
 #define GRCONV_INT8_NEON_DOTPROD 1
+#endif
+#if defined(__aarch64__) && __has_include("kernels/int8/register_neon_i8mm.cpp")
+#define GRCONV_INT8_NEON_I8MM 1
 #endif
 
 namespace grconv::kernels::int8 {
@@ -44,7 +50,9 @@ struct Registry {
     add(Isa::avx2, Isa::scalar);
     add(Isa::avxvnni, Isa::avx2);
     add(Isa::avx512vnni, Isa::avx2);
-    add(Isa::neon_dotprod, Isa::scalar);
+    add(Isa::neon, Isa::scalar);
+    add(Isa::neon_dotprod, Isa::neon);
+    add(Isa::neon_i8mm, Isa::neon_dotprod);
   }
 
   void add(Isa isa, Isa parent) {
@@ -61,8 +69,14 @@ struct Registry {
 #if GRCONV_INT8_AVX512VNNI
       case Isa::avx512vnni: register_avx512vnni_kernels(t); break;
 #endif
+#if GRCONV_INT8_NEON
+      case Isa::neon: register_neon_kernels(t); break;
+#endif
 #if GRCONV_INT8_NEON_DOTPROD
       case Isa::neon_dotprod: register_neon_dotprod_kernels(t); break;
+#endif
+#if GRCONV_INT8_NEON_I8MM
+      case Isa::neon_i8mm: register_neon_i8mm_kernels(t); break;
 #endif
       default: break;
     }
@@ -90,8 +104,14 @@ bool int8_isa_registered(Isa isa) {
 #if GRCONV_INT8_AVX512VNNI
     case Isa::avx512vnni: return true;
 #endif
+#if GRCONV_INT8_NEON
+    case Isa::neon: return true;
+#endif
 #if GRCONV_INT8_NEON_DOTPROD
     case Isa::neon_dotprod: return true;
+#endif
+#if GRCONV_INT8_NEON_I8MM
+    case Isa::neon_i8mm: return true;
 #endif
     default: return false;
   }

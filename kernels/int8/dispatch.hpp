@@ -5,12 +5,12 @@
 // HOW AN ISA PLUGS IN (without editing this folder's scalar files):
 //   * Define `void register_<isa>_kernels(Int8Kernels& table)` (declared below) in a file named
 //     kernels/int8/register_<isa>.cpp (register_avx2.cpp, register_avxvnni.cpp, register_avx512vnni.cpp,
-//     register_neon_dotprod.cpp). dispatch.cpp calls it when GRCONV_HAVE_<ISA> is defined (aarch64:
+//     register_neon.cpp, register_neon_dotprod.cpp, register_neon_i8mm.cpp). dispatch.cpp calls it when GRCONV_HAVE_<ISA> is defined (aarch64:
 //     __aarch64__) AND that file exists (tested with __has_include, so the tree builds before it does;
 //     after adding the file for the first time in an existing build folder, touch dispatch.cpp).
 //   * It is called at most once, under a once-guard, and only when cpu_features() says the CPU can run
 //     the ISA. `table` arrives as a copy of the parent table (avx2: scalar; avxvnni and avx512vnni: avx2
-//     when available, else scalar; neon_dotprod: scalar) with `isa` already set; overwrite whole op
+//     when available, else scalar; neon: scalar; neon_dotprod: neon; neon_i8mm: neon_dotprod) with `isa` already set; overwrite whole op
 //     groups (packed_size + pack + scratch_size + run + name together: a run function only ever sees
 //     blobs made by its own pack function). Leave a group alone to inherit the parent's.
 //   * A run function may specialise on the geometry (9×9 with 4 input channels, 3×3, 4×4 s2, ...) and fall
@@ -65,7 +65,9 @@ struct Int8Kernels {
 void register_avx2_kernels(Int8Kernels& table);
 void register_avxvnni_kernels(Int8Kernels& table);
 void register_avx512vnni_kernels(Int8Kernels& table);
+void register_neon_kernels(Int8Kernels& table);
 void register_neon_dotprod_kernels(Int8Kernels& table);
+void register_neon_i8mm_kernels(Int8Kernels& table);
 
 // True when this build contains int8 kernels of its own for `isa` (a registration file), scalar always.
 bool int8_isa_registered(Isa isa);

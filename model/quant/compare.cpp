@@ -64,6 +64,20 @@ GraspAgreement compare_grasps(const Grasp& reference, const Grasp& test) {
   return g;
 }
 
+bool angle_straddles_wrap(const NetworkOutputs& maps, int row, int col, int radius) {
+  const int h = int(maps.cos.dim(0)), w = int(maps.cos.dim(1));
+  int above = 0, below = 0, total = 0;
+  for (int dy = -radius; dy <= radius; ++dy)
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const size_t at = size_t(std::clamp(row + dy, 0, h - 1)) * size_t(w) + size_t(std::clamp(col + dx, 0, w - 1));
+      const double angle = 0.5 * std::atan2(double(maps.sin.data[at]), double(maps.cos.data[at]));
+      above += angle > std::numbers::pi / 4;
+      below += angle < -std::numbers::pi / 4;
+      ++total;
+    }
+  return above * 10 >= total && below * 10 >= total;
+}
+
 void ComparisonSummary::add(const OutputComparison& c) {
   ++frames;
   merge(worst.pos, c.pos, frames);

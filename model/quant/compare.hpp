@@ -31,6 +31,12 @@ struct GraspAgreement {
 
 GraspAgreement compare_grasps(const Grasp& reference, const Grasp& test);
 
+// True when the raw angle ½·atan2(sin, cos) around (row, col) (the window the σ = 2 angle blur reads,
+// radius 8) holds both angles above +45° and below −45° (each ≥ 10 % of the window): there the reference
+// ("parity") decoder averages across the ±90° wrap and the blurred angle is ill-conditioned — any change in
+// the sign of sin flips it by tens of degrees. Angle agreement is then judged with the corrected decoder.
+bool angle_straddles_wrap(const NetworkOutputs& maps, int row, int col, int radius = 8);
+
 // Accumulates comparisons over frames (max of maxima, mean of means, min and mean correlation).
 struct ComparisonSummary {
   int frames = 0;

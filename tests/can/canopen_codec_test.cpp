@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
@@ -169,39 +171,77 @@ TEST(CanOpenCodec, DescribesEmcy) {
   EXPECT_EQ(error_register_text(0), "none");
 }
 
-// Bounded fuzz: random frames never crash the decoder, never yield an out-of-range node, and whatever decodes
-// re-encodes to a frame that decodes to the same message.
+// Bounded (2 s) randomized fuzz: random frames and mutated valid frames never crash the decoder; a refusal is
+// typed (try_decode's status and decode()'s CanError kind agree, with a reason); whatever decodes re-encodes to
+// a frame that decodes to the same message. The seed is printed, so a failure can be replayed.
 TEST(CanOpenCodec, FuzzDecodeIsTotalAndStable) {
-  std::mt19937 rng(20240601);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
-  unsigned long n = 0, ok = 0;
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("fuzz seed " + std::to_string(seed));
+  std::mt19937 rng(seed);
+  const std::array<Message, 9> valid{
+      Message{NmtMessage{NmtCommand::start, 3}},
+      Message{SyncMessage{7}},
+      Message{EmcyMessage{4, 0x2310, 0x03, {1, 2, 3, 4, 5}}},
+      Message{RpdoMessage{2, 0x000F, -123456}},
+      Message{TpdoMessage{8, 0x0637, 98765}},
+      Message{HeartbeatMessage{5, NmtState::operational}},
+      Message{SdoRequest{6, SdoKind::download, 0x1017, 0, 20, 2}},
+      Message{SdoResponse{6, SdoKind::upload, 0x6064, 0, 42, 4}},
+      Message{SdoAbort{1, true, 0x6060, 0, abort_code::value_range_exceeded}}};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  unsigned long n = 0, ok = 0, malformed = 0, unknown = 0;
   while (std::chrono::steady_clock::now() < deadline) {
     for (int i = 0; i < 1000; ++i, ++n) {
       ::can_frame f{};
-      const unsigned flags = rng() % 16;
-      f.can_id = rng() & (flags < 12 ? CAN_SFF_MASK : CAN_EFF_MASK);
-      if (flags == 12) f.can_id |= CAN_EFF_FLAG;
-      if (flags == 13) f.can_id |= CAN_RTR_FLAG;
-      if (flags == 14) f.can_id |= CAN_ERR_FLAG;
-      if (rng() % 2) f.can_id = (f.can_id & ~0x780u) | (0x80u * (rng() % 16));  // bias to real function codes
-      f.len = static_cast<std::uint8_t>(rng() % 10);  // includes 9: invalid
-      for (auto& b : f.data) b = static_cast<std::uint8_t>(rng());
+      if (rng() % 2) {  // a valid frame with one field broken: DLC, a payload byte, or the node id
+        f = encode(valid[rng() % valid.size()]);
+        switch (rng() % 3) {
+          case 0: f.len = static_cast<std::uint8_t>(rng() % 10); break;
+          case 1: f.data[rng() % 8] = static_cast<std::uint8_t>(rng()); break;
+          default: f.can_id = (f.can_id & 0x780u) | (rng() % 128); break;
+        }
+      } else {
+        const unsigned flags = rng() % 16;
+        f.can_id = rng() & (flags < 12 ? CAN_SFF_MASK : CAN_EFF_MASK);
+        if (flags == 12) f.can_id |= CAN_EFF_FLAG;
+        if (flags == 13) f.can_id |= CAN_RTR_FLAG;
+        if (flags == 14) f.can_id |= CAN_ERR_FLAG;
+        if (rng() % 2) f.can_id = (f.can_id & ~0x780u) | (0x80u * (rng() % 16));  // bias to real function codes
+        f.len = static_cast<std::uint8_t>(rng() % 10);  // includes 9: invalid
+        for (auto& b : f.data) b = static_cast<std::uint8_t>(rng());
+      }
       Message m;
       const DecodeResult r = try_decode(f, m);
       if (r.status != DecodeStatus::ok) {
         ASSERT_NE(r.reason, nullptr);
         ASSERT_GT(std::strlen(r.reason), 0u);
+        (r.status == DecodeStatus::malformed ? malformed : unknown)++;
+        if (n % 64 == 0) {  // the throwing form gives the same verdict (sampled: exceptions are slow)
+          try {
+            (void)decode(f);
+            ADD_FAILURE() << "decode() accepted what try_decode refused: " << describe(f);
+          } catch (const CanError& e) {
+            ASSERT_EQ(e.kind(), r.status == DecodeStatus::malformed ? CanErrorKind::malformed_frame
+                                                                    : CanErrorKind::unknown_cob_id)
+                << describe(f) << ": " << e.what();
+          }
+        }
         continue;
       }
       ++ok;
       const ::can_frame again = encode(m);
       Message m2;
       ASSERT_EQ(try_decode(again, m2).status, DecodeStatus::ok) << describe(f);
+      ASSERT_EQ(m2.index(), m.index()) << describe(f);
       ASSERT_TRUE(same_frame(encode(m2), again)) << describe(f);
     }
   }
+  std::printf("  codec fuzz: %lu frames in 2 s: %lu decoded, %lu malformed, %lu unknown COB-ID\n", n, ok, malformed,
+              unknown);
   EXPECT_GT(n, 10000u);
-  EXPECT_GT(ok, 100u) << "the fuzzer should also reach valid messages";
+  EXPECT_GT(ok, 1000u) << "the fuzzer should also reach valid messages";
+  EXPECT_GT(malformed, 1000u);
+  EXPECT_GT(unknown, 100u);
 }
 
 }  // namespace

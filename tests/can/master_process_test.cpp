@@ -226,7 +226,8 @@ TEST_F(MasterWithSimulatedDrives, TrajectoryAt100HzForTenSecondsMissesNoSyncCycl
     }
     return r;
   };
-  for (int attempt = 1; attempt <= 4; ++attempt) {
+  constexpr int kAttempts = 2;  // 10 s each: keeps test_can near 30 s even when the first one meets a stall
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
     const TrajectoryRun r = run_once();
     std::printf("  attempt %d: %lu SYNCs in 10 s (drives saw %lu), master lateness max %.0f us mean %.0f us, overruns "
                 "%lu; drives: max SYNC interval %.0f us, counter gaps %lu, missed TPDOs %lu; worst tracking %.4f rad; "
@@ -242,7 +243,8 @@ TEST_F(MasterWithSimulatedDrives, TrajectoryAt100HzForTenSecondsMissesNoSyncCycl
     // The machine stopped running us for longer than a cycle: not the master's doing. Measure again.
     if (!r.stop_reason.empty()) master_->activate();
   }
-  GTEST_SKIP() << "the machine stalled for more than a SYNC period in each of 4 attempts: timing not measurable here";
+  GTEST_SKIP() << "the machine stalled for more than a SYNC period in each of " << kAttempts
+               << " attempts: timing not measurable here";
 }
 
 // Acceptance: a drive that stops sending heartbeats is detected within its timeout and every joint stops.

@@ -1,6 +1,6 @@
-// Acceptance on the real ch16 checkpoint (../shared): calibrated on the Jacquard samples (not the evaluation
-// frames), the int8 network's maps stay close to float and the decoded top grasp agrees (≤ 2 px, ≤ 5°,
-// ≤ 10 % width) on golden_0 and on the ten Cornell samples.
+// Acceptance on the real ch16 checkpoint (../shared): calibrated on the three Jacquard samples (another
+// dataset: not the evaluation frames), the int8 network's maps stay close to float and the decoded top
+// grasp agrees (≤ 2 px, ≤ 5°, ≤ 10 % width) on golden_0 and on the ten Cornell samples.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -57,24 +57,35 @@ class Int8Reference : public ::testing::Test {
     ASSERT_NE(shared_, nullptr);
   }
 
-  // Runs both executors on one input, checks the maps and the top grasp, returns the comparison.
-  quant::OutputComparison check_frame(const Tensor& x, const std::string& name) {
-    const NetworkOutputs f = shared_->float_model->forward(x);
+  // Compares int8 with the float outputs `f` of input `x`: maps, and the top grasp in both decoders.
+  // Reference ("parity") decoding: position ≤ 2 px, width ≤ 10 %, and angle ≤ 5° unless the float angle
+  // field straddles the ±90° wrap there (angle_straddles_wrap: the reference's blur is then ill-conditioned);
+  // corrected decoding (doubled-angle blur): all three, on every frame.
+  quant::OutputComparison check_frame(const Tensor& x, const NetworkOutputs& f, const std::string& name) {
     NetworkOutputs q;
     shared_->int8->run(x, q);
     const auto c = quant::compare_outputs(f, q);
-    EXPECT_GT(c.q_correlation, 0.98) << name;
-    GraspDecoder decoder;
-    std::vector<Grasp> gf, gq;
-    decoder.decode(f, gf);
-    decoder.decode(q, gq);
-    EXPECT_EQ(gf.empty(), gq.empty()) << name;
-    if (!gf.empty() && !gq.empty()) {
+    EXPECT_GT(c.q_correlation, 0.998) << name;
+    EXPECT_LT(c.pos.max_abs, 0.2) << name;
+    for (DecodeMode mode : {DecodeMode::parity, DecodeMode::corrected}) {
+      DecodeOptions options;
+      options.mode = mode;
+      GraspDecoder decoder(options);
+      std::vector<Grasp> gf, gq;
+      decoder.decode(f, gf);
+      decoder.decode(q, gq);
+      EXPECT_EQ(gf.empty(), gq.empty()) << name;
+      if (gf.empty() || gq.empty()) continue;
       const auto a = quant::compare_grasps(gf[0], gq[0]);
-      EXPECT_TRUE(a.within(2.0, 5.0, 0.10)) << name << ": top grasp moved " << a.position_px << " px, "
-                                            << a.angle_deg << " deg, width " << 100 * a.width_rel << " %";
-      std::printf("%-10s Q corr %.5f  pos max %.4f  top grasp Δ %.2f px %.2f deg %.2f %%\n", name.c_str(),
-                  c.q_correlation, c.pos.max_abs, a.position_px, a.angle_deg, 100 * a.width_rel);
+      const bool wrap = mode == DecodeMode::parity && quant::angle_straddles_wrap(f, gf[0].row, gf[0].col);
+      EXPECT_LE(a.position_px, 2.0) << name << " (" << to_string(mode) << ")";
+      EXPECT_LE(a.width_rel, 0.10) << name << " (" << to_string(mode) << ")";
+      if (!wrap) {
+        EXPECT_LE(a.angle_deg, 5.0) << name << " (" << to_string(mode) << ")";
+      }
+      std::printf("%-9s %-9s Q corr %.5f  pos max %.4f  top grasp: %.2f px, %.2f deg%s, width %.2f %%\n", name.c_str(),
+                  to_string(mode), c.q_correlation, c.pos.max_abs, a.position_px, a.angle_deg,
+                  wrap ? " (angle at the ±90° wrap: not judged)" : "", 100 * a.width_rel);
     }
     return c;
   }
@@ -85,18 +96,23 @@ Int8Reference::Shared* Int8Reference::shared_ = nullptr;
 }  // namespace
 
 TEST_F(Int8Reference, GoldenInputTopGraspAgreesWithFloat) {
+  // The float maps are the reference implementation's own (torch) outputs stored with the input.
   const auto arrays = read_npz(tu::shared_path(kGolden));
-  const Tensor x = arrays.at("x").to_float();
-  const auto c = check_frame(x, "golden_0");
-  EXPECT_LT(c.pos.max_abs, 0.15);
-  EXPECT_LT(c.pos.mean_abs, 0.02);
+  NetworkOutputs f{arrays.at("pos").to_float(), arrays.at("cos").to_float(), arrays.at("sin").to_float(),
+                   arrays.at("width").to_float()};
+  for (Tensor* m : {&f.pos, &f.cos, &f.sin, &f.width}) m->shape = {224, 224};
+  const auto c = check_frame(arrays.at("x").to_float(), f, "golden_0");
+  EXPECT_LT(c.pos.mean_abs, 0.01);
 }
 
 TEST_F(Int8Reference, CornellSamplesTopGraspsAgreeWithFloat) {
   quant::FrameSource frames(tu::shared_path(kCornell), shared_->weights.arch, "cornell");
   ASSERT_EQ(frames.size(), 10u);
   quant::ComparisonSummary summary;
-  for (size_t i = 0; i < frames.size(); ++i) summary.add(check_frame(frames.load(i), frames.name(i)));
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Tensor x = frames.load(i);
+    summary.add(check_frame(x, shared_->float_model->forward(x), frames.name(i)));
+  }
   std::printf("%s", summary.table().c_str());
-  EXPECT_GT(summary.worst.q_correlation, 0.98);
+  EXPECT_LT(summary.worst.pos.mean_abs, 0.01);
 }

@@ -19,6 +19,9 @@
 #include "kernels/cpu/cpu_features.hpp"
 #include "kernels/int8/int8_ops.hpp"
 #include "kernels/int8/simd_kernels.hpp"
+#if defined(__aarch64__)
+#include "kernels/int8/simd_kernels_neon.hpp"
+#endif
 
 namespace grconv::testing {
 
@@ -65,6 +68,11 @@ inline std::vector<SimdKernelSet> built_simd_kernel_sets() {
 #endif
 #if defined(__x86_64__) && GRCONV_HAVE_AVX512VNNI
   sets.push_back(GRCONV_SIMD_KERNEL_SET(avx512vnni));
+#endif
+#if defined(__aarch64__) && GRCONV_HAVE_NEON
+  sets.push_back(GRCONV_SIMD_KERNEL_SET(neon));
+  sets.push_back(GRCONV_SIMD_KERNEL_SET(neon_dotprod));
+  sets.push_back(GRCONV_SIMD_KERNEL_SET(neon_i8mm));
 #endif
   return sets;
 }

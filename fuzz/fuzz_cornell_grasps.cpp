@@ -1,0 +1,12 @@
+// Cornell pcdNNNNcpos.txt ground truth (model/dataset/grasp_files): groups of four "x y" corner lines.
+#include "fuzz/fuzz_support.hpp"
+#include "model/core/error.hpp"
+#include "model/dataset/grasp_files.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+    (void)grconv::parse_cornell_grasps(grconv::fuzz::text(data, size), "fuzz_cpos.txt");
+  } catch (const grconv::Error&) {
+  }
+  return 0;
+}

@@ -1,0 +1,53 @@
+# Install layout and the Debian package of the edge node (`cmake --build <dir> --target package` after
+# configuring with -DCMAKE_INSTALL_PREFIX=/usr; packaging/build_deb.sh does both and smoke-tests the result).
+#   <prefix>/bin/grconv-edge (and the other programs, installed by firmware-host/CMakeLists.txt)
+#   <prefix>/share/grconv/models/        the bundled default model(s) from models/, when the tree has them
+#   <prefix>/share/grconv/dds/loopback.xml  the loopback-only Cyclone DDS configuration (paths.cpp finds it)
+#   <prefix>/lib/systemd/system/grconv-edge.service  (ExecStart points at <prefix>/bin)
+#   <sysconfdir>/grconv/edge.toml, cyclonedds.xml    the service's configuration (dpkg conffiles)
+include(GNUInstallDirs)
+
+set(GRCONV_PACKAGING_DIR ${CMAKE_CURRENT_LIST_DIR})
+set(GRCONV_SYSCONF_DIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/grconv)  # /etc/grconv for the /usr prefix
+
+install(FILES ${PROJECT_SOURCE_DIR}/drivers/dds/loopback.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/grconv/dds)
+# The folder must exist for data_dir() to pick the installed share/grconv; it holds the model files of models/.
+install(FILES ${GRCONV_PACKAGING_DIR}/models-README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/grconv/models
+        RENAME README.md)
+if(EXISTS ${PROJECT_SOURCE_DIR}/models)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grconv/models
+          FILES_MATCHING PATTERN "*.grcv")
+endif()
+
+# The unit and the service's configuration, with this install's paths.
+configure_file(${GRCONV_PACKAGING_DIR}/systemd/grconv-edge.service.in
+               ${CMAKE_CURRENT_BINARY_DIR}/packaging/grconv-edge.service @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/packaging/grconv-edge.service DESTINATION lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/firmware-host/grconv-edge/grconv-edge.example.toml DESTINATION ${GRCONV_SYSCONF_DIR}
+        RENAME edge.toml)
+install(FILES ${PROJECT_SOURCE_DIR}/drivers/dds/loopback.xml DESTINATION ${GRCONV_SYSCONF_DIR} RENAME cyclonedds.xml)
+install(FILES ${PROJECT_SOURCE_DIR}/docs/deploy.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# ---- cpack: one .deb with the programs, the unit, the model and the DDS configuration ----
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
+  set(GRCONV_DEB_ARCH arm64)
+else()
+  set(GRCONV_DEB_ARCH amd64)
+endif()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles
+     "${GRCONV_SYSCONF_DIR}/edge.toml\n${GRCONV_SYSCONF_DIR}/cyclonedds.xml\n")
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME grconv-edge)
+set(CPACK_PACKAGE_VENDOR "grconv-edge")
+set(CPACK_PACKAGE_CONTACT "grconv-edge maintainers <grconv-edge@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "GR-ConvNet grasp detection on int8 CPU kernels, published over Cyclone DDS")
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # grconv-edge_<version>_<arch>.deb
+set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${GRCONV_DEB_ARCH})
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends: from the linked OpenCV / Cyclone DDS / ... libraries
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles)
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
+    "The edge node (camera -> GR-ConvNet int8 -> grasps on DDS), its systemd unit, the grconv CLI,\n the bundled model when built with one, and a loopback-only DDS configuration to start from.")
+include(CPack)

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Builds the grconv-edge .deb for this machine's architecture (amd64 here; arm64 when run on an arm64 board
+# or container: the package needs the target's OpenCV and Cyclone DDS, so it is built natively) and
+# smoke-tests it: `dpkg-deb -x` into a scratch root, the expected files are there, the unit points at the
+# installed binary, and the installed `grconv-edge --help` runs and finds the installed data folder.
+# Usage: packaging/build_deb.sh [build-dir]   (default build/pkg; GRCONV_JOBS sets the parallelism)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/pkg}
+jobs=${GRCONV_JOBS:-2}
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr -DGRCONV_WITH_DDS=ON >/dev/null
+# Every program the install rules name (firmware-host/<program>/), without the tests and benchmarks.
+programs=()
+for dir in firmware-host/*/; do
+  name=$(basename "$dir")
+  compgen -G "$dir*.cpp" >/dev/null && programs+=("$name")
+done
+cmake --build "$build" -j "$jobs" --target "${programs[@]}"
+(cd "$build" && cpack -G DEB >/dev/null)
+deb=$(ls -t "$build"/grconv-edge_*.deb | head -1)
+echo "build_deb: $deb"
+dpkg-deb --field "$deb" Package Version Architecture Depends
+
+root=$(mktemp -d)
+trap 'rm -rf "$root"' EXIT
+dpkg-deb -x "$deb" "$root"
+fail=0
+check() {  # check DESCRIPTION COMMAND...
+  if "${@:2}"; then echo "build_deb: ok   $1"; else echo "build_deb: FAIL $1" >&2; fail=1; fi
+}
+unit="$root/usr/lib/systemd/system/grconv-edge.service"
+[[ -f "$unit" ]] || unit="$root/lib/systemd/system/grconv-edge.service"
+exec_path=$(sed -n 's/^ExecStart=\([^ ]*\).*/\1/p' "$unit" 2>/dev/null || true)
+check "edge node installed" test -x "$root/usr/bin/grconv-edge"
+check "systemd unit installed" test -f "$unit"
+check "unit runs the installed binary ($exec_path)" test -x "$root$exec_path"
+check "loopback DDS configuration in share/grconv/dds" test -f "$root/usr/share/grconv/dds/loopback.xml"
+check "service configuration in /etc/grconv" test -f "$root/etc/grconv/edge.toml" -a -f "$root/etc/grconv/cyclonedds.xml"
+check "configuration files are conffiles" bash -c "dpkg-deb -I '$deb' conffiles | grep -qx /etc/grconv/edge.toml"
+check "models folder (default model path)" test -d "$root/usr/share/grconv/models"
+check "installed grconv-edge --help runs" bash -c "'$root/usr/bin/grconv-edge' --help | grep -q -- --isa"
+if command -v systemd-analyze >/dev/null; then
+  # Only the unit's own syntax: ExecStart names /usr/bin, which exists only in the scratch root.
+  check "unit parses (systemd-analyze verify)" bash -c \
+    "systemd-analyze verify '$unit' 2>&1 | grep -v -e 'is not executable' -e 'No such file' | (! grep -qi -e error -e invalid -e unknown -e 'missing')"
+fi
+# The installed node must resolve its data folder (default model, DDS configuration) inside the install: with
+# no bundled model it stops with an error naming <root>/usr/share/grconv/models/..., with one it runs a frame.
+models=$(find "$root/usr/share/grconv/models" -name '*.grcv' | wc -l)
+echo "build_deb: $models bundled model file(s) (none: the tree has no models/*.grcv; see docs/deploy.md)"
+run_log="$root/run.log"
+CYCLONEDDS_URI="file://$root/usr/share/grconv/dds/loopback.xml" timeout 120 \
+  "$root/usr/bin/grconv-edge" --source synthetic:1 --frames 1 >"$run_log" 2>&1 && run_rc=0 || run_rc=$?
+if [[ $models == 0 ]]; then
+  check "installed node looks for the default model in the install" grep -q "$root/usr/share/grconv/models/" "$run_log"
+else
+  check "installed node runs one frame with the bundled model" test "$run_rc" = 0
+fi
+[[ $fail == 0 ]] && echo "build_deb: package smoke test passed"
+exit $fail
