@@ -3,8 +3,12 @@
 // splits them. Each line: median ms, GMAC/s, and % of the vpdpbusd zmm peak measured right after that
 // repetition on the same threads; repetitions are interleaved (bench_common.hpp). A summary table at the end
 // adds the speed-up over the scalar reference measured in the same run and the network total.
+// When CMake found XNNPACK (GRCONV_HAVE_XNNPACK), its QS8 operators run the same layer shapes on the same thread
+// counts in the same run (xnnpack/C<c>/<layer>/threads:N, interleaved with ours; bench/xnnpack_peer.hpp), and a
+// second table gives XNNPACK's ms beside ours (the fastest ISA built) and our speed-up.
 //
-//   bench_kernels [--benchmark_filter=C32/conv6] [--channels=16|32] [--no_scalar] [--tasks_per_thread=4]
+//   bench_kernels [--benchmark_filter=C32/conv6] [--channels=16|32] [--no_scalar] [--no_xnnpack]
+//                 [--tasks_per_thread=4]
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -23,6 +27,9 @@
 #include "kernels/cpu/cpu_features.hpp"
 #include "kernels/int8/dispatch.hpp"
 #include "kernels/threading/thread_pool.hpp"
+#ifdef GRCONV_HAVE_XNNPACK
+#include "bench/xnnpack_peer.hpp"
+#endif
 
 namespace {
 
@@ -177,6 +184,89 @@ void bm_layer(benchmark::State& state, bench::LayerShape shape, int channels, ke
                                                                                           : table->conv.name));
 }
 
+// The peer's runs share run_seconds(), under the ISA name "xnnpack".
+std::string peer_key_of(int channels, const std::string& layer, int threads) {
+  return "C" + std::to_string(channels) + "/" + layer + "/xnnpack/" + std::to_string(threads);
+}
+
+#ifdef GRCONV_HAVE_XNNPACK
+void bm_xnnpack(benchmark::State& state, bench::LayerShape shape, int channels, int threads) {
+  std::unique_ptr<bench::XnnpackLayer> layer;
+  try {
+    layer = std::make_unique<bench::XnnpackLayer>(shape, threads);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  layer->run();  // warm-up
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) layer->run();
+  const double seconds_per_run = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                                 double(state.iterations());
+  run_seconds()[peer_key_of(channels, shape.name, threads)].push_back(seconds_per_run);
+  const double macs = double(shape.macs);
+  state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  const double peak = bench::machine_int8_peak(threads).gmac_per_s;
+  state.counters["peak_GMAC/s"] = peak;
+  if (peak > 0) state.counters["pct_peak"] = 100.0 * macs * 1e-9 / seconds_per_run / peak;
+  state.SetLabel(layer->description());
+}
+#endif
+
+// Per channel size and thread count: XNNPACK's median ms per layer beside ours (the fastest ISA built, same run),
+// our speed-up, and the network as the sum of its layers (res1 stands for all five blocks). Nothing when the
+// peer did not run.
+void print_peer_summary(const std::vector<int>& channel_sizes, kernels::Isa ours) {
+  bool any = false;
+  for (const auto& [key, v] : run_seconds()) any = any || key.find("/xnnpack/") != std::string::npos;
+  if (!any) return;
+  for (int c : channel_sizes) {
+    std::printf("\nC = %d: XNNPACK QS8 (same run) vs ours (%s): median ms / GMAC/s / our speed-up\n", c,
+                kernels::isa_name(ours));
+    std::printf("%-11s", "layer");
+    for (int t : {1, 2}) std::printf(" %14s %14s %8s", ("xnnpack " + std::to_string(t) + "T").c_str(),
+                                     ("ours " + std::to_string(t) + "T").c_str(), "x");
+    std::printf("\n");
+    double peer_total[3] = {0, 0, 0}, our_total[3] = {0, 0, 0};
+    bool complete[3] = {true, true, true};
+    int64_t total_macs = 0;
+    for (const auto& l : bench::grconv_layers(c)) {
+      const bool res = l.name.rfind("res", 0) == 0;
+      total_macs += l.macs;
+      if (res && l.name.rfind("res1.", 0) != 0) continue;
+      std::printf("%-11s", l.name.c_str());
+      for (int t : {1, 2}) {
+        auto p = run_seconds().find(peer_key_of(c, l.name, t));
+        auto o = run_seconds().find(key_of(c, l.name, ours, t));
+        if (p == run_seconds().end() || o == run_seconds().end()) {
+          complete[t] = false;
+          std::printf(" %14s %14s %8s", "-", "-", "-");
+          continue;
+        }
+        const double ps = bench::median(p->second), os = bench::median(o->second);
+        peer_total[t] += ps * (res ? 5 : 1), our_total[t] += os * (res ? 5 : 1);
+        char a[32], b[32];
+        std::snprintf(a, sizeof a, "%7.3f %6.0f", ps * 1e3, double(l.macs) * 1e-9 / ps);
+        std::snprintf(b, sizeof b, "%7.3f %6.0f", os * 1e3, double(l.macs) * 1e-9 / os);
+        std::printf(" %14s %14s %7.1fx", a, b, ps / os);
+      }
+      std::printf("\n");
+    }
+    std::printf("%-11s", "network");
+    for (int t : {1, 2}) {
+      if (!complete[t]) {
+        std::printf(" %14s %14s %8s", "-", "-", "-");
+        continue;
+      }
+      char a[32], b[32];
+      std::snprintf(a, sizeof a, "%7.2f %6.0f", peer_total[t] * 1e3, double(total_macs) * 1e-9 / peer_total[t]);
+      std::snprintf(b, sizeof b, "%7.2f %6.0f", our_total[t] * 1e3, double(total_macs) * 1e-9 / our_total[t]);
+      std::printf(" %14s %14s %7.1fx", a, b, peer_total[t] / our_total[t]);
+    }
+    std::printf("\n");
+  }
+}
+
 // Per channel size: one row per layer, for every ISA × thread count: median ms, GMAC/s, % of the median
 // peak measured during the run on that thread count, speed-up over scalar; then the network as the sum of
 // its layers (res1's shape stands for all five residual blocks).
@@ -242,11 +332,12 @@ void print_summary(const std::vector<int>& channel_sizes, const std::vector<kern
 
 int main(int argc, char** argv) {
   std::vector<int> channel_sizes = {16, 32};
-  bool with_scalar = true;
+  bool with_scalar = true, with_xnnpack = true;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--channels=", 11) == 0) channel_sizes = {std::atoi(argv[i] + 11)};
     else if (std::strcmp(argv[i], "--no_scalar") == 0) with_scalar = false;
+    else if (std::strcmp(argv[i], "--no_xnnpack") == 0) with_xnnpack = false;
     else if (std::strncmp(argv[i], "--tasks_per_thread=", 19) == 0) kTasksPerThread = std::max(1, std::atoi(argv[i] + 19));
     else rest.push_back(argv[i]);
   }
@@ -266,11 +357,22 @@ int main(int argc, char** argv) {
                         ->Unit(benchmark::kMillisecond);
           if (isa == kernels::Isa::scalar) b->Iterations(1)->Repetitions(1);
         }
+#ifdef GRCONV_HAVE_XNNPACK
+      if (with_xnnpack)
+        for (int threads : {1, 2}) {
+          const std::string name = "xnnpack/C" + std::to_string(c) + "/" + l.name + "/threads:" + std::to_string(threads);
+          benchmark::RegisterBenchmark(name.c_str(), bm_xnnpack, l, c, threads)->UseRealTime()->Unit(benchmark::kMillisecond);
+        }
+#endif
     }
   }
+#ifndef GRCONV_HAVE_XNNPACK
+  if (with_xnnpack) std::fprintf(stderr, "bench_kernels: built without XNNPACK (libxnnpack-dev + libpthreadpool-dev): no peer\n");
+#endif
   benchmark::AddCustomContext("cpu_features", kernels::describe_cpu_features());
   int n = int(rest.size());
   grconv::bench::run_benchmarks(n, rest.data());
   print_summary(channel_sizes, isas);
+  if (!isas.empty()) print_peer_summary(channel_sizes, isas.back());
   return 0;
 }

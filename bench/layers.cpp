@@ -96,6 +96,10 @@ class LayerChain {
       if (s.out >= 0) h[size_t(s.out)] = g.out_h, w[size_t(s.out)] = g.out_w, c[size_t(s.out)] = g.out_c;
       for (const auto& shape : shapes)
         if (shape.name == l.name) s.macs = shape.macs;
+      // What actually runs: a convolution's taps from its geometry. The executor's "heads" layer is conv6∘heads
+      // composed into one 10×10 C → 4 convolution (model/quant/quantized_model.cpp), not the 2×2 heads.
+      if (!transposed) s.macs = int64_t{g.out_c} * g.out_h * g.out_w * g.in_c * g.kernel * g.kernel;
+      if (s.kind == quant::QLayerKind::heads && g.kernel > 2) s.name = "conv6+heads";
       layers_.push_back(std::move(s));
     }
     for (size_t t = 0; t < nt; ++t) {
@@ -342,6 +346,8 @@ void print_layer_tables() {
     }
     const double g = double(total_macs) * 1e-9 / total;
     std::printf("%-12s %9.3f %9.1f %8.1f\n", "sum", total * 1e3, g, peak > 0 ? 100 * g / peak : 0.0);
+    std::printf("(executed %.2f GMAC per frame; the model as specified is %.2f GMAC, which the network lines divide by)\n",
+                double(total_macs) * 1e-9, double(bench::network_macs(std::atoi(key.c_str() + 1))) * 1e-9);
   }
 }
 

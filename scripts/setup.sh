@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev
   libopencv-dev libopencv-contrib-dev
   cyclonedds-dev cyclonedds-tools
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libxnnpack-dev libpthreadpool-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev
   libzip-dev zipcmp zipmerge ziptool
   iproute2

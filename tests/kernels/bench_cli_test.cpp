@@ -1,0 +1,66 @@
+// `grconv bench --json` through the built program: the report has every key DESIGN.md §5 names, with values
+// that agree with each other; bad usage fails with a reason. Three frames of random C = 16 weights: fast.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "common/shared_data.hpp"
+
+namespace grconv {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run_grconv(const std::string& args) {
+  const std::string cmd = std::string(GRCONV_BIN_DIR "/grconv ") + args + " >/dev/null 2>&1";
+  return std::system(cmd.c_str());
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST(GrconvBench, JsonReportHasEveryStageAndConsistentNumbers) {
+  if (!fs::exists(GRCONV_BIN_DIR "/grconv")) GTEST_SKIP() << "grconv is not built";
+  testing::TempDir dir;
+  const std::string out = dir / "bench.json";
+  ASSERT_EQ(run_grconv("bench --channels 16 --threads 2 --frames 3 --warmup 1 --json " + out), 0);
+  const nlohmann::json j = read_json(out);
+  for (const char* key : {"isa", "threads", "channels", "median_ms", "p99_ms", "gmac_per_s", "peak_gmac_per_s"})
+    ASSERT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["isa"].is_string());
+  EXPECT_FALSE(j["isa"].get<std::string>().empty());
+  EXPECT_EQ(j["threads"], 2);
+  EXPECT_EQ(j["channels"], 16);
+  for (const char* table : {"median_ms", "p99_ms"})
+    for (const char* stage : {"preprocess", "network", "decode", "total"}) {
+      ASSERT_TRUE(j[table].contains(stage)) << table << "." << stage;
+      EXPECT_GT(j[table][stage].get<double>(), 0.0) << table << "." << stage;
+    }
+  for (const char* stage : {"preprocess", "network", "decode", "total"})
+    EXPECT_LE(j["median_ms"][stage].get<double>(), j["p99_ms"][stage].get<double>()) << stage;
+  // Every frame's total is the sum of its stages, so the median total is at least the median network time.
+  EXPECT_GE(j["median_ms"]["total"].get<double>(), j["median_ms"]["network"].get<double>());
+  // GMAC/s is the C = 16 network (2.87 GMAC) over the median network time.
+  EXPECT_NEAR(j["gmac_per_s"].get<double>() * j["median_ms"]["network"].get<double>() * 1e-3, 2.87, 0.01);
+  EXPECT_GE(j["peak_gmac_per_s"].get<double>(), 0.0);
+}
+
+TEST(GrconvBench, BadUsageFailsWithoutWritingAReport) {
+  if (!fs::exists(GRCONV_BIN_DIR "/grconv")) GTEST_SKIP() << "grconv is not built";
+  testing::TempDir dir;
+  const std::string out = dir / "bench.json";
+  EXPECT_NE(run_grconv("bench --channels 16 --model " + (dir / "none.grcv") + " --frames 1 --json " + out), 0);
+  EXPECT_NE(run_grconv("bench --channels 16 --isa no_such_isa --frames 1 --json " + out), 0);
+  EXPECT_NE(run_grconv("bench --model " + (dir / "missing.grcv") + " --frames 1 --json " + out), 0);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace grconv
