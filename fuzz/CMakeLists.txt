@@ -5,6 +5,8 @@
 # One file per target: fuzz/fuzz_<target>.cpp -> executable fuzz_<target>.
 cmake_minimum_required(VERSION 3.25)
 project(grconv_fuzz LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "fuzz/ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
 endif()

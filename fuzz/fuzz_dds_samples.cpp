@@ -28,6 +28,13 @@ double any_double(FuzzedDataProvider& in) {
   }
 }
 
+// A DDS string is NUL-terminated: it cannot carry an embedded NUL, so none is generated.
+std::string dds_string(FuzzedDataProvider& in) {
+  std::string s = in.ConsumeRandomLengthString(12);
+  std::erase(s, '\0');
+  return s;
+}
+
 const char* const kNames[] = {"left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2",
                               "right_s0", "head_pan", "torso_t0"};
 
@@ -36,7 +43,7 @@ void joint_state(FuzzedDataProvider& in, robot::LimbJoints& limb, dds::NewerOnly
   s.header.stamp = msg::Time::from_ns(in.ConsumeIntegral<int64_t>() / 4);
   const size_t names = in.ConsumeIntegralInRange<size_t>(0, 12);
   for (size_t i = 0; i < names; ++i)
-    s.name.push_back(in.ConsumeBool() ? kNames[in.ConsumeIntegralInRange<size_t>(0, 9)] : in.ConsumeRandomLengthString(12));
+    s.name.push_back(in.ConsumeBool() ? kNames[in.ConsumeIntegralInRange<size_t>(0, 9)] : dds_string(in));
   const size_t positions = in.ConsumeBool() ? names : in.ConsumeIntegralInRange<size_t>(0, 12);
   for (size_t i = 0; i < positions; ++i) s.position.push_back(any_double(in));
   msg::Traits<msg::JointState>::CType c{};
@@ -59,7 +66,7 @@ void joint_state(FuzzedDataProvider& in, robot::LimbJoints& limb, dds::NewerOnly
 void grasp_array(FuzzedDataProvider& in, const task::GraspPlanner& planner) {
   msg::GraspArray a;
   a.frame_number = in.ConsumeIntegral<uint64_t>();
-  a.camera_id = in.ConsumeRandomLengthString(16);
+  a.camera_id = dds_string(in);
   const size_t n = in.ConsumeIntegralInRange<size_t>(0, 4);
   for (size_t i = 0; i < n; ++i) {
     msg::Grasp g;

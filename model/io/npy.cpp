@@ -2,6 +2,7 @@
 
 #include <zip.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -57,7 +58,9 @@ Tensor NpyArray::to_float() const {
     }
   };
   switch (dtype) {
-    case NpyDtype::f32: std::memcpy(t.data.data(), bytes.data(), n * 4); break;
+    case NpyDtype::f32:
+      if (n) std::memcpy(t.data.data(), bytes.data(), n * 4);  // an empty array has no buffer to copy into
+      break;
     case NpyDtype::f64: convert(double{}); break;
     case NpyDtype::u8: case NpyDtype::boolean: convert(uint8_t{}); break;
     case NpyDtype::i8: convert(int8_t{}); break;
@@ -111,12 +114,27 @@ NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
   if (dims.find('-') != std::string::npos) throw Error(what + ": negative .npy dimension");
   static const std::regex int_re(R"(\d+)");
   for (auto it = std::sregex_iterator(dims.begin(), dims.end(), int_re); it != std::sregex_iterator(); ++it) {
-    const auto v = std::stoll(it->str());
-    if (v > (int64_t(1) << 40)) throw Error(what + ": absurd .npy dimension " + it->str());
-    array.shape.push_back(v);
+    // More than 13 digits is beyond the limit below (and beyond what std::stoll can hold).
+    if (it->length() > 13 || std::stoll(it->str()) > (int64_t(1) << 40))
+      throw Error(what + ": absurd .npy dimension " + it->str());
+    array.shape.push_back(std::stoll(it->str()));
   }
-  const size_t nbytes = size_t(shape_numel(array.shape)) * array.item_size();
   const size_t offset = preamble + header_len;
+  // The element count, checked per factor so that no product of the dimensions overflows (Tensor and
+  // shape_numel multiply them all, in order, even when one is 0); the size check below then reports a
+  // shape the data does not fill.
+  const size_t limit = (size_t(1) << 62) / array.item_size();
+  size_t numel = 1;
+  bool empty = false;
+  for (const int64_t d : array.shape) {
+    if (d == 0) {
+      empty = true;
+      continue;
+    }
+    if (numel > limit / size_t(d)) throw Error(what + ": absurd .npy shape (" + dims + ")");
+    numel *= size_t(d);
+  }
+  const size_t nbytes = (empty ? 0 : numel) * array.item_size();
   if (data.size() - offset < nbytes)
     throw Error(what + ": truncated .npy data (" + std::to_string(data.size() - offset) + " of " +
                 std::to_string(nbytes) + " bytes)");
@@ -180,12 +198,21 @@ std::map<std::string, NpyArray> read_npz(const std::string& path) {
     if (zip_stat_index(archive.get(), zip_uint64_t(i), 0, &st) != 0) throw Error(path + ": unreadable zip entry");
     std::string name = st.name;
     if (st.size > (zip_uint64_t(1) << 34)) throw Error(path + ": member '" + name + "' too large");
-    std::vector<uint8_t> bytes(st.size);
     std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive.get(), zip_uint64_t(i), 0),
                                                             &zip_fclose);
     if (!file) throw Error(path + ": cannot read member '" + name + "'");
-    if (zip_fread(file.get(), bytes.data(), st.size) != zip_int64_t(st.size))
-      throw Error(path + ": truncated member '" + name + "'");
+    // st.size is only what the archive claims (a few hostile bytes can claim gigabytes): memory grows with the
+    // data actually read, in chunks.
+    std::vector<uint8_t> bytes, chunk(size_t(1) << 16);
+    bytes.reserve(size_t(std::min<zip_uint64_t>(st.size, zip_uint64_t(1) << 24)));
+    for (;;) {
+      const zip_int64_t got = zip_fread(file.get(), chunk.data(), chunk.size());
+      if (got < 0) throw Error(path + ": cannot read member '" + name + "'");
+      if (got == 0) break;
+      if (bytes.size() + size_t(got) > st.size) throw Error(path + ": member '" + name + "' longer than its header says");
+      bytes.insert(bytes.end(), chunk.begin(), chunk.begin() + got);
+    }
+    if (bytes.size() != st.size) throw Error(path + ": truncated member '" + name + "'");
     if (name.size() > 4 && name.ends_with(".npy")) name.resize(name.size() - 4);
     out[name] = parse_npy(bytes, path + ":" + name);
   }

@@ -45,10 +45,11 @@ void Histogram::add(const float* values, size_t n) {
   if (n == 0) return;
   float lo = values[0], hi = values[0];
   for (size_t i = 0; i < n; ++i) {
+    // Per value: min/max skip a NaN in the middle, which would then be cast to a bin index (undefined).
+    if (!std::isfinite(values[i])) throw Error("calibration: activation is not finite");
     lo = std::min(lo, values[i]);
     hi = std::max(hi, values[i]);
   }
-  if (!std::isfinite(lo) || !std::isfinite(hi)) throw Error("calibration: activation is not finite");
   if (count_ == 0) {
     min_ = lo, max_ = hi;
   } else {
@@ -70,10 +71,12 @@ void Histogram::merge(const Histogram& other) {
     return;
   }
   grow(other.range_ / 2);  // now range_ ≥ other.range_
-  const int factor = int(std::lround(range_ / other.range_));
-  // Other's bin i covers [−r + i·w', ...); with range_ = f·r it falls into bin (N·(f − 1)/2 + i) / f.
+  // Other's bin i covers [−r + i·w', ...); with range_ = f·r it falls into bin (N·(f − 1)/2 + i) / f, in 64 bits
+  // (ranges 2^22 apart overflow int). Beyond f = 2^40 the bin no longer depends on f (N/2 − 1 or N/2).
+  const double ratio = range_ / other.range_;
+  const int64_t factor = ratio < 0x1p40 ? int64_t(std::llround(ratio)) : int64_t(1) << 40;
   for (int i = 0; i < kBins; ++i)
-    bins_[size_t((kBins / 2 * (factor - 1) + i) / factor)] += other.bins_[size_t(i)];
+    bins_[size_t((int64_t(kBins / 2) * (factor - 1) + i) / factor)] += other.bins_[size_t(i)];
   min_ = std::min(min_, other.min_), max_ = std::max(max_, other.max_);
   count_ += other.count_;
 }

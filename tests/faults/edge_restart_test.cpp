@@ -78,7 +78,11 @@ TEST(EdgeRestart, ControllerHoldsWhileTheEdgeNodeIsDeadAndResumesWhenItIsBack) {
   double worst_step = 0;
   for (size_t k = 1; k < after.size(); ++k) worst_step = std::max(worst_step, max_abs_diff(after[k].q, after[k - 1].q));
   EXPECT_LT(worst_step, 0.04) << "resuming must not jump";
-  EXPECT_LT(max_abs_diff(bus.measured(), far_home()), 0.01);
+  // Home was reached (the controller may start a pick on the random model's grasps right after it).
+  double closest = 1e9;
+  for (const auto& st : bus.states())
+    if (st.t > t_restart) closest = std::min(closest, max_abs_diff(st.q, far_home()));
+  EXPECT_LT(closest, 0.01) << "the resumed motion did not reach home";
   const std::string out = controller->out();
   const json summary = json::parse(out.substr(out.find_last_of('\n', out.size() - 2) + 1), nullptr, false);
   ASSERT_TRUE(summary.is_object()) << out;
