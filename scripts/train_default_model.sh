@@ -29,8 +29,9 @@ common=(--dataset synthetic --root "$work/train" --val-root "$work/val" --channe
 # Stage 2: 224² crops from stage 1's last epoch. 7 epochs.
 "$grconv" train "${common[@]}" --input-size 224 --seed 2 --epochs 7 --init "$work/stage1/epoch_07.grcv" \
   --checkpoints "$work/stage2" --out "$work/stage2.grcv"
-# Stage 3: the width target /150 (what the decoder's × 150 reads back) and zoom U(0.8, 1), from stage 2.
-"$grconv" train "${common[@]}" --input-size 224 --seed 3 --epochs "${STAGE3_EPOCHS:-12}" --width-norm 150 \
+# Stage 3: the width target /150 (what the decoder's × 150 reads back) and zoom U(0.8, 1), from stage 2. 8 epochs;
+# the output is the best validation epoch (8: 94 % of 50, validation loss 0.0355).
+"$grconv" train "${common[@]}" --input-size 224 --seed 3 --epochs 8 --width-norm 150 \
   --zoom-min 0.8 --init "$work/stage2/epoch_07.grcv" --checkpoints "$work/stage3" --out "$work/default.grcv"
 
 # int8: MSE calibration on 16 training scenes (never the test scenes).
