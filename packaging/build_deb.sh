@@ -45,17 +45,14 @@ if command -v systemd-analyze >/dev/null; then
   check "unit parses (systemd-analyze verify)" bash -c \
     "systemd-analyze verify '$unit' 2>&1 | grep -v -e 'is not executable' -e 'No such file' | (! grep -qi -e error -e invalid -e unknown -e 'missing')"
 fi
-# The installed node must resolve its data folder (default model, DDS configuration) inside the install: with
-# no bundled model it stops with an error naming <root>/usr/share/grconv/models/..., with one it runs a frame.
-models=$(find "$root/usr/share/grconv/models" -name '*.grcv' | wc -l)
-echo "build_deb: $models bundled model file(s) (none: the tree has no models/*.grcv; see docs/deploy.md)"
+# The package carries the default model (float and int8), and the installed node finds it inside the install
+# (its data folder is resolved from the binary's location) and runs a frame with it.
+models=$(find "$root/usr/share/grconv/models" -name 'default*.grcv' | wc -l)
+check "default model bundled (float and int8)" test "$models" -ge 2
 run_log="$root/run.log"
 CYCLONEDDS_URI="file://$root/usr/share/grconv/dds/loopback.xml" timeout 120 \
   "$root/usr/bin/grconv-edge" --source synthetic:1 --frames 1 >"$run_log" 2>&1 && run_rc=0 || run_rc=$?
-if [[ $models == 0 ]]; then
-  check "installed node looks for the default model in the install" grep -q "$root/usr/share/grconv/models/" "$run_log"
-else
-  check "installed node runs one frame with the bundled model" test "$run_rc" = 0
-fi
+check "installed node runs one frame with the bundled model" test "$run_rc" = 0
+check "it loaded the installed model" grep -q "$root/usr/share/grconv/models/default_int8.grcv" "$run_log"
 [[ $fail == 0 ]] && echo "build_deb: package smoke test passed"
 exit $fail

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <stdexcept>
+#include <thread>
 
 #include "drivers/dds/topics.hpp"
 #include "kernels/cpu/cpu_features.hpp"
@@ -193,7 +194,12 @@ void EdgeNode::status_loop() {
     }
     // Let matched subscribers acknowledge the last grasps before the writer goes away with the process.
     grasps_writer_.wait_for_acks(std::chrono::milliseconds(1000));
-    publish_status(error().empty() ? "finished" : "error", seconds_since(start_mono_ns_));
+    // The final status says why the node stopped. The status topic is best effort and the process exits right
+    // after, so the same snapshot goes out three times, 50 ms apart: a reader that misses one still learns it.
+    for (int i = 0; i < 3; ++i) {
+      if (i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      publish_status(error().empty() ? "finished" : "error", seconds_since(start_mono_ns_));
+    }
   } catch (const std::exception& e) {
     fail(std::string("status: ") + e.what());
   }
