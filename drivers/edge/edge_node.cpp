@@ -27,6 +27,7 @@ EdgeNode::EdgeNode(const EdgeOptions& options, const dds::Participant& participa
       status_writer_(participant, options.status_topic.empty() ? topics::kStatus : options.status_topic,
                      topics::kStatusQos) {
   if (!(options_.status_period_s > 0)) throw Error("status period must be positive");
+  if (!(options_.discovery_wait_s >= 0)) throw Error("discovery wait must not be negative");
   network_ = load_network(model_path_, options_.network);
   model_hash_ = model_file_hash(model_path_);
   const std::string description = network_->description();
@@ -52,10 +53,31 @@ EdgeNode::~EdgeNode() {
 }
 
 void EdgeNode::start() {
+  settle_discovery();
   start_mono_ns_ = dds::monotonic_ns();
   capture_thread_ = std::thread([this] { capture_loop(); });
   worker_thread_ = std::thread([this] { worker_loop(); });
   status_thread_ = std::thread([this] { status_loop(); });
+}
+
+// Subscribers started before the node must not miss its first grasps, but a sample written before a reader
+// has matched never reaches it, and discovery takes tens of milliseconds on loopback (more on a busy machine).
+// So the node starts once the matched readers have been stable for 200 ms, or after discovery_wait_s.
+void EdgeNode::settle_discovery() {
+  using clock = std::chrono::steady_clock;
+  const auto deadline = clock::now() + std::chrono::duration<double>(options_.discovery_wait_s);
+  uint32_t matched = grasps_writer_.matched_readers();
+  auto stable_since = clock::now();
+  while (clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const uint32_t now_matched = grasps_writer_.matched_readers();
+    if (now_matched != matched) {
+      matched = now_matched;
+      stable_since = clock::now();
+    } else if (matched > 0 && clock::now() - stable_since >= std::chrono::milliseconds(200)) {
+      return;
+    }
+  }
 }
 
 void EdgeNode::request_stop() {

@@ -27,6 +27,7 @@ struct EdgeOptions {
   NetworkOptions network;
   PipelineOptions pipeline;
   double status_period_s = 1.0;
+  double discovery_wait_s = 1.0;     // at start, at most this long for already running subscribers to match
   std::string grasps_topic, status_topic;  // empty: topics::kGrasps / kStatus
   bool verbose = false;                    // a status line on stderr every period
 };
@@ -60,6 +61,7 @@ class EdgeNode {
   void capture_loop();
   void worker_loop();
   void status_loop();
+  void settle_discovery();
   void publish_status(const char* state, double elapsed_s);
   void fail(const std::string& why);
 
