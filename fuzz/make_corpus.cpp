@@ -1,6 +1,6 @@
 // Writes the fuzz seed corpora, fuzz/corpus/<target>/, from the project's own serialisers (valid files of
 // every format, kept tiny: a C = 1 network) plus a few hand-written edge cases. Usage:
-//   build/fuzz/make_fuzz_corpus fuzz/corpus
+//   cmake --build build/asan --target make_fuzz_corpus && build/asan/fuzz/make_fuzz_corpus fuzz/corpus
 #include <cstdio>
 #include <cstring>
 #include <filesystem>

@@ -46,7 +46,16 @@ set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # grconv-edge_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${GRCONV_DEB_ARCH})
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends: from the linked OpenCV / Cyclone DDS / ... libraries
+if(CMAKE_CROSSCOMPILING)
+  # dpkg-shlibdeps needs the target's dpkg database, which the extracted arm64 sysroot does not have: name the
+  # Debian 12 packages of the libraries the programs link (scripts/arm64_sysroot.sh unpacks the same ones).
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1, libopencv-core406, \
+libopencv-imgproc406, libopencv-imgcodecs406, libopencv-calib3d406, libopencv-photo406, libddsc0debian (>= 0.10), \
+libzip4, libyaml-cpp0.7")
+else()
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends: from the linked OpenCV / Cyclone DDS / ... libraries
+endif()
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_BINARY_DIR}/packaging/conffiles)
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
     "The edge node (camera -> GR-ConvNet int8 -> grasps on DDS), its systemd unit, the grconv CLI,\n the bundled model when built with one, and a loopback-only DDS configuration to start from.")

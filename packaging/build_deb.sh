@@ -4,10 +4,13 @@
 # smoke-tests it: `dpkg-deb -x` into a scratch root, the expected files are there, the unit points at the
 # installed binary, and the installed `grconv-edge --help` runs and finds the installed data folder.
 # Usage: packaging/build_deb.sh [build-dir]   (default build/pkg; GRCONV_JOBS sets the parallelism)
+# A cross build dir (the cross-edge preset) gives the arm64 package; GRCONV_DEB_RUNNER then names the command
+# that runs the installed target programs (scripts/cross_edge_test.sh: qemu-aarch64-static with the sysroot).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/pkg}
 jobs=${GRCONV_JOBS:-2}
+read -r -a runner <<<"${GRCONV_DEB_RUNNER:-}"
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr -DGRCONV_WITH_DDS=ON >/dev/null
 # Every program the install rules name (firmware-host/<program>/), without the tests and benchmarks.
@@ -39,7 +42,7 @@ check "loopback DDS configuration in share/grconv/dds" test -f "$root/usr/share/
 check "service configuration in /etc/grconv" test -f "$root/etc/grconv/edge.toml" -a -f "$root/etc/grconv/cyclonedds.xml"
 check "configuration files are conffiles" bash -c "dpkg-deb -I '$deb' conffiles | grep -qx /etc/grconv/edge.toml"
 check "models folder (default model path)" test -d "$root/usr/share/grconv/models"
-check "installed grconv-edge --help runs" bash -c "'$root/usr/bin/grconv-edge' --help | grep -q -- --isa"
+check "installed grconv-edge --help runs" bash -c "${runner[*]} '$root/usr/bin/grconv-edge' --help | grep -q -- --isa"
 if command -v systemd-analyze >/dev/null; then
   # Only the unit's own syntax: ExecStart names /usr/bin, which exists only in the scratch root.
   check "unit parses (systemd-analyze verify)" bash -c \
@@ -51,7 +54,7 @@ models=$(find "$root/usr/share/grconv/models" -name 'default*.grcv' | wc -l)
 check "default model bundled (float and int8)" test "$models" -ge 2
 run_log="$root/run.log"
 CYCLONEDDS_URI="file://$root/usr/share/grconv/dds/loopback.xml" timeout 120 \
-  "$root/usr/bin/grconv-edge" --source synthetic:1 --frames 1 >"$run_log" 2>&1 && run_rc=0 || run_rc=$?
+  "${runner[@]}" "$root/usr/bin/grconv-edge" --source synthetic:1 --frames 1 >"$run_log" 2>&1 && run_rc=0 || run_rc=$?
 check "installed node runs one frame with the bundled model" test "$run_rc" = 0
 check "it loaded the installed model" grep -q "$root/usr/share/grconv/models/default_int8.grcv" "$run_log"
 [[ $fail == 0 ]] && echo "build_deb: package smoke test passed"

@@ -1,31 +1,33 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (fuzz/: clang, -fsanitize=fuzzer,address,undefined) and runs each one for a
-# bounded time on its committed seed corpus (fuzz/corpus/<target>/); fails when any target crashes, leaks,
-# hits a sanitizer report, times out on one input or lets anything but grconv::Error escape.
+# Builds the libFuzzer targets (fuzz/, in the asan preset's build: clang, ASan + UBSan + libFuzzer coverage
+# over the whole tree) and runs each one for a bounded time on its committed seed corpus
+# (fuzz/corpus/<target>/); fails when any target crashes, leaks, hits a sanitizer report, times out on one
+# input or lets anything but grconv::Error escape.
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]     (default 10)
-# Environment: GRCONV_FUZZ_JOBS build parallelism (default 1), GRCONV_FUZZ_BUILD build folder (build/fuzz).
+# Environment: GRCONV_FUZZ_JOBS build parallelism (default 1), GRCONV_FUZZ_BUILD build folder (build/asan).
 # New inputs found go to a scratch folder (the committed seeds are never modified); crashing inputs are kept
 # in <build>/crashes/<target>/ — turn each into a fixed bug and a regression test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
 seconds=${1:-10}
-build=${GRCONV_FUZZ_BUILD:-$root/build/fuzz}
+build=${GRCONV_FUZZ_BUILD:-$root/build/asan}
 jobs=${GRCONV_FUZZ_JOBS:-1}
 start=$(date +%s)
 
 if [[ ! -f "$build/build.ninja" ]]; then
-  CC=clang CXX=clang++ nice -n 10 cmake -S fuzz -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake --preset asan -B "$build" >/dev/null
 fi
 mapfile -t targets < <(cd fuzz && ls fuzz_*.cpp | sed 's/\.cpp$//')
 nice -n 10 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
+targets=("${targets[@]/#/fuzz/}")  # the executables are in <build>/fuzz/
 built=$(date +%s)
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failed=()
 for t in "${targets[@]}"; do
-  name=${t#fuzz_}
+  name=${t#fuzz/fuzz_}
   seeds=fuzz/corpus/$name
   if [[ ! -d "$seeds" ]] || [[ -z "$(ls -A "$seeds")" ]]; then
     echo "FAIL $t: no seed corpus in $seeds"
@@ -38,7 +40,7 @@ for t in "${targets[@]}"; do
       -print_final_stats=1 -artifact_prefix="$work/artifacts/$name/" "$work/corpus/$name" "$seeds" >"$log" 2>&1; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 || true)
-    printf 'ok   %-28s %8s runs  %s\n' "$t" "${runs:-?}" "$cov"
+    printf 'ok   %-28s %8s runs  %s\n' "${t#fuzz/}" "${runs:-?}" "$cov"
   else
     echo "FAIL $t (log tail below)"
     tail -n 40 "$log"

@@ -18,7 +18,8 @@ if [[ "${GRCONV_WITH_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)
 fi
 if [[ "${GRCONV_WITH_CROSS:-0}" == 1 ]]; then
-  packages+=(g++-aarch64-linux-gnu qemu-user-static googletest)
+  # mmdebstrap: the arm64 sysroot of the edge node (scripts/arm64_sysroot.sh)
+  packages+=(g++-aarch64-linux-gnu qemu-user-static googletest mmdebstrap)
 fi
 
 missing=()

@@ -79,12 +79,13 @@ int main(int argc, char** argv) {
   try {
     const grconv::topics::TopicInfo* topic = grconv::topics::find_topic(args.topic);
     if (!topic) throw grconv::Error("unknown topic '" + args.topic + "' (see --help for the list)");
-    grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
+    // Handlers first: a stop request while DDS is still starting is a clean exit too.
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
+    grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
     using grconv::topics::MessageType;
     switch (topic->type) {
       case MessageType::grasp_array: return echo<grconv::msg::GraspArray>(participant, *topic, args);

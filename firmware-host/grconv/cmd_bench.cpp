@@ -156,8 +156,6 @@ void run_bench(const BenchArgs& args) {
   if (progress) std::fprintf(stderr, "\n");
 
   const StageStats pre = stats(pre_ms), net = stats(net_ms), dec = stats(dec_ms), tot = stats(total_ms);
-  const double gmacs = double(bench::network_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
-  const double gmac_per_s = gmacs / (net.median_ms * 1e-3);
 
   // The int8 peak of this machine (median of the samples) and of the ISA that ran (measured now).
   const double machine_peak = peak_samples.empty() ? 0.0 : stats(peak_samples).median_ms;
@@ -166,6 +164,14 @@ void run_bench(const BenchArgs& args) {
   std::string isa = "float32";
   const std::string description = network->description();
   if (description.rfind("int8 ", 0) == 0) isa = description.substr(5, description.find(' ', 5) - 5);
+  // GMAC/s and % of peak count the MACs that run (the int8 executor composes conv6 ∘ heads); the model as
+  // specified (the peers' convention) is reported beside them.
+  const double model_gmacs =
+      double(bench::network_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
+  const double gmacs =
+      isa == "float32" ? model_gmacs
+                       : double(bench::int8_executed_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
+  const double gmac_per_s = gmacs / (net.median_ms * 1e-3);
   if (auto parsed = kernels::parse_isa(isa)) {
     kernels::PeakLoop loop;
     if (kernels::int8_peak_loop_for(*parsed, loop) && kernels::peak_loop_available(loop))
@@ -186,6 +192,8 @@ void run_bench(const BenchArgs& args) {
       {"p99_ms", stage_json([](const StageStats& s) { return s.p99_ms; })},
       {"gmac_per_frame", gmacs},
       {"gmac_per_s", gmac_per_s},
+      {"model_gmac_per_frame", model_gmacs},
+      {"model_gmac_per_s", model_gmacs / (net.median_ms * 1e-3)},
       {"peak_gmac_per_s", machine_peak},
       {"peak_loop", machine_loop},
       {"isa_peak_gmac_per_s", isa_peak},
@@ -203,9 +211,9 @@ void run_bench(const BenchArgs& args) {
   std::printf("%-11s %10s %10s\n", "stage", "median ms", "p99 ms");
   const std::pair<const char*, StageStats> rows[] = {{"preprocess", pre}, {"network", net}, {"decode", dec}, {"total", tot}};
   for (const auto& [name, s] : rows) std::printf("%-11s %10.3f %10.3f\n", name, s.median_ms, s.p99_ms);
-  std::printf("network %.2f GMAC/frame: %.1f GMAC/s = %.1f %% of the %s peak (%.1f GMAC/s on %d thread%s); "
+  std::printf("network %.2f GMAC/frame executed (%.2f as specified): %.1f GMAC/s = %.1f %% of the %s peak (%.1f GMAC/s on %d thread%s); "
               "total %.2f ms vs the %.0f ms budget: %s\n",
-              gmacs, gmac_per_s, machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0, machine_loop.c_str(),
+              gmacs, model_gmacs, gmac_per_s, machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0, machine_loop.c_str(),
               machine_peak, args.threads, args.threads == 1 ? "" : "s", tot.median_ms, kBudgetMs,
               tot.median_ms <= kBudgetMs ? "within" : "OVER");
   if (load_before[0] > 0.5 * double(sysconf(_SC_NPROCESSORS_ONLN)))

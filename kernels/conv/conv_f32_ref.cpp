@@ -22,7 +22,11 @@ void conv2d_f32_ref(const Conv2dShape& s, const float* input, const float* weigh
             if (iy < 0 || iy >= s.in_h) continue;
             const float* in_row = in_plane + int64_t(iy) * s.in_w - s.pad_left + kx;
             float* out_row = out_plane + int64_t(oy) * ow;
-            for (int ox = x_lo; ox < x_hi; ++ox) out_row[ox] += w * in_row[ox * s.stride];
+            if (s.stride == 1) {  // the same sums; a contiguous loop the compiler vectorises
+              for (int ox = x_lo; ox < x_hi; ++ox) out_row[ox] += w * in_row[ox];
+            } else {
+              for (int ox = x_lo; ox < x_hi; ++ox) out_row[ox] += w * in_row[ox * s.stride];
+            }
           }
         }
       }
@@ -42,14 +46,19 @@ void conv_transpose2d_f32_ref(const ConvTranspose2dShape& s, const float* input,
       for (int ky = 0; ky < s.kernel; ++ky) {
         for (int kx = 0; kx < s.kernel; ++kx) {
           const float w = weight[((int64_t(i) * s.out_channels + o) * s.kernel + ky) * s.kernel + kx];
+          // Input columns whose output column ix*stride - padding + kx lies inside the output.
+          const int shift = s.padding - kx;  // x = ix*stride - shift
+          const int ix_lo = std::max(0, shift > 0 ? (shift + s.stride - 1) / s.stride : 0);
+          const int ix_hi = std::min(s.in_w, (ow + shift + s.stride - 1) / s.stride);
           for (int iy = 0; iy < s.in_h; ++iy) {
             const int y = iy * s.stride - s.padding + ky;
             if (y < 0 || y >= oh) continue;
             const float* in_row = in_plane + int64_t(iy) * s.in_w;
             float* out_row = out_plane + int64_t(y) * ow;
-            for (int ix = 0; ix < s.in_w; ++ix) {
-              const int x = ix * s.stride - s.padding + kx;
-              if (x >= 0 && x < ow) out_row[x] += w * in_row[ix];
+            if (s.stride == 1) {  // the same sums; a contiguous loop the compiler vectorises
+              for (int ix = ix_lo; ix < ix_hi; ++ix) out_row[ix - shift] += w * in_row[ix];
+            } else {
+              for (int ix = ix_lo; ix < ix_hi; ++ix) out_row[ix * s.stride - shift] += w * in_row[ix];
             }
           }
         }

@@ -3,10 +3,12 @@
 // once to int16 in scratch (vpmovzxbw) and the weights are packed as int16 pairs, so vpmaddwd computes
 // x0·w0 + x1·w1 exactly into int32 (|x·w| ≤ 255·127, no saturation possible for any data). Both routes use
 // the same multiplier ports per 32 MACs, so nothing is lost against the saturating one. 8 output channels
-// per accumulator; tiles of 2 channel blocks × 6 pixels or 1 block × 12 pixels in 16 ymm registers.
+// per accumulator; tiles of 2 channel blocks × 6 pixels or 1 block × 12 pixels in 16 ymm registers. The heads
+// put pixels in the lanes instead (heads_pixel_lanes.hpp), with the same exact int16 route.
 #include <immintrin.h>
 
 #include "kernels/int8/conv_simd_impl.hpp"
+#include "kernels/int8/heads_pixel_lanes.hpp"
 #include "kernels/int8/simd_kernels.hpp"
 #include "kernels/int8/simd_ymm_traits.hpp"
 
@@ -31,7 +33,25 @@ struct Avx2Madd : Ymm {
   }
 };
 
+// Pixel-lane heads (heads_pixel_lanes.hpp; simd_ymm_traits.hpp): 8 pixels × 2 channels (int16) per ymm.
+struct Avx2PixelLanes : YmmPixelLanes<true> {
+  static V dot(V acc, V x, V w) { return _mm256_add_epi32(acc, _mm256_madd_epi16(x, w)); }
+};
+
+void heads_pixel_lanes(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
+                       int row_begin, int row_end, void* scratch) {
+  pixel_lane_heads_run<Avx2PixelLanes, Avx2Madd>(g, packed, in, out, row_begin, row_end, scratch);
+}
+
 }  // namespace
+
+namespace avx2 {
+size_t heads_packed_size(const ConvGeometry& g) { return pixel_lane_heads_packed_size<Avx2PixelLanes, Avx2Madd>(g); }
+void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  pixel_lane_heads_pack<Avx2PixelLanes, Avx2Madd>(g, p, packed);
+}
+size_t heads_scratch_size(const ConvGeometry& g) { return pixel_lane_heads_scratch_size<Avx2PixelLanes, Avx2Madd>(g); }
+}  // namespace avx2
 }  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avx2, Avx2Madd, simd_heads<Avx2Madd>)
+GRCONV_DEFINE_INT8_SIMD_KERNELS(avx2, Avx2Madd, heads_pixel_lanes)

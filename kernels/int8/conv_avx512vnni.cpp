@@ -1,6 +1,7 @@
 // int8 kernels on AVX-512 VNNI: vpdpbusd on zmm, 16 output channels per accumulator, tiles of up to
 // 2 channel blocks × 12 pixels (24 of the 32 zmm registers) or 1 block × 16 pixels. The engine is
-// conv_simd_impl.hpp; this file supplies the vector primitives.
+// conv_simd_impl.hpp; this file supplies the vector primitives. The heads put pixels in the lanes instead
+// (heads_pixel_lanes.hpp).
 //
 // GCC 12's AVX-512 headers initialise their "undefined" vectors from themselves (GCC bug 105593), which
 // -Wmaybe-uninitialized then reports inside the headers; the pragmas must precede the first include.
@@ -12,6 +13,7 @@
 #include <cstring>
 
 #include "kernels/int8/conv_simd_impl.hpp"
+#include "kernels/int8/heads_pixel_lanes.hpp"
 #include "kernels/int8/simd_kernels.hpp"
 
 namespace grconv::kernels::int8 {
@@ -112,128 +114,82 @@ struct Avx512Vnni {
 };
 
 
-// The heads (≤ 4 outputs, channel_stride 16 or 32: C = 16, 32) with every lane busy: lane (q, o) of an
-// accumulator is head o of pixel q of a group of 4 consecutive pixels. The 4 pixels' bytes are contiguous;
-// 128-bit lane q gets 16 bytes of pixel q (CS 32: one qword permute per half), vpshufd broadcasts each
-// 4-channel group within the lanes, and the generic packed weights serve as they are: their first 128 bits
-// (channels 0..3 of step j) broadcast to all four lanes. 4× fewer dot products than 16-channel blocks with
-// 4 useful lanes; the float maps are written 16 pixels at a time after an in-register transpose.
-constexpr int kHeadGroups = 8;  // groups of 4 pixels per tile: 8 accumulators, 8 weights, operands
-
-// 128-bit lane q ← bytes [16·half, 16·half + 16) of pixel q, for 4 pixels of `CS` bytes starting at p (CS 16:
-// one load; CS 32: two loads and one qword permute). `have` bytes from p may be read (a partial last group).
-template <int CS>
-inline __m512i pixel_quarters(const uint8_t* p, int half, int64_t have, const __m512i& pick_half0,
-                              const __m512i& pick_half1) {
-  if constexpr (CS == 16) {
-    (void)half, (void)pick_half0, (void)pick_half1;
-    return have >= 64 ? _mm512_loadu_si512(p) : _mm512_maskz_loadu_epi8((__mmask64(1) << std::max<int64_t>(have, 0)) - 1, p);
-  } else {
-    __m512i a, b;
-    if (have >= 128) {
-      a = _mm512_loadu_si512(p), b = _mm512_loadu_si512(p + 64);
-    } else {
-      const int64_t n0 = std::clamp<int64_t>(have, 0, 64), n1 = std::clamp<int64_t>(have - 64, 0, 64);
-      a = _mm512_maskz_loadu_epi8(n0 >= 64 ? ~__mmask64(0) : (__mmask64(1) << n0) - 1, p);
-      b = _mm512_maskz_loadu_epi8(n1 >= 64 ? ~__mmask64(0) : (__mmask64(1) << n1) - 1, p + 64);
-    }
-    return _mm512_permutex2var_epi64(a, half ? pick_half1 : pick_half0, b);
+// Pixel-lane heads (heads_pixel_lanes.hpp): 16 pixels × 4 channels per zmm, up to 6 strips × 4 heads = 24
+// accumulators.
+struct Avx512PixelLanes {
+  using V = __m512i;
+  static constexpr int kPixels = 16;
+  static constexpr int kMaxStrips = 6;
+  static constexpr int kGroupChannels = 4;
+  static V set1(int32_t v) { return _mm512_set1_epi32(v); }
+  static V load(const uint8_t* p) { return _mm512_loadu_si512(p); }
+  static V dot(V acc, V x, V w) { return _mm512_dpbusd_epi32(acc, x, w); }
+  static void store_f32(float* dst, V acc, float scale, int n) {
+    const __m512 v = _mm512_mul_ps(_mm512_cvtepi32_ps(acc), _mm512_set1_ps(scale));
+    if (n == kPixels) _mm512_storeu_ps(dst, v);
+    else _mm512_mask_storeu_ps(dst, __mmask16((1u << n) - 1), v);
   }
-}
-
-template <int CS, int G>
-void heads_tile(const ConvGeometry& g, const PackedView<Avx512Vnni>& pk, const PackLayout<Avx512Vnni>& l,
-                const ActivationView& in, int oy, int x0, int valid, const FloatPlanes& out) {
-  constexpr int kGroups = CS / 4, kHalves = CS / 16;
-  const int k = g.kernel;
-  // CS 32: qwords (2·half, 2·half + 1) of pixel q = a:b qword 4q + 2·half (+1).
-  const __m512i pick_half0 = _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13);
-  const __m512i pick_half1 = _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15);
-  const __m512i bias = _mm512_broadcast_i32x4(_mm_loadu_si128(reinterpret_cast<const __m128i*>(pk.bias)));
-  __m512i acc[G];
-#pragma GCC unroll 8
-  for (int i = 0; i < G; ++i) acc[i] = bias;
-  for (int ky = 0; ky < k; ++ky) {
-    const uint8_t* row = in.pixel(oy * g.stride - g.pad_top + ky, x0 - g.pad_left);
-    for (int kx = 0; kx < k; ++kx) {
-      const uint8_t* wtap = pk.weights + (size_t(ky) * l.steps + size_t(kx) * kGroups) * 64;
-#pragma GCC unroll 2
-      for (int h = 0; h < kHalves; ++h) {
+  // 16 pixels at a time, 4 groups at a time: vector v lane q = 16 bytes (groups 4m..4m+3) of pixel 4v + q;
+  // vpermd makes lane j = group 4m + j of pixels 4v..4v+3; a 128-bit-lane transpose gathers group j of all 16.
+  static void repack_row(const uint8_t* src, int n_src, int pixel_stride, uint8_t* dst, size_t plane_bytes,
+                         int groups, int chunks) {
+    const __m512i by_group = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+    const int quads = (groups + 3) / 4;
+    for (int c = 0; c < chunks; ++c) {
+      const int px0 = 16 * c;
+      for (int m = 0; m < quads; ++m) {
+        // Bytes of the quad inside the pixel (the last quad of a 20-byte pixel has 4): never read past it.
+        const int quad_bytes = std::min(16, pixel_stride - 16 * m);
+        const __mmask16 in_pixel = __mmask16((1u << quad_bytes) - 1);
+        auto quad = [&](int px) {
+          return px < n_src ? _mm_maskz_loadu_epi8(in_pixel, src + int64_t(px) * pixel_stride + 16 * m)
+                            : _mm_setzero_si128();
+        };
         __m512i w[4];
-#pragma GCC unroll 4
-        for (int j = 0; j < 4; ++j)
-          w[j] = _mm512_broadcast_i32x4(_mm_load_si128(reinterpret_cast<const __m128i*>(wtap + (4 * h + j) * 64)));
-#pragma GCC unroll 8
-        for (int i = 0; i < G; ++i) {
-          const int64_t have = (int64_t(valid) - 4 * i + k - 1 - kx) * CS;  // bytes of this row left from p
-          const __m512i x = pixel_quarters<CS>(row + (int64_t(4 * i) + kx) * CS, h, have, pick_half0, pick_half1);
-          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_AAAA), w[0]);
-          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_BBBB), w[1]);
-          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_CCCC), w[2]);
-          acc[i] = _mm512_dpbusd_epi32(acc[i], _mm512_shuffle_epi32(x, _MM_PERM_DDDD), w[3]);
+        for (int v = 0; v < 4; ++v) {
+          const int px = px0 + 4 * v;
+          __m512i x;
+          if (pixel_stride == 16 && px + 4 <= n_src) {
+            x = _mm512_loadu_si512(src + int64_t(px) * 16);
+          } else {
+            x = _mm512_castsi128_si512(quad(px));
+            x = _mm512_inserti32x4(x, quad(px + 1), 1);
+            x = _mm512_inserti32x4(x, quad(px + 2), 2);
+            x = _mm512_inserti32x4(x, quad(px + 3), 3);
+          }
+          w[v] = _mm512_permutexvar_epi32(by_group, x);
         }
+        const __m512i t0 = _mm512_shuffle_i32x4(w[0], w[1], _MM_SHUFFLE(1, 0, 1, 0));
+        const __m512i t1 = _mm512_shuffle_i32x4(w[2], w[3], _MM_SHUFFLE(1, 0, 1, 0));
+        const __m512i t2 = _mm512_shuffle_i32x4(w[0], w[1], _MM_SHUFFLE(3, 2, 3, 2));
+        const __m512i t3 = _mm512_shuffle_i32x4(w[2], w[3], _MM_SHUFFLE(3, 2, 3, 2));
+        const __m512i group[4] = {_mm512_shuffle_i32x4(t0, t1, _MM_SHUFFLE(2, 0, 2, 0)),
+                                  _mm512_shuffle_i32x4(t0, t1, _MM_SHUFFLE(3, 1, 3, 1)),
+                                  _mm512_shuffle_i32x4(t2, t3, _MM_SHUFFLE(2, 0, 2, 0)),
+                                  _mm512_shuffle_i32x4(t2, t3, _MM_SHUFFLE(3, 1, 3, 1))};
+        for (int j = 0; j < 4 && 4 * m + j < groups; ++j)
+          _mm512_store_si512(dst + size_t(4 * m + j) * plane_bytes + size_t(px0) * 4, group[j]);
       }
     }
   }
-  const __m512 scale = _mm512_broadcast_f32x4(_mm_loadu_ps(pk.scale));
-  float* dst[4];
-  for (int o = 0; o < g.out_c; ++o) dst[o] = out.planes[o] + int64_t(oy) * out.row_stride + x0;
-  // 4 accumulators = 16 pixels: transpose lanes (q, o) of 4 vectors into one 16-pixel vector per head.
-  const __m512i gather_head = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
-  int i = 0;
-  for (; i + 4 <= G && 4 * (i + 4) <= valid && g.out_c == 4; i += 4) {
-    __m512 v[4];
-    for (int t = 0; t < 4; ++t) v[t] = _mm512_mul_ps(_mm512_cvtepi32_ps(acc[i + t]), scale);
-    // h01: heads 0 (low half) and 1 (high half) of pixels 0..7; likewise for pixels 8..15 and heads 2, 3.
-    const __m512i two = _mm512_set1_epi32(2);
-    const __m512 h01_lo = _mm512_permutex2var_ps(v[0], gather_head, v[1]);
-    const __m512 h01_hi = _mm512_permutex2var_ps(v[2], gather_head, v[3]);
-    const __m512 h23_lo = _mm512_permutex2var_ps(v[0], _mm512_add_epi32(gather_head, two), v[1]);
-    const __m512 h23_hi = _mm512_permutex2var_ps(v[2], _mm512_add_epi32(gather_head, two), v[3]);
-    _mm512_storeu_ps(dst[0] + 4 * i, _mm512_shuffle_f32x4(h01_lo, h01_hi, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_storeu_ps(dst[1] + 4 * i, _mm512_shuffle_f32x4(h01_lo, h01_hi, _MM_SHUFFLE(3, 2, 3, 2)));
-    _mm512_storeu_ps(dst[2] + 4 * i, _mm512_shuffle_f32x4(h23_lo, h23_hi, _MM_SHUFFLE(1, 0, 1, 0)));
-    _mm512_storeu_ps(dst[3] + 4 * i, _mm512_shuffle_f32x4(h23_lo, h23_hi, _MM_SHUFFLE(3, 2, 3, 2)));
-  }
-  for (; i < G; ++i) {
-    alignas(64) float v[16];
-    _mm512_store_ps(v, _mm512_mul_ps(_mm512_cvtepi32_ps(acc[i]), scale));
-    for (int q = 0; q < 4 && 4 * i + q < valid; ++q)
-      for (int o = 0; o < g.out_c; ++o) dst[o][4 * i + q] = v[4 * q + o];
-  }
-}
+};
 
-using HeadsTileFn = void (*)(const ConvGeometry&, const PackedView<Avx512Vnni>&, const PackLayout<Avx512Vnni>&,
-                             const ActivationView&, int, int, int, const FloatPlanes&);
-template <int CS, int... Gs>
-constexpr auto make_heads_table(std::integer_sequence<int, Gs...>) {
-  struct Table {
-    HeadsTileFn fn[sizeof...(Gs) + 1];
-  };
-  return Table{{nullptr, &heads_tile<CS, Gs + 1>...}};
-}
-constexpr auto kHeadsTiles16 = make_heads_table<16>(std::make_integer_sequence<int, kHeadGroups>{});
-constexpr auto kHeadsTiles32 = make_heads_table<32>(std::make_integer_sequence<int, kHeadGroups>{});
-
-void heads_4x4(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
-               int row_begin, int row_end, void* scratch) {
-  if (g.out_c > 4 || (in.pixel_stride != 16 && in.pixel_stride != 32) || g.stride != 1) {
-    simd_heads<Avx512Vnni>(g, packed, in, out, row_begin, row_end, scratch);
-    return;
-  }
-  const PackLayout<Avx512Vnni> l(g, false);
-  const PackedView<Avx512Vnni> pk(l, packed);
-  for (int oy = row_begin; oy < row_end; ++oy)
-    for (int x = 0; x < g.out_w;) {
-      const int left = g.out_w - x, groups = std::min(kHeadGroups, (left + 3) / 4);
-      const int valid = std::min(left, 4 * groups);
-      const HeadsTileFn tile = in.pixel_stride == 16 ? kHeadsTiles16.fn[groups] : kHeadsTiles32.fn[groups];
-      tile(g, pk, l, in, oy, x, valid, out);
-      x += valid;
-    }
+void heads_pixel_lanes(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
+                       int row_begin, int row_end, void* scratch) {
+  pixel_lane_heads_run<Avx512PixelLanes, Avx512Vnni>(g, packed, in, out, row_begin, row_end, scratch);
 }
 
 }  // namespace
+
+namespace avx512vnni {
+size_t heads_packed_size(const ConvGeometry& g) { return pixel_lane_heads_packed_size<Avx512PixelLanes, Avx512Vnni>(g); }
+void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  pixel_lane_heads_pack<Avx512PixelLanes, Avx512Vnni>(g, p, packed);
+}
+size_t heads_scratch_size(const ConvGeometry& g) {
+  return pixel_lane_heads_scratch_size<Avx512PixelLanes, Avx512Vnni>(g);
+}
+}  // namespace avx512vnni
 }  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avx512vnni, Avx512Vnni, heads_4x4)
+GRCONV_DEFINE_INT8_SIMD_KERNELS(avx512vnni, Avx512Vnni, heads_pixel_lanes)

@@ -37,6 +37,18 @@ GRCONV_DECLARE_INT8_SIMD_KERNELS(avx512vnni)
 GRCONV_DECLARE_INT8_SIMD_KERNELS(avxvnni)
 GRCONV_DECLARE_INT8_SIMD_KERNELS(avx2)
 
+// Heads with their own packing (pixels in the lanes: heads_pixel_lanes.hpp); their heads_run takes only
+// blobs made by heads_pack. The other ISAs' (neon*) heads_run takes conv_pack blobs.
+#define GRCONV_DECLARE_INT8_PIXEL_LANE_HEADS(isa)                                   \
+  namespace grconv::kernels::int8::isa {                                           \
+  size_t heads_packed_size(const ConvGeometry& g);                                 \
+  void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed);       \
+  size_t heads_scratch_size(const ConvGeometry& g);                                \
+  }
+GRCONV_DECLARE_INT8_PIXEL_LANE_HEADS(avx512vnni)
+GRCONV_DECLARE_INT8_PIXEL_LANE_HEADS(avxvnni)
+GRCONV_DECLARE_INT8_PIXEL_LANE_HEADS(avx2)
+
 // Defines the whole entry-point set of one ISA from its traits (used once, in conv_<isa>.cpp); `heads` is the
 // heads kernel (simd_heads<Traits> or an ISA-specific one with the same signature).
 #define GRCONV_DEFINE_INT8_SIMD_KERNELS(isa, Traits, heads)                                                           \

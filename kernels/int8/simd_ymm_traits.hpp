@@ -4,6 +4,7 @@
 // translation unit keeps its own copy compiled with its own flags.
 #include <immintrin.h>
 
+#include <algorithm>
 #include <climits>
 #include <cstdint>
 #include <cstring>
@@ -95,6 +96,61 @@ struct Ymm {
       packed = _mm256_or_si256(packed, _mm256_sllv_epi32(q, _mm256_set1_epi32(8 * ch)));
     }
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst), packed);
+  }
+};
+
+// Pixel-lane heads on ymm (heads_pixel_lanes.hpp): 8 pixels per vector, 2 strips × 4 heads = 8 accumulators
+// + 4 broadcast weights + the operand within the 16 registers (the VEX vpdpbusd takes only its signed operand,
+// the weights, from memory, and has no embedded broadcast). kWiden (AVX2): groups of 2 channels widened to
+// int16 for vpmaddwd; else groups of 4 u8 channels for vpdpbusd. AVX2 loads only. The ISA adds dot().
+template <bool kWiden>
+struct YmmPixelLanes {
+  using V = __m256i;
+  static constexpr int kPixels = 8;
+  static constexpr int kMaxStrips = 2;
+  static constexpr int kGroupChannels = kWiden ? 2 : 4;
+  static V set1(int32_t v) { return _mm256_set1_epi32(v); }
+  static V load(const uint8_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+  static void store_f32(float* dst, V acc, float scale, int n) {
+    const __m256 v = _mm256_mul_ps(_mm256_cvtepi32_ps(acc), _mm256_set1_ps(scale));
+    if (n == kPixels) _mm256_storeu_ps(dst, v);
+    else _mm256_maskstore_ps(dst, _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)), v);
+  }
+  // 8 pixels at a time, 4 groups at a time ("quad" m: 16 bytes, or 8 bytes widened to 16): y_q = [pixel q |
+  // pixel q + 4], then a 4 × 4 dword transpose within both 128-bit lanes gives group 4m + j of the 8 pixels.
+  static void repack_row(const uint8_t* src, int n_src, int pixel_stride, uint8_t* dst, size_t plane_bytes,
+                         int groups, int chunks) {
+    constexpr int kQuadBytes = kWiden ? 8 : 16;  // source bytes per 4 groups
+    const int quads = (groups + 3) / 4;
+    for (int c = 0; c < chunks; ++c) {
+      const int px0 = 8 * c;
+      for (int m = 0; m < quads; ++m) {
+        // Source bytes of the quad inside the pixel (a multiple of 4): never read past the pixel.
+        const int have = std::min(kQuadBytes, pixel_stride - kQuadBytes * m);
+        auto quad = [&](int px) {
+          const uint8_t* p = src + int64_t(px) * pixel_stride + kQuadBytes * m;
+          if (px >= n_src) return _mm_setzero_si128();
+          if constexpr (kWiden) {
+            int64_t v = 0;
+            std::memcpy(&v, p, size_t(have));
+            return _mm_cvtepu8_epi16(_mm_cvtsi64_si128(v));
+          } else {
+            if (have == 16) return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+            const __m128i in_pixel = _mm_cmpgt_epi32(_mm_set1_epi32(have / 4), _mm_setr_epi32(0, 1, 2, 3));
+            return _mm_maskload_epi32(reinterpret_cast<const int*>(p), in_pixel);
+          }
+        };
+        __m256i y[4];
+        for (int q = 0; q < 4; ++q) y[q] = _mm256_set_m128i(quad(px0 + q + 4), quad(px0 + q));
+        const __m256i t0 = _mm256_unpacklo_epi32(y[0], y[1]), t1 = _mm256_unpackhi_epi32(y[0], y[1]);
+        const __m256i t2 = _mm256_unpacklo_epi32(y[2], y[3]), t3 = _mm256_unpackhi_epi32(y[2], y[3]);
+        const __m256i group[4] = {_mm256_unpacklo_epi64(t0, t2), _mm256_unpackhi_epi64(t0, t2),
+                                  _mm256_unpacklo_epi64(t1, t3), _mm256_unpackhi_epi64(t1, t3)};
+        for (int j = 0; j < 4 && 4 * m + j < groups; ++j)
+          _mm256_store_si256(reinterpret_cast<__m256i*>(dst + size_t(4 * m + j) * plane_bytes + size_t(px0) * 4),
+                             group[j]);
+      }
+    }
   }
 };
 

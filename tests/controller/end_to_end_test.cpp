@@ -25,7 +25,7 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/synth/scene_generator.hpp"
-#include "process.hpp"
+#include "common/child_process.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 

@@ -35,7 +35,7 @@ std::vector<std::string> attribute_values(const std::string& xml, const std::str
 }
 
 TEST(DdsConfig, LoopbackXmlIsLoopbackOnly) {
-  const std::string xml = without_comments(Process::read_file(loopback_config_path()));
+  const std::string xml = without_comments(ChildProcess::slurp(loopback_config_path()));
   ASSERT_FALSE(xml.empty()) << loopback_config_path();
 
   EXPECT_TRUE(std::regex_search(xml, std::regex("<AllowMulticast>\\s*false\\s*</AllowMulticast>")))

@@ -25,6 +25,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/child_process.hpp"
 #include "common/shared_data.hpp"
 #include "drivers/dds/domain_lease.hpp"
 #include "model/format/model_file.hpp"
@@ -56,71 +57,7 @@ inline DdsTestEnvironment& dds_env() {
 
 inline std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR) + "/" + name; }
 
-// A child process with stdout and stderr redirected to files.
-class Process {
- public:
-  Process(std::vector<std::string> args, const std::string& stdout_path, const std::string& stderr_path)
-      : args_(std::move(args)), stdout_path_(stdout_path), stderr_path_(stderr_path) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    std::vector<char*> argv;
-    for (auto& a : args_) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "cannot start " << args_[0] << ": " << std::strerror(rc);
-    }
-  }
-  Process(const Process&) = delete;
-  ~Process() {
-    if (running()) {
-      ::kill(pid_, SIGKILL);
-      wait(std::chrono::seconds(5));
-    }
-  }
-
-  bool running() const { return pid_ > 0 && !exited_; }
-  void signal(int sig) const {
-    if (running()) ::kill(pid_, sig);
-  }
-  // Exit status (128 + signal when killed by one); -1 when it is still running after the timeout.
-  int wait(std::chrono::milliseconds timeout) {
-    if (pid_ <= 0) return -1;
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!exited_) {
-      int status = 0;
-      const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        exited_ = true;
-        code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        break;
-      }
-      if (std::chrono::steady_clock::now() >= deadline) return -1;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return code_;
-  }
-  std::string out() const { return read_file(stdout_path_); }
-  std::string err() const { return read_file(stderr_path_); }
-
-  static std::string read_file(const std::string& path) {
-    std::ifstream f(path);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-  }
-
- private:
-  std::vector<std::string> args_;
-  std::string stdout_path_, stderr_path_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
-  int code_ = -1;
-};
+using Process = ChildProcess;
 
 // Runs a program to completion; returns its exit status and fills `output` with stdout + stderr.
 inline int run_program(const std::vector<std::string>& args, const std::string& scratch_dir, std::string* output = nullptr,

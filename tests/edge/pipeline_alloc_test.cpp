@@ -3,26 +3,10 @@
 // exactly the edge node's own code and the pipeline stages it calls (the executors have their own tests).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "common/counting_new.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/edge/grasp_pipeline.hpp"
 #include "edge_test_support.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace grconv::testing {
 namespace {
@@ -80,15 +64,13 @@ TEST(PipelineAllocations, NoneOnceWarm) {
   }
   ASSERT_EQ(out.grasps.size(), 2u);
 
-  g_allocations = 0;
-  g_counting = true;
+  const long before = allocation_count();
   for (int i = 0; i < 10; ++i) {
     frame.sequence = uint64_t(i);
     pipeline.run(frame, out);
     T::encode(out, c, scratch);
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0) << "allocations in 10 warm frames";
+  EXPECT_EQ(allocation_count() - before, 0) << "allocations in 10 warm frames";
   EXPECT_EQ(out.grasps.size(), 2u);
 }
 

@@ -2,44 +2,12 @@
 // (global operator new replaced below, all threads), and several frames after the first must add none.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "common/counting_new.hpp"
 #include "int8_test_util.hpp"
 #include "kernels/int8/dispatch.hpp"
 #include "model/quant/calibration.hpp"
 #include "model/quant/int8_executor.hpp"
 #include "model/quant/quantizer.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* counted_aligned_alloc(std::size_t n, std::align_val_t a) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const std::size_t align = std::max<std::size_t>(std::size_t(a), sizeof(void*));
-  if (void* p = std::aligned_alloc(align, (n + align - 1) / align * align)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted_alloc(n); }
-void* operator new[](std::size_t n) { return counted_alloc(n); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, a); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned_alloc(n, a); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 using namespace grconv;
 namespace tu = grconv::testing;
@@ -58,13 +26,13 @@ TEST(Int8Executor, NoAllocationPerFrame) {
       quant::Int8Executor ex(m, k8::int8_kernels(isa), {threads, 32, 32});
       NetworkOutputs out;
       ex.run(a, out);  // first frame: sizes the caller's output maps
-      const long before = g_allocations.load();
+      const long before = grconv::testing::allocation_count();
       for (int frame = 0; frame < 4; ++frame) ex.run(frame % 2 ? a : b, out);
-      EXPECT_EQ(g_allocations.load() - before, 0) << "heap allocations in 4 frames";
+      EXPECT_EQ(grconv::testing::allocation_count() - before, 0) << "heap allocations in 4 frames";
     }
   // The counter does count: a sanity check that the replacement is live.
-  const long before = g_allocations.load();
+  const long before = grconv::testing::allocation_count();
   void* p = ::operator new(16);
   ::operator delete(p);
-  EXPECT_EQ(g_allocations.load() - before, 1);
+  EXPECT_EQ(grconv::testing::allocation_count() - before, 1);
 }

@@ -47,8 +47,17 @@ TEST(GrconvBench, JsonReportHasEveryStageAndConsistentNumbers) {
     EXPECT_LE(j["median_ms"][stage].get<double>(), j["p99_ms"][stage].get<double>()) << stage;
   // Every frame's total is the sum of its stages, so the median total is at least the median network time.
   EXPECT_GE(j["median_ms"]["total"].get<double>(), j["median_ms"]["network"].get<double>());
-  // GMAC/s is the C = 16 network (2.87 GMAC) over the median network time.
-  EXPECT_NEAR(j["gmac_per_s"].get<double>() * j["median_ms"]["network"].get<double>() * 1e-3, 2.87, 0.01);
+  // GMAC/s counts what the int8 executor runs: the C = 16 network as specified (2.87 GMAC) with conv6 and
+  // the 2×2 heads replaced by their 10×10 composition (224² · 4 · 16 · 100); model_gmac_per_s keeps the
+  // peers' convention. conv6 (transposed 9×9, padding 4, 225 → 225) counts the taps that land inside: 2005
+  // per row and column (225 · 9 minus 4 + 3 + 2 + 1 at each end).
+  const double network_s = j["median_ms"]["network"].get<double>() * 1e-3;
+  const double model = j["model_gmac_per_s"].get<double>() * network_s;
+  EXPECT_NEAR(model, 2.87, 0.01);
+  const double executed = model - 2005.0 * 2005 * 16 * 16 * 1e-9 - 224.0 * 224 * 4 * 16 * 4 * 1e-9 +
+                          224.0 * 224 * 4 * 16 * 100 * 1e-9;
+  EXPECT_NEAR(j["gmac_per_s"].get<double>() * network_s, executed, 1e-3);
+  EXPECT_NEAR(j["gmac_per_frame"].get<double>(), executed, 1e-3);
   EXPECT_GE(j["peak_gmac_per_s"].get<double>(), 0.0);
 }
 

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kernels/int8/dispatch.hpp"
@@ -317,15 +318,38 @@ TEST_P(SimdConv, StaysInsideTheDeclaredGuardBytes) {
 
 // ---- Heads: float output, compared bit for bit ---------------------------------------------------------------
 
-void run_heads_case(const SimdKernelSet& k, int h, int w, int in_c, int heads, uint32_t seed, Fence fence) {
-  k8::ConvGeometry g = plain(h, w, in_c, heads, 2, 1, 0, 0, 0, 0);
+struct HeadsCase {
+  k8::ConvGeometry g;
+  Fence fence;
+  int extra_in_halo;      // the input halo may be larger than the minimum
+  std::vector<int> cuts;  // row ranges [cuts[i], cuts[i + 1]) run in turn (empty: two halves)
+  HeadsCase(const k8::ConvGeometry& geometry, Fence f = Fence::none, int extra_halo = 0, std::vector<int> row_cuts = {})
+      : g(geometry), fence(f), extra_in_halo(extra_halo), cuts(std::move(row_cuts)) {}
+};
+
+std::string describe(const HeadsCase& c) {
+  std::ostringstream s;
+  const auto& g = c.g;
+  s << "heads in " << g.in_h << "x" << g.in_w << "x" << g.in_c << " out " << g.out_h << "x" << g.out_w << "x"
+    << g.out_c << " k" << g.kernel << " s" << g.stride << " pad " << g.pad_top << "," << g.pad_left << " halo+"
+    << c.extra_in_halo;
+  return s.str();
+}
+
+// The heads through the dispatch table's own pack / scratch (an ISA may pack the heads differently from its
+// plain convolution) and the set's run function (the table serves it: DispatchTableUsesThisIsa).
+void run_heads_case(const SimdKernelSet& k, const HeadsCase& c, uint32_t seed) {
+  const auto& g = c.g;
+  ASSERT_STREQ(k8::check_geometry(g, false), "") << describe(c);
+  const k8::HeadsOp& op = k8::int8_kernels(k.isa).heads;
   std::mt19937 rng(seed);
   const int32_t zp = std::uniform_int_distribution<int>(0, 255)(rng);
-  Activation in(g.in_h, g.in_w, g.in_c, k8::input_halo(g, false), zp, fence);
+  Activation in(g.in_h, g.in_w, g.in_c, k8::input_halo(g, false) + c.extra_in_halo, zp, c.fence);
   in.fill_random(rng);
   RandomLayer layer(g, zp, rng, false);
+  const int heads = g.out_c;
   std::vector<std::vector<float>> want(static_cast<size_t>(heads)), got(static_cast<size_t>(heads));
-  const int64_t row_stride = g.out_w + 3;
+  const int64_t row_stride = g.out_w + 3;  // the 3 floats past each row must stay untouched
   k8::FloatPlanes pw, pg;
   pw.row_stride = pg.row_stride = row_stride;
   for (int o = 0; o < heads; ++o) {
@@ -337,20 +361,19 @@ void run_heads_case(const SimdKernelSet& k, int h, int w, int in_c, int heads, u
   Aligned ref_packed(k8::ref_packed_size(g));
   k8::ref_pack(g, layer.params, ref_packed.get());
   k8::heads_ref(g, ref_packed.get(), in.view, pw, 0, g.out_h, nullptr);
-  Aligned packed(k.conv_packed_size(g));
-  k.conv_pack(g, layer.params, packed.get());
-  Aligned scratch(k.conv_scratch_size(g));
-  const int cut = g.out_h / 2;
-  k.heads_run(g, packed.get(), in.view, pg, 0, cut, scratch.get());
-  k.heads_run(g, packed.get(), in.view, pg, cut, g.out_h, scratch.get());
+  Aligned packed(op.packed_size(g));
+  op.pack(g, layer.params, packed.get());
+  Aligned scratch(op.scratch_size(g));
+  std::vector<int> cuts = c.cuts.empty() ? std::vector<int>{0, g.out_h / 2, g.out_h} : c.cuts;
+  for (size_t i = 0; i + 1 < cuts.size(); ++i) k.heads_run(g, packed.get(), in.view, pg, cuts[i], cuts[i + 1], scratch.get());
   for (int o = 0; o < heads; ++o)
     for (size_t i = 0; i < want[size_t(o)].size(); ++i) {
       uint32_t a, b;
       std::memcpy(&a, &want[size_t(o)][i], 4);
       std::memcpy(&b, &got[size_t(o)][i], 4);
-      ASSERT_EQ(a, b) << kernels::isa_name(k.isa) << " heads " << h << "x" << w << "x" << in_c << " → " << heads
-                      << ": plane " << o << " (y " << i / size_t(row_stride) << ", x " << i % size_t(row_stride)
-                      << ") = " << got[size_t(o)][i] << ", reference " << want[size_t(o)][i];
+      ASSERT_EQ(a, b) << kernels::isa_name(k.isa) << " " << describe(c) << ": plane " << o << " (y "
+                      << i / size_t(row_stride) << ", x " << i % size_t(row_stride) << ") = " << got[size_t(o)][i]
+                      << ", reference " << want[size_t(o)][i] << " (seed " << seed << ")";
     }
 }
 
@@ -359,14 +382,60 @@ TEST_P(SimdConv, HeadsBitExactFloat) {
   for (int in_c : {4, 5, 16, 17, 32})
     for (int heads : {1, 2, 4, 5, 8})
       for (int w : {2, 3, 17, 30}) {
-        run_heads_case(set_, 3 + w % 4, w, in_c, heads, seed++, Fence::none);
+        run_heads_case(set_, {plain(3 + w % 4, w, in_c, heads, 2, 1, 0, 0, 0, 0)}, seed++);
         if (HasFatalFailure()) return;
       }
   for (int in_c : {4, 5, 16, 17, 32}) {
-    run_heads_case(set_, 5, 225, in_c, 4, seed++, Fence::after);
-    run_heads_case(set_, 5, 226, in_c, 3, seed++, Fence::before);
-    run_heads_case(set_, 4, 31, in_c, 4, seed++, Fence::after);
+    run_heads_case(set_, {plain(5, 225, in_c, 4, 2, 1, 0, 0, 0, 0), Fence::after}, seed++);
+    run_heads_case(set_, {plain(5, 226, in_c, 3, 2, 1, 0, 0, 0, 0), Fence::before}, seed++);
+    run_heads_case(set_, {plain(4, 31, in_c, 4, 2, 1, 0, 0, 0, 0), Fence::after}, seed++);
   }
+}
+
+// The executor's heads: conv6 ∘ heads composed into one 10×10 convolution, padding 4 (224 from 225), at every
+// channel count around the 4-channel groups and every row tail around the 8- and 16-pixel vectors.
+TEST_P(SimdConv, HeadsComposedTenByTenEveryWidthAndChannelCount) {
+  uint32_t seed = 13000;
+  for (int in_c : {1, 3, 4, 5, 16, 17, 32})
+    for (int out_w : {1, 7, 15, 16, 17, 31, 113, 225}) {
+      HeadsCase c{plain(2 + out_w % 3, out_w + 1, in_c, 4, 10, 1, 4, 4, 4, 4)};
+      c.fence = out_w % 2 ? Fence::after : Fence::before;
+      run_heads_case(set_, c, seed++);
+      if (HasFatalFailure()) return;
+    }
+}
+
+// Every kernel size and padding the geometry allows, uneven padding, a larger halo than needed, fewer heads.
+TEST_P(SimdConv, HeadsEveryKernelAndPadding) {
+  uint32_t seed = 14000;
+  for (int k : {1, 2, 3, 5, 9, 10})
+    for (int pt = 0; pt < std::min(k, 5); ++pt)
+      for (int w : {1, 17, 40}) {
+        const int pl = (pt + 1) % std::min(k, 5), pb = (pt + w) % k, pr = (k - 1 - pt + w) % k;
+        constexpr int kChannels[] = {3, 16, 29, 32};
+        const int in_c = kChannels[(pt + w + k) % 4];
+        const k8::ConvGeometry g = plain(2 + k, w, in_c, 4 - pt % 2, k, 1, pt, pl, pb, pr);
+        if (g.out_h < 1 || g.out_w < 1 || k8::check_geometry(g, false)[0] != '\0') continue;
+        HeadsCase c{g};
+        c.extra_in_halo = w % 2;
+        run_heads_case(set_, c, seed++);
+        if (HasFatalFailure()) return;
+      }
+}
+
+// Results never depend on how the rows are split across calls (threads), tiny images included.
+TEST_P(SimdConv, HeadsRowSplitsAndTinyImages) {
+  uint32_t seed = 15000;
+  for (int in_c : {16, 32}) {
+    run_heads_case(set_, {plain(23, 37, in_c, 4, 10, 1, 4, 4, 4, 4), Fence::none, 0, {0, 1, 4, 11, 12, 21, 22}}, seed++);
+    run_heads_case(set_, {plain(13, 50, in_c, 4, 10, 1, 4, 4, 4, 4), Fence::after, 0, {0, 3, 4, 5, 12}}, seed++);
+  }
+  run_heads_case(set_, {plain(1, 1, 16, 4, 10, 1, 4, 4, 5, 5), Fence::before}, seed++);
+  run_heads_case(set_, {plain(1, 1, 32, 4, 10, 1, 4, 4, 5, 5), Fence::after}, seed++);
+  run_heads_case(set_, {plain(2, 3, 5, 4, 10, 1, 4, 4, 4, 4), Fence::after}, seed++);
+  run_heads_case(set_, {plain(1, 1, 1, 4, 1, 1, 0, 0, 0, 0), Fence::after}, seed++);
+  // Outside the pixel-lane kernels' scope (stride 2): the generic path, still bit-exact.
+  run_heads_case(set_, {plain(9, 21, 16, 4, 4, 2, 1, 1, 1, 1)}, seed++);
 }
 
 // ---- Input quantization ----------------------------------------------------------------------------------

@@ -1,24 +1,2 @@
-#include "alloc_counter.hpp"
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<size_t> g_allocations{0};
-}
-
-namespace grconv::testing {
-size_t allocation_count() { return g_allocations.load(); }
-}  // namespace grconv::testing
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// The one translation unit of test_pipeline that replaces global operator new (allocation_count() counts).
+#include "common/counting_new.hpp"

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "alloc_counter.hpp"
+#include "common/allocation_count.hpp"
 #include "model/decode/grasp_decoder.hpp"
 #include "model/preprocess/preprocess.hpp"
 #include "pipeline_test_util.hpp"
@@ -202,12 +202,12 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   GraspDecoder decoder({DecodeMode::parity, 5});
   std::vector<Grasp> grasps;
   decoder.decode(o, grasps);
-  const size_t before = testing::allocation_count();
+  const long before = testing::allocation_count();
   for (int i = 0; i < 3; ++i) {
     pre.run(frame, crop, x);
     decoder.decode(o, grasps);
   }
-  EXPECT_EQ(testing::allocation_count() - before, 0u);
+  EXPECT_EQ(testing::allocation_count() - before, 0);
   EXPECT_EQ(grasps.size(), 1u);
 }
 

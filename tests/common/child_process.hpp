@@ -1,6 +1,7 @@
 #pragma once
-// Child processes for the controller tests: spawned with this process's environment (the loopback DDS
-// configuration and the leased domain travel with it), stdout/stderr to files, killed on destruction.
+// Child processes for the tests that run our programs (edge, controller, faults): spawned with this
+// process's environment (the loopback DDS configuration and the leased domain travel with it), stdout and
+// stderr to files, killed on destruction. running() reaps, so it turns false as soon as the child exits.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>

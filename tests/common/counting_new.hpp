@@ -1,0 +1,51 @@
+#pragma once
+// Replaces the global operator new/delete of a test binary with counting versions, to prove that hot paths
+// allocate nothing per frame. Include it in exactly ONE .cpp of the binary (it defines the replacements).
+// Every form is replaced (plain, array, nothrow, aligned), all backed by malloc/free, so memory from any
+// form may be freed by any delete (the standard library's nothrow forms, e.g. std::stable_sort's temporary
+// buffer, must not reach the sanitizer's own allocator while delete goes to free()).
+#include <algorithm>
+#include <cstddef>
+#include <cstdlib>
+#include <new>
+
+#include "common/allocation_count.hpp"
+
+namespace grconv::testing::counting_new_detail {
+inline void* allocate(std::size_t n, std::size_t align) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (align <= alignof(std::max_align_t)) return std::malloc(n ? n : 1);
+  align = std::max(align, sizeof(void*));
+  return std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) / align * align);
+}
+inline void* allocate_or_throw(std::size_t n, std::size_t align) {
+  if (void* p = allocate(n, align)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace grconv::testing::counting_new_detail
+
+namespace grconv_counting_new = grconv::testing::counting_new_detail;
+void* operator new(std::size_t n) { return grconv_counting_new::allocate_or_throw(n, 0); }
+void* operator new[](std::size_t n) { return grconv_counting_new::allocate_or_throw(n, 0); }
+void* operator new(std::size_t n, std::align_val_t a) { return grconv_counting_new::allocate_or_throw(n, std::size_t(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return grconv_counting_new::allocate_or_throw(n, std::size_t(a)); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return grconv_counting_new::allocate(n, 0); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return grconv_counting_new::allocate(n, 0); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return grconv_counting_new::allocate(n, std::size_t(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return grconv_counting_new::allocate(n, std::size_t(a));
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
