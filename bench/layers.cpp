@@ -230,7 +230,7 @@ void bm_layers(benchmark::State& state, int channels, kernels::Isa isa, int thre
       times.seconds[i].push_back(std::chrono::duration<double>(clock::now() - t0).count());
     }
   }
-  const double macs = double(bench::network_macs(channels));
+  const double macs = double(bench::int8_executed_macs(channels));
   state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   const double peak = bench::machine_int8_peak(threads).gmac_per_s;
   state.counters["peak_GMAC/s"] = peak;
@@ -249,8 +249,11 @@ void bm_network(benchmark::State& state, int channels, kernels::Isa isa, int thr
   for (auto _ : state) executor.run(input, out);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
                          double(state.iterations());
-  const double macs = double(bench::network_macs(channels));
+  // GMAC/s and % of peak on the MACs that run (conv6 ∘ heads composed); model_GMAC/s as the peers count.
+  const double macs = double(bench::int8_executed_macs(channels));
+  const double model_macs = double(bench::network_macs(channels));
   state.counters["GMAC/s"] = benchmark::Counter(macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["model_GMAC/s"] = benchmark::Counter(model_macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   const double peak = bench::machine_int8_peak(threads).gmac_per_s;  // right now, on the same threads
   state.counters["peak_GMAC/s"] = peak;
   if (peak > 0) state.counters["pct_peak"] = 100.0 * macs * 1e-9 / seconds / peak;
@@ -305,7 +308,7 @@ void bm_decode(benchmark::State& state) {
 using bench::median;
 
 void print_network_table(const std::vector<int>& channel_sizes) {
-  std::printf("\nwhole network through the executor: median ms / GMAC/s / %% of the vpdpbusd zmm peak measured "
+  std::printf("\nwhole network through the executor: median ms / executed GMAC/s / %% of the vpdpbusd zmm peak measured "
               "alongside (1T %.0f, 2T %.0f GMAC/s) / × scalar\n", bench::median_peak(1), bench::median_peak(2));
   std::printf("%-6s %-11s %30s %30s\n", "C", "isa", "1 thread", "2 threads");
   for (int c : channel_sizes)
@@ -318,7 +321,7 @@ void print_network_table(const std::vector<int>& channel_sizes) {
           std::printf(" %30s", "-");
           continue;
         }
-        const double sec = median(it->second), g = double(bench::network_macs(c)) * 1e-9 / sec;
+        const double sec = median(it->second), g = double(bench::int8_executed_macs(c)) * 1e-9 / sec;  // executed MACs
         char cell[64];
         std::snprintf(cell, sizeof cell, "%7.2f %5.0f %3.0f%% %5.1fx", sec * 1e3, g,
                       100 * g / std::max(1.0, bench::median_peak(t)),

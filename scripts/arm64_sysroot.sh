@@ -35,6 +35,12 @@ include=$(IFS=,; echo "${packages[*]}")
 "${sudo_cmd[@]}" mmdebstrap --quiet --variant=extract --architectures=arm64 --mode=root --include="$include" \
   bookworm "$dir.tmp" "$mirror"
 if [[ ${#sudo_cmd[@]} -gt 0 ]]; then "${sudo_cmd[@]}" chown -R "$(id -u):$(id -g)" "$dir.tmp"; fi
+# --variant=extract runs no maintainer scripts, so the update-alternatives links that make BLAS and LAPACK
+# (OpenCV's core needs both) visible under their sonames are missing: make them as dpkg would.
+lib=$dir.tmp/usr/lib/aarch64-linux-gnu
+for alt in blas/libblas.so.3 lapack/liblapack.so.3; do
+  [[ -e "$lib/$(basename "$alt")" ]] || ln -s "$alt" "$lib/$(basename "$alt")"
+done
 rm -rf "$dir"
 mv "$dir.tmp" "$dir"
 echo "$want" >"$stamp"

@@ -12,6 +12,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libyaml-cpp-dev
   libzip-dev zipcmp zipmerge ziptool
   iproute2
+  python3  # scripts/soak.sh summarises its samples
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh): clang with libFuzzer
 )
 if [[ "${GRCONV_WITH_TRAINING:-0}" == 1 ]]; then

@@ -21,7 +21,7 @@ if(GRCONV_ARM64_SYSROOT)
   set(CMAKE_CXX_FLAGS_INIT "-isystem ${GRCONV_ARM64_SYSROOT}/usr/include/aarch64-linux-gnu")
   # The sysroot's libraries need each other at link time (libopencv_imgcodecs -> libtiff, ...).
   set(rpath_link "")
-  foreach(d usr/lib/aarch64-linux-gnu lib/aarch64-linux-gnu)
+  foreach(d usr/lib/aarch64-linux-gnu lib/aarch64-linux-gnu usr/lib)
     string(APPEND rpath_link " -Wl,-rpath-link,${GRCONV_ARM64_SYSROOT}/${d}")
   endforeach()
   set(CMAKE_EXE_LINKER_FLAGS_INIT "${rpath_link}")

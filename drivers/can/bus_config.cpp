@@ -112,7 +112,7 @@ BusConfig parse_bus_config(const std::string& yaml_text, const std::string& sour
         std::llround(1000.0 * get_or<double>(bus, "sync_period_ms", 10.0, "bus", source)));
     cfg.heartbeat_period = std::chrono::milliseconds(get_or<int>(bus, "heartbeat_period_ms", 20, "bus", source));
     cfg.heartbeat_timeout = std::chrono::milliseconds(get_or<int>(bus, "heartbeat_timeout_ms", 100, "bus", source));
-    cfg.boot_timeout = std::chrono::milliseconds(get_or<int>(bus, "boot_timeout_ms", 1000, "bus", source));
+    cfg.boot_timeout = std::chrono::milliseconds(get_or<int>(bus, "boot_timeout_ms", 3000, "bus", source));
     cfg.sdo_timeout = std::chrono::milliseconds(get_or<int>(bus, "sdo_timeout_ms", 200, "bus", source));
     cfg.enable_timeout = std::chrono::milliseconds(get_or<int>(bus, "enable_timeout_ms", 2000, "bus", source));
   }

@@ -31,7 +31,7 @@ struct BusConfig {
   std::chrono::microseconds sync_period{10'000};             // 100 Hz
   std::chrono::milliseconds heartbeat_period{20};            // producer time written to every drive (0x1017)
   std::chrono::milliseconds heartbeat_timeout{100};          // consumer: a drive silent this long is lost
-  std::chrono::milliseconds boot_timeout{1'000};             // NMT reset → all boot-up messages
+  std::chrono::milliseconds boot_timeout{3'000};             // NMT reset → all boot-up messages
   std::chrono::milliseconds sdo_timeout{200};                // one expedited SDO round trip
   std::chrono::milliseconds enable_timeout{2'000};           // all drives to operation enabled
   std::vector<NodeConfig> nodes;

@@ -10,7 +10,7 @@ namespace grconv::kernels {
 
 // Kernel families, slowest first. Each non-scalar one is a set of translation units with their own flags.
 // aarch64: neon (plain Advanced SIMD, every ARMv8-A core), neon_dotprod (sdot, ARMv8.2-A+dotprod: Cortex-A55/A76
-// and later), neon_i8mm (usdot, ARMv8.6-A I8MM: Cortex-A510/A710/X2, Neoverse V1/N2 and later).
+// and later), neon_i8mm (usmmla + usdot, ARMv8.6-A I8MM: Cortex-A510/A710/X2, Neoverse V1/N2 and later).
 enum class Isa { scalar, avx2, avxvnni, avx512vnni, neon_dotprod, neon, neon_i8mm };
 
 // Slowest first within each architecture (best_available_isa() takes the last available one).

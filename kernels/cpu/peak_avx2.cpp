@@ -13,9 +13,9 @@ volatile int g_seed = 1;
 int hsum(__m256i v) {
   alignas(32) int lanes[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), v);
-  int s = 0;
-  for (int x : lanes) s += x;
-  return s;
+  uint32_t s = 0;  // the chains wrap around by design: sum modulo 2^32 (signed overflow would be UB)
+  for (int x : lanes) s += uint32_t(x);
+  return int(s);
 }
 }  // namespace
 

@@ -15,9 +15,9 @@ volatile int g_seed = 1;
 int hsum(__m512i v) {
   alignas(64) int lanes[16];
   _mm512_store_si512(lanes, v);
-  int s = 0;
-  for (int x : lanes) s += x;
-  return s;
+  uint32_t s = 0;  // the chains wrap around by design: sum modulo 2^32 (signed overflow would be UB)
+  for (int x : lanes) s += uint32_t(x);
+  return int(s);
 }
 float hsum(__m512 v) {
   alignas(64) float lanes[16];

@@ -1,11 +1,15 @@
-// int8 kernels on ARMv8.6-A I8MM cores (Cortex-A510/A710/X2, Neoverse V1/N2, ...): usdot multiplies unsigned
-// by signed bytes, 4 products per 32-bit lane, which is exactly the u8 activation × s8 weight step of the
-// engine (the AVX-512 VNNI vpdpbusd semantics, 4 lanes wide), so nothing needs re-biasing. Compiled with
-// -march=armv8.2-a+dotprod+i8mm (cmake/GrconvTargets.cmake). The matrix form (smmla) would need a 2×8 × 8×2
-// blocked layout of its own and is not used.
+// int8 kernels on ARMv8.6-A I8MM cores (Cortex-A510/A710/X2, Neoverse V1/N2, ...). Two instructions of the
+// extension, both unsigned activation × signed weight, so nothing needs re-biasing:
+//   * usmmla (2×8 · 8×2 matrix multiply, 32 MACs) for the plain and transposed convolutions with ≥ 8 input
+//     channels (conv2, conv3, the residual blocks, conv4, conv5): conv_usmmla_neon.hpp;
+//   * usdot (4 products per 32-bit lane, 16 MACs: the AVX-512 VNNI vpdpbusd semantics, 4 lanes wide) through
+//     the shared engine for everything else: conv1 (4 input channels) and the heads.
+// Compiled with -march=armv8.2-a+dotprod+i8mm (cmake/GrconvTargets.cmake). Which path a layer takes is a pure
+// function of its geometry (usmmla_applies), so pack, sizes and run always agree.
 #include <arm_neon.h>
 
 #include "kernels/int8/conv_simd_impl.hpp"
+#include "kernels/int8/conv_usmmla_neon.hpp"
 #include "kernels/int8/simd_kernels_neon.hpp"
 #include "kernels/int8/simd_neon_traits.hpp"
 
@@ -24,4 +28,52 @@ struct NeonUsdot : NeonBase {
 }  // namespace
 }  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(neon_i8mm, NeonUsdot, simd_heads<NeonUsdot>)
+namespace grconv::kernels::int8::neon_i8mm {
+using T = NeonUsdot;
+size_t conv_packed_size(const ConvGeometry& g) {
+  return usmmla_applies(g) ? usmmla_packed_size<T>(g, false) : simd_packed_size<T>(g, false);
+}
+void conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  if (usmmla_applies(g)) usmmla_pack<T>(g, p, false, packed);
+  else simd_pack<T>(g, p, false, packed);
+}
+size_t conv_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }  // 0: u8 in place
+void conv_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
+              const ActivationView& out, int row_begin, int row_end, void* scratch) {
+  if (usmmla_applies(g)) usmmla_conv<T>(g, packed, in, stage, out, row_begin, row_end);
+  else simd_conv<T>(g, packed, in, stage, out, row_begin, row_end, scratch);
+}
+size_t conv_transpose_packed_size(const ConvGeometry& g) {
+  return usmmla_applies(g) ? usmmla_packed_size<T>(g, true) : simd_packed_size<T>(g, true);
+}
+void conv_transpose_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  if (usmmla_applies(g)) usmmla_pack<T>(g, p, true, packed);
+  else simd_pack<T>(g, p, true, packed);
+}
+size_t conv_transpose_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, true); }
+void conv_transpose_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
+                        const ActivationView& out, int row_begin, int row_end, void* scratch) {
+  if (usmmla_applies(g)) usmmla_conv_transpose<T>(g, packed, in, stage, out, row_begin, row_end);
+  else simd_conv_transpose<T>(g, packed, in, stage, out, row_begin, row_end, scratch);
+}
+// The heads (4 outputs, float out) stay on usdot: half of every 8-channel usmmla block would be padding.
+size_t heads_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, false); }
+void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) { simd_pack<T>(g, p, false, packed); }
+size_t heads_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }
+void heads_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
+               int row_begin, int row_end, void* scratch) {
+  simd_heads<T>(g, packed, in, out, row_begin, row_end, scratch);
+}
+void quantize_input(const float* input, const float* inv_scale, const ActivationView& out, int row_begin,
+                    int row_end) {
+  simd_quantize_input<T>(input, inv_scale, out, row_begin, row_end);
+}
+void srdhm_array(const int32_t* a, const int32_t* b, int32_t* out, size_t n) { simd_srdhm_array<T>(a, b, out, n); }
+void rounding_divide_by_pot_array(const int32_t* x, const int32_t* exponent, int32_t* out, size_t n) {
+  simd_rdbp_array<T>(x, exponent, out, n);
+}
+void multiply_by_quantized_multiplier_array(const int32_t* x, const int32_t* multiplier, const int32_t* shift,
+                                            int32_t* out, size_t n) {
+  simd_mbqm_array<T>(x, multiplier, shift, out, n);
+}
+}  // namespace grconv::kernels::int8::neon_i8mm

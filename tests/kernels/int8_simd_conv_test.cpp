@@ -316,6 +316,76 @@ TEST_P(SimdConv, StaysInsideTheDeclaredGuardBytes) {
   }
 }
 
+// The neon_i8mm usmmla path takes every plain and transposed convolution with ≥ 8 input channels (on the
+// other ISAs these are more engine cases): 8-byte steps that straddle two pixels (channel_stride % 8 == 4:
+// in_c 9, 17), output channel pairs and 8-channel block tails of 1–9 channels, odd pixel counts (the
+// duplicated matrix row), the network's 3×3, 4×4 s2 and sub-pixel transposed shapes, residual and ReLU on/off,
+// row splits, fenced buffers.
+TEST_P(SimdConv, MatrixMultiplyChannelPairsAndBlockTails) {
+  uint32_t seed = 30000;
+  for (int in_c : {8, 9, 16, 17, 32, 64, 128})
+    for (int out_c : {1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 17, 32, 64}) {
+      const int v = in_c + out_c;  // varies width, padding, epilogue and fence from case to case
+      ConvCase a{plain(3 + v % 2, 5 + 2 * (v % 4), in_c, out_c, 3, 1, 1, 1, 1, 1)};
+      a.residual = v % 3 == 0;
+      a.relu = v % 2 == 0;
+      a.int_min_multiplier = v % 7 == 0;
+      if (v % 5 == 0) a.fence = Fence::after, a.out_halo = 0;
+      run_conv_case(set_, a, seed++);
+      ConvCase b{plain(6 + v % 3, 9 + v % 5, in_c, out_c, 4, 2, 1, 1, 1 - v % 2, 1)};
+      b.residual = v % 4 == 1;
+      b.relu = v % 2 == 1;
+      if (v % 5 == 1) b.fence = Fence::before;
+      run_conv_case(set_, b, seed++);
+      ConvCase t{transposed(3 + v % 2, 4 + v % 3, in_c, out_c, 4, 2, 1 + v % 2, 1, v % 2), true};
+      t.residual = v % 3 == 1;
+      t.relu = v % 2 == 0;
+      if (v % 5 == 2) t.fence = Fence::after, t.out_halo = 0;
+      run_conv_case(set_, t, seed++);
+      if (HasFatalFailure()) return;
+    }
+}
+
+// Every tile width 1…17 (8-pixel tiles, spread remainders), every kernel size, stride and padding, with an
+// 8-byte step that straddles pixels (in_c 12) and a block tail (13 outputs = 8 + 5).
+TEST_P(SimdConv, MatrixMultiplyEveryTileWidthStrideAndPadding) {
+  uint32_t seed = 32000;
+  for (int k : {1, 2, 3, 4, 5})
+    for (int s : {1, 2, 3})
+      for (int pt = 0; pt < k; ++pt) {
+        const int pl = (pt + 1) % k, pb = (k - 1 - pt), pr = pt;
+        for (int w : {1, 2, 3, 7, 8, 9, 15, 16, 17}) {
+          const k8::ConvGeometry g = plain(2 + w % 3, w, w % 2 ? 12 : 8, 13, k, s, pt, pl, pb, pr);
+          if (g.out_h < 1 || g.out_w < 1 || k8::check_geometry(g, false)[0] != '\0') continue;
+          ConvCase c{g};
+          c.residual = w % 3 == 0;
+          c.relu = w % 2 == 0;
+          c.extra_in_halo = (w + k) % 2;
+          c.out_halo = w % 3;
+          if (w == 17) c.fence = Fence::after, c.out_halo = 0;
+          run_conv_case(set_, c, seed++);
+          if (HasFatalFailure()) return;
+        }
+      }
+}
+
+// Weights in [−2, 2] and inputs near the zero point: a wrong byte position inside an 8-byte step, a swapped
+// channel pair or pixel row changes the output.
+TEST_P(SimdConv, MatrixMultiplySmallAccumulatorsSeeEveryByte) {
+  uint32_t seed = 34000;
+  std::vector<ConvCase> cases = {
+      {plain(5, 11, 9, 7, 3, 1, 1, 1, 1, 1)},          {plain(6, 13, 17, 12, 4, 2, 1, 1, 1, 1)},
+      {plain(4, 9, 8, 16, 1, 1, 0, 0, 0, 0)},          {plain(5, 7, 20, 9, 5, 2, 2, 2, 2, 2)},
+      {transposed(4, 5, 9, 11, 4, 2, 1, 1, 1), true},  {transposed(3, 7, 17, 8, 3, 2, 1, 0, 1), true},
+      {plain(3, 15, 64, 64, 3, 1, 1, 1, 1, 1)},
+  };
+  for (auto& c : cases) {
+    c.sensitive = true;
+    run_conv_case(set_, c, seed++);
+    if (HasFatalFailure()) return;
+  }
+}
+
 // ---- Heads: float output, compared bit for bit ---------------------------------------------------------------
 
 struct HeadsCase {

@@ -44,6 +44,23 @@ TEST(NeonDispatch, EveryAvailableIsaRunsItsOwnKernels) {
   }
 }
 
+// Users see which path runs: the I8MM convolutions name usmmla (with usdot for < 8 input channels), the
+// heads usdot; the older ISAs never claim it.
+TEST(NeonDispatch, I8mmConvolutionsNameTheMatrixMultiplyPath) {
+  for (Isa isa : kNeonIsas) {
+    if (!isa_supported_by_cpu(isa)) continue;
+    const int8::Int8Kernels& t = int8::int8_kernels(isa);
+    const bool i8mm = isa == Isa::neon_i8mm;
+    EXPECT_EQ(std::string(t.conv.name).find("usmmla") != std::string::npos, i8mm) << t.conv.name;
+    EXPECT_EQ(std::string(t.conv_transpose.name).find("usmmla") != std::string::npos, i8mm) << t.conv_transpose.name;
+    EXPECT_EQ(std::string(t.heads.name).find("usmmla"), std::string::npos) << t.heads.name;
+    if (i8mm) {
+      EXPECT_NE(std::string(t.conv.name).find("usdot"), std::string::npos) << t.conv.name;
+      EXPECT_NE(std::string(t.heads.name).find("usdot"), std::string::npos) << t.heads.name;
+    }
+  }
+}
+
 TEST(NeonDispatch, MissingExtensionIsAClearErrorNotSigill) {
   for (Isa isa : kNeonIsas) {
     if (isa_supported_by_cpu(isa)) continue;

@@ -7,7 +7,7 @@ bus:
   heartbeat_period_ms: 20     # written to every drive's 0x1017
   heartbeat_timeout_ms: 150   # heartbeat consumer: a drive silent this long stops the arm (7 periods: a
                               # simulated bus in a VM sees whole-machine stalls of up to 100 ms)
-  boot_timeout_ms: 1000
+  boot_timeout_ms: 3000      # NMT reset → every boot-up message (real drives can take seconds to boot)
   sdo_timeout_ms: 200
   enable_timeout_ms: 2000
 nodes:
