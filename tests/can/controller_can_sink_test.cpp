@@ -119,6 +119,15 @@ std::string read_all(const std::string& path) {
   return ss.str();
 }
 
+// True once a socket is bound to the abstract address: Linux lists those in /proc/net/unix as "@name".
+bool abstract_socket_bound(const std::string& address) {
+  std::ifstream f("/proc/net/unix");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.ends_with(" " + address)) return true;
+  return false;
+}
+
 TEST(ControllerOnCanSink, EnablesTheDrivesAndStopsAllJointsWhenADriveGoesSilent) {
   ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
   const dds::DomainLease lease;  // a DDS domain of our own (the controller still listens for grasps)
@@ -126,6 +135,12 @@ TEST(ControllerOnCanSink, EnablesTheDrivesAndStopsAllJointsWhenADriveGoesSilent)
   const std::string address = "@grconv-controller-can-test-" + std::to_string(::getpid());
   Child sim({testing::drive_sim_program(), "--listen", address, "--config", testing::bundled_config(), "--control"},
             true);
+  // The controller connects once at start: it must find the simulator already listening (a slow start,
+  // e.g. under the sanitizers, would otherwise be a refused connection).
+  const auto listen_deadline = std::chrono::steady_clock::now() + 10s;
+  while (!abstract_socket_bound(address) && std::chrono::steady_clock::now() < listen_deadline)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_TRUE(abstract_socket_bound(address)) << "the simulator never listened at " << address;
   Child controller({std::string(GRCONV_BIN_DIR) + "/grconv-controller", "--joint-sink", "can:unix:" + address,
                     "--can-config", testing::bundled_config(), "--limb", "left", "--timeout", "20"},
                    false, dir / "summary.json", dir / "controller.log");
