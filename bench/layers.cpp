@@ -4,7 +4,7 @@
 //                                  caches are as in a real frame), each layer timed; a per-layer table
 //                                  (median ms, GMAC/s, % of peak) is printed after the run
 //   stage/preprocess, stage/decode  the CPU stages around the network (640×480 RGB-D frame → 224 input; maps →
-//                                  grasps)
+//                                  grasps), on 1 and 2 threads
 // Weights are random but consistent (bench/random_int8_model.hpp): timing does not depend on their values.
 //
 //   bench_layers [--channels=16|32] [--no_scalar] [--benchmark_filter=...]
@@ -278,13 +278,15 @@ RgbdFrame synthetic_frame() {
   return f;
 }
 
+// The stages on state.range(0) threads: a pool of 2 is shared as the edge pipeline shares the network's.
 void bm_preprocess(benchmark::State& state) {
+  kernels::ThreadPool pool(int(state.range(0)));
   Preprocessor pre;
   const RgbdFrame frame = synthetic_frame();
   const CropWindow crop = centre_crop(480, 640);
   Tensor input;
-  pre.run(frame, crop, input);
-  for (auto _ : state) pre.run(frame, crop, input);
+  pre.run(frame, crop, input, &pool);
+  for (auto _ : state) pre.run(frame, crop, input, &pool);
 }
 
 void bm_decode(benchmark::State& state) {
@@ -299,10 +301,11 @@ void bm_decode(benchmark::State& state) {
                          0.6f * std::exp(-((x - 160) * (x - 160) + (y - 150) * (y - 150)) / 300.0f);
       maps.cos.data[i] = 0.7f, maps.sin.data[i] = 0.3f, maps.width.data[i] = 0.2f;
     }
+  kernels::ThreadPool pool(int(state.range(0)));
   GraspDecoder decoder;
   std::vector<Grasp> grasps;
-  decoder.decode(maps, grasps);
-  for (auto _ : state) decoder.decode(maps, grasps);
+  decoder.decode(maps, grasps, &pool);
+  for (auto _ : state) decoder.decode(maps, grasps, &pool);
 }
 
 using bench::median;
@@ -365,8 +368,8 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--no_scalar") == 0) with_scalar = false;
     else rest.push_back(argv[i]);
   }
-  benchmark::RegisterBenchmark("stage/preprocess", bm_preprocess)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("stage/decode", bm_decode)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("stage/preprocess", bm_preprocess)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("stage/decode", bm_decode)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
   for (int c : channel_sizes)
     for (kernels::Isa isa : kernels::available_isas()) {
       if (isa == kernels::Isa::scalar && !with_scalar) continue;

@@ -74,11 +74,13 @@ void GraspPipeline::run(const camera::Frame& frame, msg::GraspArray& out) {
   if (mode != InputMode::rgb && frame.image.depth.empty())
     throw Error("the model needs depth (" + std::string(to_string(mode)) + ") but the frame has none");
   const int64_t t0 = dds::monotonic_ns();
-  preprocessor_.run(frame.image, frame.crop, input_);
+  // The stages around the network share its threads (idle while they run).
+  kernels::ThreadPool* pool = network_.thread_pool();
+  preprocessor_.run(frame.image, frame.crop, input_, pool);
   const int64_t t1 = dds::monotonic_ns();
   network_.run(input_, outputs_);
   const int64_t t2 = dds::monotonic_ns();
-  decoder_.decode(outputs_, grasps_);
+  decoder_.decode(outputs_, grasps_, pool);
   const int64_t t3 = dds::monotonic_ns();
 
   out.header.stamp = msg::Time::from_ns(frame.capture_wall_ns);

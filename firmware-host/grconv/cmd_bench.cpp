@@ -109,6 +109,7 @@ void run_bench(const BenchArgs& args) {
   Tensor input;
   NetworkOutputs outputs;
   std::vector<Grasp> grasps;
+  kernels::ThreadPool* stage_pool = network->thread_pool();  // as the edge pipeline shares it
 
   using clock = std::chrono::steady_clock;
   auto ms_since = [](clock::time_point t0) { return std::chrono::duration<double, std::milli>(clock::now() - t0).count(); };
@@ -134,24 +135,30 @@ void run_bench(const BenchArgs& args) {
     }
   std::vector<double> peak_samples;
   const bool progress = isatty(fileno(stderr));
-  for (int i = 0; i < args.warmup + args.frames; ++i) {
+  // Warm-up: --warmup frames and at least one second (a freshly loaded OpenBLAS, which OpenCV pulls in, spins
+  // a thread for about half a second after start-up: frames timed then would share a core with it).
+  double a = 0, b = 0, b_cpu = 0, c = 0;  // one frame's stage times (ms) and the network's process CPU time
+  auto run_frame = [&] {
     const auto t0 = clock::now();
-    preprocess.run(frame, crop, input);
-    const double a = ms_since(t0);
+    preprocess.run(frame, crop, input, stage_pool);
+    a = ms_since(t0);
     const double cpu0 = process_cpu_ms();
     const auto t1 = clock::now();
     network->run(input, outputs);
-    const double b = ms_since(t1);
-    const double b_cpu = process_cpu_ms() - cpu0;
+    b = ms_since(t1);
+    b_cpu = process_cpu_ms() - cpu0;
     const auto t2 = clock::now();
-    decoder.decode(outputs, grasps);
-    const double c = ms_since(t2);
-    if (i < args.warmup) continue;
-    if (have_machine_loop && (i - args.warmup) % 25 == 0) peak_samples.push_back(kernels::measure_peak(machine_loop_id, pool, 0.01, 3));
+    decoder.decode(outputs, grasps, stage_pool);
+    c = ms_since(t2);
+  };
+  const auto warm_start = clock::now();
+  for (int i = 0; i < args.warmup || (args.warmup > 0 && ms_since(warm_start) < 1000.0); ++i) run_frame();
+  for (int timed = 0; timed < args.frames; ++timed) {
+    run_frame();
+    if (have_machine_loop && timed % 25 == 0) peak_samples.push_back(kernels::measure_peak(machine_loop_id, pool, 0.01, 3));
     pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
     net_cpu_ms.push_back(b_cpu);
-    if (progress && (i + 1 - args.warmup) % 20 == 0)
-      std::fprintf(stderr, "\rbench: %d/%d frames", i + 1 - args.warmup, args.frames);
+    if (progress && (timed + 1) % 20 == 0) std::fprintf(stderr, "\rbench: %d/%d frames", timed + 1, args.frames);
   }
   if (progress) std::fprintf(stderr, "\n");
 
@@ -238,7 +245,7 @@ void add_bench(CLI::App& root) {
   cmd->add_option("--threads", args->threads, "Worker threads")->check(CLI::Range(1, 64));
   cmd->add_option("--isa", args->isa, "Kernel ISA for int8 models (auto, scalar, avx2, avxvnni, avx512vnni)");
   cmd->add_option("--frames", args->frames, "Timed frames (after --warmup untimed ones)")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--warmup", args->warmup, "Untimed frames first")->check(CLI::Range(0, 100000));
+  cmd->add_option("--warmup", args->warmup, "Untimed frames first (for at least 1 s when > 0)")->check(CLI::Range(0, 100000));
   cmd->add_option("--json", args->json, "Write the results as JSON");
   cmd->callback([args] { run_bench(*args); });
 }

@@ -418,19 +418,40 @@ struct RowJob {
   int64_t plane_pixel_step;
 };
 
-template <class T, Epilogue E>
-void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp,
-             int out_c) {
+// The tile arguments that follow from the row job alone (every row driver starts from these).
+inline TileArgs row_tile_args(const RowJob& job, size_t block_bytes, int out_c) {
   TileArgs a{};
   a.in_row_stride = job.in_row_stride;
   a.in_pixel_step = job.in_pixel_step;
   a.taps = job.taps;
   a.steps = job.steps;
-  a.block_bytes = l.block_bytes;
+  a.block_bytes = block_bytes;
   a.out_c = out_c;
   a.out_pixel_step = job.out_pixel_step;
   a.residual_pixel_step = job.residual_pixel_step;
   a.plane_pixel_step = job.plane_pixel_step;
+  return a;
+}
+
+// Width of the next tile when `left` pixels remain: even tiles, the remainder spread rather than left as one
+// narrow tile.
+inline int even_tile_width(int left, int max_p) {
+  const int tiles = (left + max_p - 1) / max_p;
+  return (left + tiles - 1) / tiles;
+}
+
+// Points a u8 tile (block at a.first_channel) at pixel x of the row: input, output and residual.
+template <Epilogue E>
+inline void place_u8_tile(TileArgs& a, const RowJob& job, int x) {
+  a.in = job.in + x * job.in_pixel_step;
+  a.out = job.out + x * job.out_pixel_step + a.first_channel;
+  if constexpr (E == Epilogue::u8_residual) a.residual = job.residual + x * job.residual_pixel_step + a.first_channel;
+}
+
+template <class T, Epilogue E>
+void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp,
+             int out_c) {
+  TileArgs a = row_tile_args(job, l.block_bytes, out_c);
   float* planes[kMaxHeads];
   a.planes = planes;
   // A single channel block at stride 1 with a 2- or 9-tap kernel row takes the kernel-width blocked tile.
@@ -445,16 +466,12 @@ void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk,
     a.bias = job.sub_bias + b * T::kLanes;
     a.first_channel = b * T::kLanes;
     for (int x = 0; x < job.count;) {
-      // Even tiles: the remainder is spread rather than left as one narrow tile.
-      const int left = job.count - x;
-      const int tiles = (left + max_p - 1) / max_p;
-      const int p = (left + tiles - 1) / tiles;
-      a.in = job.in + x * job.in_pixel_step;
+      const int p = even_tile_width(job.count - x, max_p);
       if constexpr (E == Epilogue::f32_heads) {
+        a.in = job.in + x * job.in_pixel_step;
         for (int o = 0; o < out_c; ++o) planes[o] = job.planes[o] + x * job.plane_pixel_step;
       } else {
-        a.out = job.out + x * job.out_pixel_step + a.first_channel;
-        if constexpr (E == Epilogue::u8_residual) a.residual = job.residual + x * job.residual_pixel_step + a.first_channel;
+        place_u8_tile<E>(a, job, x);
       }
       if constexpr (E != Epilogue::u8_residual && T::kKernelWidthBlocking) {
         if (kw_path) {

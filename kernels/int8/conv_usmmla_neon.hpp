@@ -169,28 +169,15 @@ struct UsmmlaTable {
 template <class T, Epilogue E>
 void usmmla_row(const RowJob& job, const MmlaLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp,
                 int out_c) {
-  TileArgs a{};
-  a.in_row_stride = job.in_row_stride;
-  a.in_pixel_step = job.in_pixel_step;
-  a.taps = job.taps;
-  a.steps = job.steps;
-  a.block_bytes = l.block_bytes;
-  a.out_c = out_c;
-  a.out_pixel_step = job.out_pixel_step;
-  a.residual_pixel_step = job.residual_pixel_step;
+  TileArgs a = row_tile_args(job, l.block_bytes, out_c);
   for (int b = 0; b < l.blocks; ++b) {
     const bool full = out_c - b * kMmlaBlock > kMmlaBlock / 2;  // a tail of ≤ 4 channels needs 2 pairs
     a.weights = job.sub_weights + size_t(b) * l.block_bytes;
     a.bias = job.sub_bias + b * kMmlaBlock;
     a.first_channel = b * kMmlaBlock;
     for (int x = 0; x < job.count;) {
-      // Even tiles: the remainder is spread rather than left as one narrow tile.
-      const int left = job.count - x;
-      const int tiles = (left + kMmlaMaxPixels - 1) / kMmlaMaxPixels;
-      const int p = (left + tiles - 1) / tiles;
-      a.in = job.in + x * job.in_pixel_step;
-      a.out = job.out + x * job.out_pixel_step + a.first_channel;
-      if constexpr (E == Epilogue::u8_residual) a.residual = job.residual + x * job.residual_pixel_step + a.first_channel;
+      const int p = even_tile_width(job.count - x, kMmlaMaxPixels);
+      place_u8_tile<E>(a, job, x);
       if (full) UsmmlaTable<T, 4, E>::table.fn[p](a, pk, sp);
       else UsmmlaTable<T, 2, E>::table.fn[p](a, pk, sp);
       x += p;

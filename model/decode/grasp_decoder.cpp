@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "kernels/threading/thread_pool.hpp"
 #include "model/core/error.hpp"
 
 namespace grconv {
@@ -68,10 +69,16 @@ std::vector<double> gaussian_kernel(double sigma, double truncate) {
 
 void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std::vector<double>& kernel,
                            float* scratch, double* line) {
+  gaussian_blur_rows_pass(in, scratch, h, w, kernel, 0, h, line);
+  gaussian_blur_columns_pass(scratch, out, w, kernel, 0, h, line);
+}
+
+void gaussian_blur_rows_pass(const float* in, float* scratch, int h, int w, const std::vector<double>& kernel,
+                             int y0, int y1, double* line) {
   const int r = kernel_radius(kernel);
   const double* wk = kernel.data() + r;  // wk[k], k ∈ [−r, r]
-  // Pass 1, along axis 0 (down each column), vectorised across columns: line holds one output row in double.
-  for (int y = 0; y < h; ++y) {
+  // Along axis 0 (down each column), vectorised across columns: line holds one output row in double.
+  for (int y = y0; y < y1; ++y) {
     double* acc = line;
     const float* center = in + size_t(y) * size_t(w);
     for (int x = 0; x < w; ++x) acc[x] = double(center[x]) * wk[0];
@@ -84,10 +91,16 @@ void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std:
     float* dst = scratch + size_t(y) * size_t(w);
     for (int x = 0; x < w; ++x) dst[x] = float(acc[x]);
   }
-  // Pass 2, along axis 1: a replicated-border padded line in double, then the same symmetric sum.
+}
+
+void gaussian_blur_columns_pass(const float* scratch, float* out, int w, const std::vector<double>& kernel, int y0,
+                                int y1, double* line) {
+  const int r = kernel_radius(kernel);
+  const double* wk = kernel.data() + r;
+  // Along axis 1: a replicated-border padded line in double, then the same symmetric sum.
   double* padded = line;            // w + 2r values
   double* acc = line + w + 2 * r;   // w values
-  for (int y = 0; y < h; ++y) {
+  for (int y = y0; y < y1; ++y) {
     const float* src = scratch + size_t(y) * size_t(w);
     for (int i = 0; i < r; ++i) padded[i] = double(src[0]);
     for (int x = 0; x < w; ++x) padded[r + x] = double(src[x]);
@@ -207,7 +220,8 @@ GraspDecoder::GraspDecoder(DecodeOptions options, int height, int width)
   aux_ = Tensor({h_, w_});
   scratch_.assign(std::max(n, find_peaks_scratch_size(h_, w_, options_.min_distance)), 0.0f);
   const size_t kmax = std::max({q_kernel_.size(), angle_kernel_.size(), width_kernel_.size()});
-  line_.assign(size_t(2 * std::max(h_, w_)) + kmax, 0.0);
+  line_size_ = size_t(2 * std::max(h_, w_)) + kmax;
+  line_.assign(line_size_, 0.0);
   candidates_.reserve(n);
   peaks_.reserve(size_t(options_.max_grasps));
 }
@@ -294,7 +308,34 @@ const Tensor& GraspDecoder::width_map() const {
   return width_;
 }
 
-void GraspDecoder::decode(const NetworkOutputs& outputs, std::vector<Grasp>& out) {
+void GraspDecoder::blur_quality(const float* pos, kernels::ThreadPool* pool) {
+  const int threads = pool ? pool->threads() : 1;
+  if (threads < 2) {
+    gaussian_blur_nearest(pos, q_.ptr(), h_, w_, q_kernel_, scratch_.data(), line_.data());
+    return;
+  }
+  // Bands of rows per pass; the row pass must finish everywhere before the column pass reads it.
+  if (line_.size() < line_size_ * size_t(threads)) line_.resize(line_size_ * size_t(threads));  // first frame only
+  const int tasks = std::min(h_, 2 * threads);
+  float* scratch = scratch_.data();
+  float* q = q_.ptr();
+  auto band = [&](int task, int& y0, int& y1) {
+    y0 = int(int64_t(h_) * task / tasks);
+    y1 = int(int64_t(h_) * (task + 1) / tasks);
+  };
+  pool->parallel_for(tasks, [&](int task, int worker) {
+    int y0, y1;
+    band(task, y0, y1);
+    gaussian_blur_rows_pass(pos, scratch, h_, w_, q_kernel_, y0, y1, line_.data() + line_size_ * size_t(worker));
+  });
+  pool->parallel_for(tasks, [&](int task, int worker) {
+    int y0, y1;
+    band(task, y0, y1);
+    gaussian_blur_columns_pass(scratch, q, w_, q_kernel_, y0, y1, line_.data() + line_size_ * size_t(worker));
+  });
+}
+
+void GraspDecoder::decode(const NetworkOutputs& outputs, std::vector<Grasp>& out, kernels::ThreadPool* pool) {
   const size_t n = size_t(h_) * size_t(w_);
   const Tensor* maps[4] = {&outputs.pos, &outputs.cos, &outputs.sin, &outputs.width};
   for (const Tensor* m : maps) {
@@ -305,7 +346,7 @@ void GraspDecoder::decode(const NetworkOutputs& outputs, std::vector<Grasp>& out
   }
   last_ = &outputs;
   full_maps_valid_ = false;
-  gaussian_blur_nearest(outputs.pos.ptr(), q_.ptr(), h_, w_, q_kernel_, scratch_.data(), line_.data());
+  blur_quality(outputs.pos.ptr(), pool);
   find_peaks(q_.ptr(), h_, w_, options_.min_distance, options_.quality_threshold, options_.max_grasps,
              scratch_.data(), candidates_, peaks_);
   out.clear();

@@ -12,6 +12,10 @@
 #include "model/decode/grasp.hpp"
 #include "model/graph/float_model.hpp"
 
+namespace grconv::kernels {
+class ThreadPool;
+}
+
 namespace grconv {
 
 enum class DecodeMode {
@@ -42,8 +46,9 @@ class GraspDecoder {
   int width() const { return w_; }
 
   // outputs: four [H, W] maps (a [1,1,H,W] shape is accepted). `out` is cleared and filled best first (at most
-  // max_grasps). Throws grconv::Error on a size mismatch. No allocation once `out` has capacity max_grasps.
-  void decode(const NetworkOutputs& outputs, std::vector<Grasp>& out);
+  // max_grasps). Throws grconv::Error on a size mismatch. No allocation once `out` has capacity max_grasps (and,
+  // with a pool, after the first frame). A pool of ≥ 2 threads smooths Q in bands of rows: the same bits.
+  void decode(const NetworkOutputs& outputs, std::vector<Grasp>& out, kernels::ThreadPool* pool = nullptr);
 
   // The smoothed maps of the last decode ([H, W]): Q, angle (rad), width (px). decode() smooths only Q over
   // the whole image and evaluates angle and width at the peaks (bit-identical to the full maps); the full angle
@@ -60,12 +65,14 @@ class GraspDecoder {
   float angle_at(const NetworkOutputs& o, int row, int col) const;
   float width_at(const NetworkOutputs& o, int row, int col) const;
   void compute_full_maps() const;
+  void blur_quality(const float* pos, kernels::ThreadPool* pool);
 
   std::vector<double> q_kernel_, angle_kernel_, width_kernel_;
   Tensor q_;
   mutable Tensor angle_, width_, aux_;  // full maps, filled lazily; aux_: raw map / second angle component
   mutable std::vector<float> scratch_;  // blur row-pass intermediate / max-filter buffers
-  mutable std::vector<double> line_;    // padded lines in double
+  mutable std::vector<double> line_;    // padded lines in double: line_size_ per thread
+  size_t line_size_ = 0;
   mutable const NetworkOutputs* last_ = nullptr;  // outputs of the last decode (for the lazy full maps)
   mutable bool full_maps_valid_ = false;
   std::vector<int32_t> candidates_;  // flat indices of peak candidates
@@ -82,6 +89,12 @@ std::vector<double> gaussian_kernel(double sigma, double truncate = 4.0);
 // `scratch` (H*W floats) and `line` (max(H, W) + kernel size doubles) are caller-provided.
 void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std::vector<double>& kernel,
                            float* scratch, double* line);
+// Its two passes over output rows [y0, y1): rows (in → scratch; reads every row of `in`) and columns
+// (scratch → out; reads only rows [y0, y1) of scratch). Bands of rows are independent within a pass.
+void gaussian_blur_rows_pass(const float* in, float* scratch, int h, int w, const std::vector<double>& kernel,
+                             int y0, int y1, double* line);
+void gaussian_blur_columns_pass(const float* scratch, float* out, int w, const std::vector<double>& kernel, int y0,
+                                int y1, double* line);
 
 // skimage.feature.peak_local_max(q, min_distance, threshold_abs, num_peaks, exclude_border=True) as flat
 // indices row*W+col, best first. `scratch` holds find_peaks_scratch_size(h, w, min_distance) floats; `candidates`

@@ -8,11 +8,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
 
+#include "kernels/threading/thread_pool.hpp"
 #include "model/core/error.hpp"
 
 namespace grconv {
@@ -101,13 +103,44 @@ bool has_missing_depth(const cv::Mat& view) {
 
 }  // namespace
 
-void Preprocessor::run(const RgbdFrame& frame, const CropWindow& crop, Tensor& network_input) {
+void Preprocessor::check_frame(const RgbdFrame& frame, const CropWindow& crop) const {
+  if (options_.mode != InputMode::rgb) {
+    if (frame.depth.empty()) throw Error("preprocess: the frame has no depth image");
+    if (frame.depth.type() != CV_32FC1) throw Error("preprocess: depth must be CV_32FC1 (metres)");
+    check_crop(frame.depth, crop, "depth");
+  }
+  if (options_.mode != InputMode::depth) {
+    if (frame.rgb.empty()) throw Error("preprocess: the frame has no RGB image");
+    if (frame.rgb.type() != CV_8UC3) throw Error("preprocess: RGB must be CV_8UC3");
+    check_crop(frame.rgb, crop, "RGB");
+  }
+}
+
+void Preprocessor::run(const RgbdFrame& frame, const CropWindow& crop, Tensor& network_input,
+                       kernels::ThreadPool* pool) {
+  check_frame(frame, crop);
   const int64_t n = input_channels(options_.mode), s = options_.output_size;
   const Shape& cur = network_input.shape;
   if (cur.size() != 3 || cur[0] != n || cur[1] != s || cur[2] != s || network_input.numel() != n * s * s)
     network_input = Tensor(output_shape());  // first frame only
   const size_t plane = size_t(options_.output_size) * size_t(options_.output_size);
   float* out = network_input.ptr();
+  if (options_.mode == InputMode::rgbd && pool && pool->threads() >= 2) {
+    // Depth (inpainting, the larger part) and colour on two threads. The pool's tasks must not throw: an
+    // error (inpainting a crop with no valid depth) is carried out and rethrown here.
+    std::exception_ptr errors[2];
+    pool->parallel_for(2, [&](int task, int) {
+      try {
+        if (task == 0) depth_channel(frame.depth, crop, out);
+        else rgb_channels(frame.rgb, crop, out + plane);
+      } catch (...) {
+        errors[task] = std::current_exception();
+      }
+    });
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+    return;
+  }
   if (options_.mode != InputMode::rgb) {
     depth_channel(frame.depth, crop, out);
     out += plane;
@@ -116,9 +149,6 @@ void Preprocessor::run(const RgbdFrame& frame, const CropWindow& crop, Tensor& n
 }
 
 void Preprocessor::depth_channel(const cv::Mat& depth, const CropWindow& crop, float* out) {
-  if (depth.empty()) throw Error("preprocess: the frame has no depth image");
-  if (depth.type() != CV_32FC1) throw Error("preprocess: depth must be CV_32FC1 (metres)");
-  check_crop(depth, crop, "depth");
   const int s = options_.output_size;
   const cv::Mat view = depth(cv::Rect(crop.left, crop.top, crop.size, crop.size));
   // The image the mean is taken over, and whether numpy would see it as one contiguous block (a crop of whole
@@ -151,7 +181,7 @@ void Preprocessor::depth_channel(const cv::Mat& depth, const CropWindow& crop, f
   }
   const cv::Mat* final_depth = &depth_work_;
   if (crop.size != s) {
-    reference_resize_into(depth_work_, s, s, depth_resized_, resize_);
+    reference_resize_into(depth_work_, s, s, depth_resized_, depth_resize_);
     final_depth = &depth_resized_;
   }
   for (int y = 0; y < s; ++y) {
@@ -161,13 +191,10 @@ void Preprocessor::depth_channel(const cv::Mat& depth, const CropWindow& crop, f
 }
 
 void Preprocessor::rgb_channels(const cv::Mat& rgb, const CropWindow& crop, float* out) {
-  if (rgb.empty()) throw Error("preprocess: the frame has no RGB image");
-  if (rgb.type() != CV_8UC3) throw Error("preprocess: RGB must be CV_8UC3");
-  check_crop(rgb, crop, "RGB");
   const int s = options_.output_size;
   cv::Mat view = rgb(cv::Rect(crop.left, crop.top, crop.size, crop.size));
   if (crop.size != s) {
-    reference_resize_into(view, s, s, rgb_resized_, resize_);
+    reference_resize_into(view, s, s, rgb_resized_, rgb_resize_);
     view = rgb_resized_;
   }
   // Image.normalise: astype(float32)/255 (contiguous H×W×3), minus one scalar mean; then HWC → CHW.

@@ -13,6 +13,10 @@
 #include "model/preprocess/reference_ops.hpp"
 #include "model/preprocess/rgbd_frame.hpp"
 
+namespace grconv::kernels {
+class ThreadPool;
+}
+
 namespace grconv {
 
 // A square window of the frame, in pixels of the frame. It must lie inside the frame.
@@ -51,16 +55,19 @@ class Preprocessor {
   // inside them. Scratch buffers are kept between frames: no allocation per frame after the first frame of a
   // given size, except inside cv::inpaint (OpenCV allocates its own work images), which only runs when the crop
   // actually has missing depth. Throws grconv::Error on a bad frame or window.
-  void run(const RgbdFrame& frame, const CropWindow& crop, Tensor& network_input);
+  // With a pool of ≥ 2 threads (the network's, between its runs) an RGB-D frame's depth and colour channels
+  // are prepared side by side; the result is the same to the bit.
+  void run(const RgbdFrame& frame, const CropWindow& crop, Tensor& network_input, kernels::ThreadPool* pool = nullptr);
 
  private:
+  void check_frame(const RgbdFrame& frame, const CropWindow& crop) const;
   void depth_channel(const cv::Mat& depth, const CropWindow& crop, float* out);
   void rgb_channels(const cv::Mat& rgb, const CropWindow& crop, float* out);
 
   PreprocessOptions options_;
   cv::Mat depth_crop_, depth_work_, depth_resized_, rgb_work_, rgb_resized_;
   cv::Mat inpaint_padded_, inpaint_mask_, inpaint_result_;
-  ResizeScratch resize_;
+  ResizeScratch depth_resize_, rgb_resize_;  // one each: the two channels may run at once
 };
 
 // The reference CameraData crop: the size×size window in the middle of a height×width frame

@@ -1,6 +1,7 @@
 #include "model/quant/int8_executor.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -191,23 +192,55 @@ void Int8Executor::plan(int height, int width) {
   planned_h_ = height, planned_w_ = width;
 }
 
-void Int8Executor::fill_border(int tensor) {
-  const k8::ActivationView& v = views_[size_t(tensor)];
-  const uint8_t zp = uint8_t(v.zero_point);
-  if (v.pixel_stride != v.c) {  // padded channels too: the whole region (the input with 1 or 3 channels)
-    const int64_t rows = v.h + 2 * v.halo;
-    std::memset(v.pixel(-v.halo, -v.halo), zp, size_t(rows * v.row_stride));
-    return;
-  }
+namespace {
+
+// A tensor whose pixels have padding channels (the input with 1 or 3 channels) needs the zero point in its
+// interior too, before a kernel writes the real channels; any other tensor only in its halo.
+bool needs_full_fill(const k8::ActivationView& v) { return v.pixel_stride != v.c; }
+
+// The zero point into the halo beside rows [r0, r1), and into the halo rows above (r0 = 0) and below
+// (r1 = h). Disjoint from the interior a kernel writes, so the task that computes the rows fills their halo.
+void fill_halo_rows(const k8::ActivationView& v, int r0, int r1) {
   if (v.halo == 0) return;
+  const uint8_t zp = uint8_t(v.zero_point);
   const size_t full_row = size_t(v.w + 2 * v.halo) * size_t(v.pixel_stride);
   const size_t side = size_t(v.halo) * size_t(v.pixel_stride);
-  for (int y = -v.halo; y < 0; ++y) std::memset(v.pixel(y, -v.halo), zp, full_row);
-  for (int y = v.h; y < v.h + v.halo; ++y) std::memset(v.pixel(y, -v.halo), zp, full_row);
-  for (int y = 0; y < v.h; ++y) {
+  if (r0 == 0)
+    for (int y = -v.halo; y < 0; ++y) std::memset(v.pixel(y, -v.halo), zp, full_row);
+  if (r1 == v.h)
+    for (int y = v.h; y < v.h + v.halo; ++y) std::memset(v.pixel(y, -v.halo), zp, full_row);
+  for (int y = r0; y < r1; ++y) {
     std::memset(v.pixel(y, -v.halo), zp, side);
     std::memset(v.pixel(y, v.w), zp, side);
   }
+}
+
+// Whether every value of rows [r0, r1) of every plane is finite. Branch-free (an OR of "exponent all ones"),
+// so the compiler vectorises it.
+bool rows_finite(const float* data, int64_t plane, int planes, int64_t width, int r0, int r1) {
+  uint32_t non_finite = 0;
+  for (int c = 0; c < planes; ++c) {
+    const float* p = data + c * plane + r0 * width;
+    const int64_t n = int64_t(r1 - r0) * width;
+    for (int64_t i = 0; i < n; ++i) {
+      uint32_t bits;
+      std::memcpy(&bits, p + i, 4);
+      non_finite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+    }
+  }
+  return non_finite == 0;
+}
+
+}  // namespace
+
+void Int8Executor::fill_border(int tensor) {
+  const k8::ActivationView& v = views_[size_t(tensor)];
+  if (needs_full_fill(v)) {
+    const int64_t rows = v.h + 2 * v.halo;
+    std::memset(v.pixel(-v.halo, -v.halo), uint8_t(v.zero_point), size_t(rows * v.row_stride));
+    return;
+  }
+  fill_halo_rows(v, 0, v.h);
 }
 
 void Int8Executor::parallel_rows(int rows, const Step& step, NetworkOutputs* out) {
@@ -220,13 +253,21 @@ void Int8Executor::parallel_rows(int rows, const Step& step, NetworkOutputs* out
     planes.row_stride = step.g.out_w;
   }
   const k8::ActivationView& in = views_[size_t(step.in)];
+  const k8::ActivationView* out_view = step.heads ? nullptr : &views_[size_t(step.out)];
+  // Filled before the layer when the interior needs it too, else by each task beside its rows.
+  const bool halo_in_tasks = out_view && !needs_full_fill(*out_view);
+  if (out_view && !halo_in_tasks) fill_border(step.out);
   uint8_t* scratch_base = scratch_->data;
   const size_t per_thread = scratch_per_thread_;
   auto body = [&](int task, int worker) {
     const int r0 = int(int64_t(rows) * task / tasks), r1 = int(int64_t(rows) * (task + 1) / tasks);
     void* scratch = scratch_base + per_thread * size_t(worker);
-    if (step.heads) step.heads(step.g, step.packed, in, planes, r0, r1, scratch);
-    else step.run(step.g, step.packed, in, step.stage, views_[size_t(step.out)], r0, r1, scratch);
+    if (step.heads) {
+      step.heads(step.g, step.packed, in, planes, r0, r1, scratch);
+      return;
+    }
+    step.run(step.g, step.packed, in, step.stage, *out_view, r0, r1, scratch);
+    if (halo_in_tasks) fill_halo_rows(*out_view, r0, r1);
   };
   pool_->parallel_for(tasks, body);
 }
@@ -244,11 +285,9 @@ void Int8Executor::run(const Tensor& input, NetworkOutputs& out) {
     throw Error("int8 network input: size " + std::to_string(h) + "x" + std::to_string(w) +
                 " (must be multiples of 4, 8..4096)");
   if (input.data.size() != size_t(n * h * w)) throw Error("int8 network input: data size does not match shape");
-  for (float v : input.data)
-    if (!std::isfinite(v)) throw Error("int8 network input: contains NaN or infinity");
   if (h != planned_h_ || w != planned_w_) plan(int(h), int(w));  // re-plan only when the size changes
 
-  // Input → uint8.
+  // Input → uint8, each task checking its rows first (a NaN or infinity is refused, never quantized).
   fill_border(0);
   {
     const k8::ActivationView& v = views_[0];
@@ -257,22 +296,24 @@ void Int8Executor::run(const Tensor& input, NetworkOutputs& out) {
     const int threads = options_.threads;
     const int tasks = threads == 1 ? 1 : std::min(v.h, threads * 4);
     const k8::QuantizeInputFn quantize = kernels_.quantize_input;
+    std::atomic<bool> finite{true};
     auto body = [&](int task, int) {
-      quantize(src, inv, v, int(int64_t(v.h) * task / tasks), int(int64_t(v.h) * (task + 1) / tasks));
+      const int r0 = int(int64_t(v.h) * task / tasks), r1 = int(int64_t(v.h) * (task + 1) / tasks);
+      if (!rows_finite(src, int64_t(h) * w, int(n), w, r0, r1)) {
+        finite.store(false, std::memory_order_relaxed);
+        return;
+      }
+      quantize(src, inv, v, r0, r1);
     };
     pool_->parallel_for(tasks, body);
+    if (!finite.load(std::memory_order_relaxed)) throw Error("int8 network input: contains NaN or infinity");
   }
 
   Tensor* maps[4] = {&out.pos, &out.cos, &out.sin, &out.width};
   for (Tensor* m : maps)
     if (!sized_map(*m, int(h), int(w))) *m = Tensor({h, w});
   for (const Step& s : steps_) {
-    if (s.kind == QLayerKind::heads) {
-      parallel_rows(s.rows, s, &out);
-    } else {
-      fill_border(s.out);
-      parallel_rows(s.rows, s, nullptr);
-    }
+    parallel_rows(s.rows, s, s.kind == QLayerKind::heads ? &out : nullptr);
   }
 }
 

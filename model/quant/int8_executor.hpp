@@ -32,6 +32,7 @@ class Int8Executor {
   const QuantizedModel& model() const { return model_; }
   const kernels::int8::Int8Kernels& kernels() const { return kernels_; }
   int threads() const { return options_.threads; }
+  kernels::ThreadPool& thread_pool() { return *pool_; }  // shared with the stages around the network
   size_t arena_bytes() const { return arena_bytes_; }
   std::string description() const;  // "int8 avx512vnni x2 (conv_u8s8__avx512vnni, ...)"
 

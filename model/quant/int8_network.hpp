@@ -14,6 +14,7 @@ class Int8Network final : public Network {
   const Architecture& arch() const override { return executor_.model().arch; }
   std::string description() const override { return executor_.description(); }
   void run(const Tensor& input, NetworkOutputs& out) override { executor_.run(input, out); }
+  kernels::ThreadPool* thread_pool() override { return &executor_.thread_pool(); }
 
   Int8Executor& executor() { return executor_; }
 

@@ -6,6 +6,10 @@
 
 #include "model/graph/float_model.hpp"
 
+namespace grconv::kernels {
+class ThreadPool;
+}
+
 namespace grconv {
 
 struct NetworkOptions {
@@ -20,6 +24,9 @@ class Network {
   virtual std::string description() const = 0;  // e.g. "float32 reference", "int8 avx512vnni x2"
   // input [n, H, W] (or [1, n, H, W]); the outputs are written into `out` (reused between frames).
   virtual void run(const Tensor& input, NetworkOutputs& out) = 0;
+  // The network's worker threads, for the stages around it (preprocess, decode) to share: nullptr when the
+  // executor has none (float reference). Never used while run() is in progress.
+  virtual kernels::ThreadPool* thread_pool() { return nullptr; }
 };
 
 // Opens a model file and builds the matching executor (float32 or int8 by the file's kind).

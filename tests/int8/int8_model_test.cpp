@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "common/shared_data.hpp"
 #include "int8_test_util.hpp"
@@ -259,6 +260,17 @@ TEST(Int8Executor, KeepIntermediatesGivesEveryTensorAndRejectsBadInput) {
   Tensor bad = x;
   bad.data[17] = std::nanf("");
   EXPECT_THROW(ex.run(bad, out), Error);
+  // On several threads each task checks its own rows: a value in the last row of the last plane is found.
+  Int8Executor threaded(m, k8::int8_kernels(kernels::Isa::scalar), {3, kSize, kSize});
+  for (float non_finite : {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), std::nanf("")}) {
+    Tensor last = x;
+    last.data.back() = non_finite;
+    EXPECT_THROW(threaded.run(last, out), Error);
+  }
+  threaded.run(x, out);  // a good frame after a refused one runs normally
+  NetworkOutputs single;
+  lean.run(x, single);
+  EXPECT_EQ(out.pos.data, single.pos.data);
   EXPECT_THROW(ex.run(tu::random_input(3, kSize, kSize, 1), out), Error);
   EXPECT_THROW(ex.run(tu::random_input(4, 30, kSize, 1), out), Error);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "kernels/threading/thread_pool.hpp"
 #include "model/decode/grasp_decoder.hpp"
 #include "model/metric/grasp_rectangle.hpp"
 #include "pipeline_test_util.hpp"
@@ -179,6 +180,42 @@ TEST(GraspDecoder, CorrectedModeFixesWidthScaleAndAngleWrap) {
   EXPECT_NEAR(corrected[0].length, 0.5f * 32.0f, 1e-3f);  // 0.5 × S/2
   EXPECT_LT(std::abs(parity[0].angle), 0.2f);             // averaged across the wrap: near 0, wrong
   EXPECT_GT(std::abs(corrected[0].angle), 1.5f);          // stays near ±π/2
+}
+
+TEST(GraspDecoder, SharingAThreadPoolGivesTheSameMapAndGrasps) {
+  // Odd size (rows do not split evenly into bands), several peaks, a noisy Q so every bit of the blur counts.
+  const int h = 113, w = 97;
+  NetworkOutputs o;
+  o.pos = Tensor({h, w}), o.cos = Tensor({h, w}), o.sin = Tensor({h, w}), o.width = Tensor({h, w});
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = size_t(y) * w + x;
+      o.pos.data[i] = 0.8f * std::exp(-float((x - 30) * (x - 30) + (y - 40) * (y - 40)) / 60.0f) +
+                      0.6f * std::exp(-float((x - 70) * (x - 70) + (y - 80) * (y - 80)) / 90.0f) +
+                      0.01f * float((x * 7 + y * 13) % 11);
+      o.cos.data[i] = std::cos(0.05f * float(x)), o.sin.data[i] = std::sin(0.03f * float(y));
+      o.width.data[i] = 0.1f + 0.001f * float(x + y);
+    }
+  GraspDecoder serial({DecodeMode::parity, 4, 10}, h, w);
+  std::vector<Grasp> expect;
+  serial.decode(o, expect);
+  ASSERT_EQ(expect.size(), 2u);
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    kernels::ThreadPool pool(threads);
+    GraspDecoder pooled({DecodeMode::parity, 4, 10}, h, w);
+    std::vector<Grasp> got;
+    for (int frame = 0; frame < 2; ++frame) pooled.decode(o, got, &pool);
+    EXPECT_EQ(pooled.quality_map().data, serial.quality_map().data);
+    ASSERT_EQ(got.size(), expect.size());
+    for (size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(got[k].row, expect[k].row);
+      EXPECT_EQ(got[k].col, expect[k].col);
+      EXPECT_EQ(got[k].angle, expect[k].angle);
+      EXPECT_EQ(got[k].length, expect[k].length);
+      EXPECT_EQ(got[k].quality, expect[k].quality);
+    }
+  }
 }
 
 TEST(GraspDecoder, RejectsMapsOfTheWrongSize) {

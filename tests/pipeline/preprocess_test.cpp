@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/allocation_count.hpp"
+#include "kernels/threading/thread_pool.hpp"
 #include "model/decode/grasp_decoder.hpp"
 #include "model/preprocess/preprocess.hpp"
 #include "pipeline_test_util.hpp"
@@ -186,6 +187,40 @@ TEST(Preprocessor, ResizesALargeWindowToTheOutputSize) {
   EXPECT_EQ(small.at<cv::Vec3b>(50, 50), cv::Vec3b(100, 150, 200));
 }
 
+TEST(Preprocessor, SharingAThreadPoolGivesTheSameBitsAndTheSameErrors) {
+  // A 640×480 frame with scattered holes (inpainting runs), a centre crop and a resized full-frame window.
+  cv::Mat rgb(480, 640, CV_8UC3), depth(480, 640, CV_32FC1);
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x) {
+      rgb.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(x % 251), uint8_t(y % 241), uint8_t((x + y) % 239));
+      depth.at<float>(y, x) = (x * 31 + y * 17) % 199 == 0 ? 0.0f : 0.6f + 0.0003f * float(x) + 0.0002f * float(y);
+    }
+  const RgbdFrame frame{rgb, depth};
+  const RgbdFrame square{rgb(cv::Rect(0, 0, 448, 448)), depth(cv::Rect(0, 0, 448, 448))};
+  kernels::ThreadPool pool(2);
+  for (InputMode mode : {InputMode::rgbd, InputMode::depth, InputMode::rgb}) {
+    SCOPED_TRACE(to_string(mode));
+    PreprocessOptions options;
+    options.mode = mode;
+    Preprocessor serial(options), pooled(options);
+    for (const auto& [f, crop] : {std::pair{frame, centre_crop(480, 640)}, {square, full_frame(448, 448)}}) {
+      Tensor expect, got;
+      serial.run(f, crop, expect);
+      pooled.run(f, crop, got, &pool);
+      EXPECT_EQ(got.shape, expect.shape);
+      EXPECT_EQ(got.data, expect.data);
+    }
+  }
+  // An error inside a pool task (no valid depth to inpaint from) comes out as the same grconv::Error.
+  const RgbdFrame no_depth{rgb, cv::Mat(480, 640, CV_32FC1, cv::Scalar(0))};
+  Preprocessor pre;
+  Tensor x;
+  EXPECT_THROW(pre.run(no_depth, centre_crop(480, 640), x, &pool), Error);
+  EXPECT_THROW(pre.run({cv::Mat(), depth}, centre_crop(480, 640), x, &pool), Error);
+  pre.run(frame, centre_crop(480, 640), x, &pool);  // and the next good frame goes through
+  EXPECT_EQ(x.shape, (Shape{4, 224, 224}));
+}
+
 TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   cv::Mat rgb(480, 640, CV_8UC3, cv::Scalar(30, 60, 90));
   cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(0.7));
@@ -202,10 +237,16 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   GraspDecoder decoder({DecodeMode::parity, 5});
   std::vector<Grasp> grasps;
   decoder.decode(o, grasps);
+  // Sharing a pool (the network's): no allocation either once the first frame has sized the per-thread lines.
+  kernels::ThreadPool pool(2);
+  pre.run(frame, crop, x, &pool);
+  decoder.decode(o, grasps, &pool);
   const long before = testing::allocation_count();
   for (int i = 0; i < 3; ++i) {
     pre.run(frame, crop, x);
     decoder.decode(o, grasps);
+    pre.run(frame, crop, x, &pool);
+    decoder.decode(o, grasps, &pool);
   }
   EXPECT_EQ(testing::allocation_count() - before, 0);
   EXPECT_EQ(grasps.size(), 1u);
