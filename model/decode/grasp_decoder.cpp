@@ -316,7 +316,7 @@ void GraspDecoder::blur_quality(const float* pos, kernels::ThreadPool* pool) {
   }
   // Bands of rows per pass; the row pass must finish everywhere before the column pass reads it.
   if (line_.size() < line_size_ * size_t(threads)) line_.resize(line_size_ * size_t(threads));  // first frame only
-  const int tasks = std::min(h_, 2 * threads);
+  const int tasks = std::min(h_, 4 * threads);  // small bands: a worker that wakes late still takes its share
   float* scratch = scratch_.data();
   float* q = q_.ptr();
   auto band = [&](int task, int& y0, int& y1) {
