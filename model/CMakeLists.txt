@@ -23,11 +23,5 @@ if(GRCONV_WITH_TRAINING)
   target_link_libraries(grconv_train PUBLIC grconv::model ${TORCH_LIBRARIES})
   target_compile_definitions(grconv_train PUBLIC GRCONV_HAVE_TRAINING=1)
 endif()
-# The per-pixel loops of the preprocessing (divisions, scaling, conversions) run 4× faster vectorised, which
-# GCC's -O2 cost model does not do. Element-wise only: the same bits. (The decoder's blur measured slower so.)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/preprocess/preprocess.cpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/preprocess/reference_ops.cpp PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
-endif()
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/runtime/paths.cpp PROPERTIES
   COMPILE_DEFINITIONS "GRCONV_SOURCE_TREE=\"${PROJECT_SOURCE_DIR}\"")
