@@ -366,37 +366,33 @@ void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<
   store_tile<T, 1, P, E>(acc, a, pk, sp);
 }
 
-// Tile functions indexed by pixel count, for one (OCB, epilogue).
+// Tile functions indexed by pixel count: fn[P] for P in [1, kMaxP] (fn[0] unused). `tile_for` is a lambda
+// template giving the tile function of a pixel count, `[]<int P>() { return &some_tile<..., P, ...>; }`.
 template <class T>
 using TileFn = void (*)(const TileArgs&, const PackedView<T>&, const StageParams<T>&);
 
-template <class T, int OCB, Epilogue E, int... Ps>
-constexpr auto make_tile_table(std::integer_sequence<int, Ps...>) {
+template <class T, int kMaxP, class TileFor>
+constexpr auto make_pixel_table(TileFor tile_for) {
   struct Table {
-    TileFn<T> fn[sizeof...(Ps) + 1];
+    TileFn<T> fn[kMaxP + 1];
   };
-  return Table{{nullptr, &conv_tile<T, OCB, Ps + 1, E>...}};
+  return [&]<int... Ps>(std::integer_sequence<int, Ps...>) {
+    return Table{{nullptr, tile_for.template operator()<Ps + 1>()...}};
+  }(std::make_integer_sequence<int, kMaxP>{});
 }
 
+// One (OCB, epilogue) of the channel-block tiles.
 template <class T, int OCB, Epilogue E>
 struct TileTable {
   static constexpr int kMaxP = OCB == 1 ? T::kMaxP1 : T::kMaxP2;
-  static constexpr auto table = make_tile_table<T, OCB, E>(std::make_integer_sequence<int, kMaxP>{});
+  static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile<T, OCB, P, E>; });
 };
-
-template <class T, int KW, Epilogue E, int... Ps>
-constexpr auto make_kw_tile_table(std::integer_sequence<int, Ps...>) {
-  struct Table {
-    TileFn<T> fn[sizeof...(Ps) + 1];
-  };
-  return Table{{nullptr, &conv_tile_kw<T, KW, Ps + 1, E>...}};
-}
 
 // Register budget: KW weights + P accumulators + a broadcast within T::kRegisters.
 template <class T, int KW, Epilogue E>
 struct KwTileTable {
   static constexpr int kMaxP = std::min(24, T::kRegisters - KW - 2);
-  static constexpr auto table = make_kw_tile_table<T, KW, E>(std::make_integer_sequence<int, kMaxP>{});
+  static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile_kw<T, KW, P, E>; });
 };
 
 // ---- One output row (or one sub-pixel phase of it) --------------------------------------------------------

@@ -152,17 +152,10 @@ void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T
   store_tile<T, OCB, P, E>(out, a, pk, sp);
 }
 
-template <class T, int CP, Epilogue E, int... Ps>
-constexpr auto make_usmmla_table(std::integer_sequence<int, Ps...>) {
-  struct Table {
-    TileFn<T> fn[sizeof...(Ps) + 1];
-  };
-  return Table{{nullptr, &usmmla_tile<T, CP, Ps + 1, E>...}};
-}
-
 template <class T, int CP, Epilogue E>
 struct UsmmlaTable {
-  static constexpr auto table = make_usmmla_table<T, CP, E>(std::make_integer_sequence<int, kMmlaMaxPixels>{});
+  static constexpr auto table =
+      make_pixel_table<T, kMmlaMaxPixels>([]<int P>() { return &usmmla_tile<T, CP, P, E>; });
 };
 
 // One output row (or one sub-pixel phase of it); the RowJob of the engine, weights in the usmmla layout.
