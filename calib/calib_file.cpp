@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <string>
 
 #include "model/core/error.hpp"
 
@@ -11,6 +13,24 @@ namespace grconv::calib {
 namespace {
 
 using nlohmann::json;
+
+// A string member, or "" when it is absent or not a string (json::value would throw its own type error).
+std::string text(const json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+}
+
+// An integer member within [lo, hi] (lo ≥ 0). A float, or an integer out of range, is refused here: converting
+// it to int would be undefined behaviour.
+int integer(const json& j, const char* key, const std::string& path, int lo, int hi) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_number_unsigned()) throw Error(path + ": '" + key + "' must be a non-negative integer");
+  const uint64_t v = it->get<uint64_t>();
+  if (v < uint64_t(lo) || v > uint64_t(hi))
+    throw Error(path + ": '" + key + "' = " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " +
+                std::to_string(hi) + "]");
+  return int(v);
+}
 
 json read_json(const std::string& path, const char* type) {
   std::ifstream in(path);
@@ -21,8 +41,10 @@ json read_json(const std::string& path, const char* type) {
   } catch (const json::exception& e) {
     throw Error(path + ": not valid JSON (" + e.what() + ")");
   }
-  if (!j.is_object() || j.value("type", "") != type) throw Error(path + ": not a " + std::string(type) + " file");
-  if (j.value("version", 0) != 1) throw Error(path + ": unsupported version");
+  if (!j.is_object() || text(j, "type") != type) throw Error(path + ": not a " + std::string(type) + " file");
+  const auto version = j.find("version");
+  if (version == j.end() || !version->is_number_unsigned() || version->get<uint64_t>() != 1)
+    throw Error(path + ": unsupported version (this reader takes version 1)");
   return j;
 }
 
@@ -74,15 +96,15 @@ void write_intrinsics(const std::string& path, const IntrinsicsResult& r) {
 CameraIntrinsics read_intrinsics(const std::string& path) {
   const json j = read_json(path, "grconv.camera_intrinsics");
   CameraIntrinsics k;
-  k.width = static_cast<int>(number(j, "width_px", path));
-  k.height = static_cast<int>(number(j, "height_px", path));
+  k.width = integer(j, "width_px", path, 1, 1 << 16);
+  k.height = integer(j, "height_px", path, 1, 1 << 16);
   k.fx = number(j, "fx_px", path);
   k.fy = number(j, "fy_px", path);
   k.cx = number(j, "cx_px", path);
   k.cy = number(j, "cy_px", path);
   if (j.contains("distortion")) {
     const json& d = j["distortion"];
-    if (!d.is_object() || d.value("model", "") != "opencv_k1k2p1p2k3")
+    if (!d.is_object() || text(d, "model") != "opencv_k1k2p1p2k3")
       throw Error(path + ": distortion model must be opencv_k1k2p1p2k3");
     k.distortion = numbers<5>(d, "coefficients", path);
   }
@@ -118,7 +140,7 @@ void write_hand_eye(const std::string& path, const HandEyeResult& r) {
 
 Eigen::Isometry3d read_hand_eye(const std::string& path) {
   const json j = read_json(path, "grconv.hand_eye");
-  if (j.value("setup", "") != "eye_to_hand") throw Error(path + ": setup must be eye_to_hand");
+  if (text(j, "setup") != "eye_to_hand") throw Error(path + ": setup must be eye_to_hand");
   const auto t = numbers<3>(j, "translation_m", path);
   const auto q = numbers<4>(j, "rotation_xyzw", path);
   const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);

@@ -2,7 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,7 +37,11 @@ struct Reader {
   void get(const char* key, int& out) const {
     if (!has(key)) return;
     if (!j[key].is_number_integer()) throw Error(path + ": '" + key + "' must be an integer");
-    out = j[key].get<int>();
+    // Range first: a 64-bit value narrowed to int would silently wrap.
+    const bool fits = j[key].is_number_unsigned() ? j[key].get<uint64_t>() <= uint64_t(INT_MAX)
+                                                  : j[key].get<int64_t>() >= INT_MIN;
+    if (!fits) throw Error(path + ": '" + key + "' is out of the integer range");
+    out = int(j[key].get<int64_t>());
   }
   template <int N>
   void get(const char* key, Eigen::Matrix<double, N, 1>& out) const {

@@ -16,6 +16,7 @@
 #include "calib/hand_eye.hpp"
 #include "calib/intrinsics.hpp"
 #include "calib/task/demo_scene.hpp"
+#include "model/core/error.hpp"
 #include "synthetic_views.hpp"
 #include "common/shared_data.hpp"
 
@@ -288,6 +289,32 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
   EXPECT_THROW(read_hand_eye(write("t.json", R"({"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand",
       "translation_m": [0, 0], "rotation_xyzw": [0, 0, 0, 1]})")),
                std::exception);
+  // Members of the wrong JSON type or range are grconv::Error, never a json exception or a UB conversion (the
+  // first was found by fuzz_calib_files: a version of 1.1e53 converted to int).
+  const std::string good_k = R"("fx_px": 600, "fy_px": 600, "cx_px": 320, "cy_px": 240)";
+  for (const std::string& members :
+       {std::string(R"("version": 111111111111111111111111111111111111111111111111111111, "width_px": 640, "height_px": 480)"),
+        std::string(R"("version": "1", "width_px": 640, "height_px": 480)"),
+        std::string(R"("version": 1.0, "width_px": 640, "height_px": 480)"),
+        std::string(R"("version": 1, "width_px": 1e300, "height_px": 480)"),
+        std::string(R"("version": 1, "width_px": 640.5, "height_px": 480)"),
+        std::string(R"("version": 1, "width_px": 640, "height_px": -480)"),
+        std::string(R"("version": 1, "width_px": 640, "height_px": 4294967776)"),
+        std::string(R"("version": 1, "width_px": 640, "height_px": 480, "distortion": {"model": 5})")}) {
+    SCOPED_TRACE(members);
+    EXPECT_THROW(read_intrinsics(write("k_bad.json", R"({"type": "grconv.camera_intrinsics", )" + members + ", " +
+                                                         good_k + "}")),
+                 grconv::Error);
+  }
+  EXPECT_THROW(read_intrinsics(write("type_num.json", R"({"type": 7, "version": 1})")), grconv::Error);
+  EXPECT_THROW(read_hand_eye(write("setup_num.json", R"({"type": "grconv.hand_eye", "version": 1, "setup": 3,
+      "translation_m": [0, 0, 0], "rotation_xyzw": [0, 0, 0, 1]})")),
+               grconv::Error);
+  // The same members written well are read.
+  const CameraIntrinsics ok = read_intrinsics(write(
+      "k_ok.json", R"({"type": "grconv.camera_intrinsics", "version": 1, "width_px": 640, "height_px": 480, )" + good_k + "}"));
+  EXPECT_EQ(ok.width, 640);
+  EXPECT_EQ(ok.height, 480);
 }
 
 }  // namespace
