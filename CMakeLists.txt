@@ -21,6 +21,14 @@ option(GRCONV_ISA_AVXVNNI "Build the AVX-VNNI kernels" ON)
 option(GRCONV_KERNELS_ONLY "Build only grconv::kernels, the int8 executor and their tests" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+# ccache when present (scripts/setup.sh installs it): a rebuild compiles only what changed. The base directory
+# makes the cache key relative to the source tree, so clones and worktrees of the project share hits.
+find_program(GRCONV_CCACHE ccache)
+if(GRCONV_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${GRCONV_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${GRCONV_CCACHE})
+endif()
 include(GrconvTargets)
 
 find_package(Threads REQUIRED)

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev
   libopencv-dev libopencv-contrib-dev
   cyclonedds-dev cyclonedds-tools
