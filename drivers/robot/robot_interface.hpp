@@ -1,0 +1,58 @@
+#pragma once
+// The arm as the controller sees it: one hardware interface with both directions, in the manner of
+// ros2_control's SystemInterface. configure() resolves the limb's joint names once (the control loop never
+// handles a string); activate() enables the arm; each control period read() reports the newest measured state
+// and write() sends one command; deactivate() stops sending. DDS (Baxter's topics, the simulated arm),
+// CAN (CiA 402 drives) and ROS 1 (a real Baxter through its SDK's topics) implement it, so the controller has
+// no special case for any of them.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "calib/kinematics/arm_model.hpp"
+
+namespace grconv::robot {
+
+// What read() reports. Ages are judged by the caller against its own clock from the *_ns stamps.
+struct ArmState {
+  bool have_joints = false;          // a valid joint state has arrived since activate()
+  kin::JointVector q = kin::JointVector::Zero();  // rad, the limb's seven joints in configure()'s order
+  int64_t joints_ns = 0;             // CLOCK_REALTIME of the newest joint state (its stamp, else its arrival)
+  bool have_gripper = false;
+  double gripper_position = 0;       // Baxter's scale: 0 closed … 100 open
+  bool gripper_moving = false;
+  int64_t gripper_ns = 0;
+};
+
+// What write() sends. Joints and gripper are separate: either may be absent in a period.
+struct ArmCommand {
+  bool send_joints = false;
+  kin::JointVector q = kin::JointVector::Zero();  // rad, position set-points in configure()'s order
+  bool send_gripper = false;
+  double gripper_position = 100;     // 0 closed … 100 open
+  double gripper_force = 0;          // N, where the gripper takes a force (0: its default)
+  uint32_t gripper_command_id = 0;   // increments with each new gripper goal
+};
+
+class RobotInterface {
+ public:
+  virtual ~RobotInterface() = default;
+  // Throws grconv::Error naming what is missing (no such joint, no gripper where one is required, …).
+  virtual void configure(kin::Limb limb) = 0;
+  virtual void activate() = 0;
+  // Fills `state` with the newest measurements; allocates nothing. Returns false when the arm has stopped
+  // itself (e-stop, drive fault, safe stop, robot error): fault() then says why, and the controller must send
+  // nothing more.
+  virtual bool read(int64_t now_ns, ArmState& state) = 0;
+  // Sends the command, stamped now_ns (CLOCK_REALTIME). Throws grconv::Error, with nothing sent, when not
+  // active, after a fault, on a non-finite value or outside a joint limit the hardware knows.
+  virtual void write(const ArmCommand& command, int64_t now_ns) = 0;
+  virtual void deactivate() = 0;
+  virtual const char* name() const = 0;
+  // Why the arm stopped itself; empty while healthy.
+  virtual const std::string& fault() const = 0;
+  // Log lines the hardware produced since the last call (state changes, bus events); may allocate.
+  virtual std::vector<std::string> drain_events() { return {}; }
+};
+
+}  // namespace grconv::robot
