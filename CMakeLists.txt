@@ -17,7 +17,8 @@ option(GRCONV_ISA_AVX2 "Build the AVX2 kernels" ON)
 option(GRCONV_ISA_AVX512VNNI "Build the AVX-512 VNNI kernels" ON)
 option(GRCONV_ISA_AVXVNNI "Build the AVX-VNNI kernels" ON)
 # Cross builds without target libraries (OpenCV, Cyclone DDS for arm64) build the kernels, the standard-library
-# part of the model layer (the int8 executor and what it needs) and their tests only.
+# parts of the model layer (grconv::runtime_core: the int8 executor and what it needs; grconv::quantizer) and
+# their tests only.
 option(GRCONV_KERNELS_ONLY "Build only grconv::kernels, the int8 executor and their tests" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -39,14 +40,9 @@ if(GRCONV_KERNELS_ONLY)
   find_path(GRCONV_NLOHMANN_DIR nlohmann/json.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/host-headers)
   file(CREATE_LINK ${GRCONV_NLOHMANN_DIR}/nlohmann ${CMAKE_BINARY_DIR}/host-headers/nlohmann SYMBOLIC)
-  set(model_core_sources core/tensor.cpp graph/architecture.cpp graph/bn_fold.cpp graph/float_model.cpp
-      quant/arena.cpp quant/calibration.cpp quant/int8_executor.cpp quant/quantized_model.cpp quant/quantizer.cpp)
-  list(TRANSFORM model_core_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/model/)
-  add_library(grconv_model_core STATIC ${model_core_sources})
-  target_include_directories(grconv_model_core PUBLIC ${PROJECT_SOURCE_DIR})
-  target_include_directories(grconv_model_core SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/host-headers)
-  target_link_libraries(grconv_model_core PUBLIC grconv::kernels)
-  grconv_warnings(grconv_model_core)
+  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED)
+  target_include_directories(nlohmann_json::nlohmann_json SYSTEM INTERFACE ${CMAKE_BINARY_DIR}/host-headers)
+  add_subdirectory(model)  # each part's standard-library targets only: base, runtime_core, quantizer
   if(GRCONV_BUILD_TESTS)
     enable_testing()
     find_package(GTest QUIET)
@@ -63,7 +59,7 @@ if(GRCONV_KERNELS_ONLY)
     list(TRANSFORM int8_tests PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/tests/int8/)
     foreach(area kernels int8)
       add_executable(test_${area} ${${area}_tests})
-      target_link_libraries(test_${area} PRIVATE grconv_model_core GTest::gtest_main)
+      target_link_libraries(test_${area} PRIVATE grconv::quantizer GTest::gtest_main)
       target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
       target_compile_definitions(test_${area} PRIVATE GRCONV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         GRCONV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared" GRCONV_BIN_DIR="${PROJECT_BINARY_DIR}/firmware-host")

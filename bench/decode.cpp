@@ -5,8 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "model/decode/grasp_decoder.hpp"
-#include "model/io/npy.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/io/npy.hpp"
 
 namespace {
 

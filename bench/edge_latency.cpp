@@ -39,9 +39,9 @@ int main() {
 #include "drivers/dds/topics.hpp"
 #include "drivers/edge/grasp_pipeline.hpp"
 #include "drivers/edge/latency_window.hpp"
-#include "model/quant/int8_network.hpp"
+#include "model/runtime/quant/int8_network.hpp"
 #include "model/runtime/network.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/paths.hpp"
 #include "random_int8_model.hpp"
 
 extern char** environ;

@@ -81,7 +81,7 @@ inline int64_t network_macs(int c, int n = 4, int size = 224) {
 }
 
 // What the int8 executor runs: conv6 and the four heads are linear, so the quantizer composes them into one
-// 10×10 convolution C → 4 (model/quant/quantized_model.cpp); every other layer as specified.
+// 10×10 convolution C → 4 (model/runtime/quant/quantized_model.cpp); every other layer as specified.
 inline int64_t int8_executed_macs(int c, int n = 4, int size = 224) {
   int64_t total = 0;
   for (const auto& l : grconv_layers(c, n, size)) {

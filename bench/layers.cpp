@@ -28,9 +28,9 @@
 #include "kernels/cpu/cpu_features.hpp"
 #include "kernels/int8/dispatch.hpp"
 #include "kernels/threading/thread_pool.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/preprocess/preprocess.hpp"
-#include "model/quant/int8_executor.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/preprocess/preprocess.hpp"
+#include "model/runtime/quant/int8_executor.hpp"
 
 namespace {
 
@@ -97,7 +97,7 @@ class LayerChain {
       for (const auto& shape : shapes)
         if (shape.name == l.name) s.macs = shape.macs;
       // What actually runs: a convolution's taps from its geometry. The executor's "heads" layer is conv6∘heads
-      // composed into one 10×10 C → 4 convolution (model/quant/quantized_model.cpp), not the 2×2 heads.
+      // composed into one 10×10 C → 4 convolution (model/runtime/quant/quantized_model.cpp), not the 2×2 heads.
       if (!transposed) s.macs = int64_t{g.out_c} * g.out_h * g.out_w * g.in_c * g.kernel * g.kernel;
       if (s.kind == quant::QLayerKind::heads && g.kernel > 2) s.name = "conv6+heads";
       layers_.push_back(std::move(s));

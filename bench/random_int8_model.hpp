@@ -12,8 +12,8 @@
 
 #include "kernels/int8/fixed_point.hpp"
 #include "kernels/int8/int8_ops.hpp"
-#include "model/core/error.hpp"
-#include "model/quant/quantized_model.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/quant/quantized_model.hpp"
 
 namespace grconv::bench {
 

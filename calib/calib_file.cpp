@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::calib {
 namespace {

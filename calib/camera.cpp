@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::calib {
 

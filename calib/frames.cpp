@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::calib {
 

@@ -8,7 +8,7 @@
 #include <limits>
 #include <numbers>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::calib {
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::calib {
 

@@ -7,7 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GRCONV_BUILD_FUZZ needs clang (libFuzzer): use the asan preset")
 endif()
 
-set(fuzz_libs grconv::model grconv::calib)
+set(fuzz_libs grconv::tools grconv::calib)
 if(TARGET grconv::drivers)
   list(APPEND fuzz_libs grconv::drivers)
 endif()

@@ -2,7 +2,7 @@
 // picks which reader gets the rest.
 #include "calib/calib_file.hpp"
 #include "fuzz/fuzz_support.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;

@@ -12,7 +12,7 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/sample_order.hpp"
 #include "drivers/robot/limb_joints.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace {
 

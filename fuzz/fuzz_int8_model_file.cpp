@@ -1,13 +1,13 @@
-// The int8 model file (model/quant/int8_model_file): container as in fuzz_model_file, then the quantised
+// The int8 model file (model/runtime/quant/int8_model_file): container as in fuzz_model_file, then the quantised
 // tensors, zero points, multipliers and shifts and their consistency checks (validate_quantized_model).
 #include <cstring>
 #include <vector>
 
 #include "fuzz/fuzz_support.hpp"
-#include "model/core/error.hpp"
-#include "model/format/crc32.hpp"
-#include "model/format/model_file.hpp"
-#include "model/quant/int8_model_file.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/format/crc32.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/runtime/quant/int8_model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<uint8_t> file(data, data + size);

@@ -1,13 +1,13 @@
-// The float model file (model/format/model_file): header, tensor table, metadata JSON, then the float weights
+// The float model file (model/runtime/format/model_file): header, tensor table, metadata JSON, then the float weights
 // checked against the architecture. The harness rewrites the trailing CRC-32 so that mutations reach the
 // parser behind it (the CRC check itself is covered by tests/format).
 #include <cstring>
 #include <vector>
 
 #include "fuzz/fuzz_support.hpp"
-#include "model/core/error.hpp"
-#include "model/format/crc32.hpp"
-#include "model/format/model_file.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/format/crc32.hpp"
+#include "model/runtime/format/model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<uint8_t> file(data, data + size);

@@ -1,7 +1,7 @@
-// .npy byte images (model/io/npy): header dict, dtype, shape and data size checks, then conversion to float.
+// .npy byte images (model/runtime/io/npy): header dict, dtype, shape and data size checks, then conversion to float.
 #include "fuzz/fuzz_support.hpp"
-#include "model/core/error.hpp"
-#include "model/io/npy.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/io/npy.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

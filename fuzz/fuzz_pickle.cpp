@@ -1,9 +1,9 @@
-// The restricted unpickler alone (model/import/pickle) with the checkpoint allowlist: every opcode, memo and
+// The restricted unpickler alone (model/tools/import/pickle) with the checkpoint allowlist: every opcode, memo and
 // stack rule, without the container around it so mutations stay inside the pickle.
 #include "fuzz/fuzz_support.hpp"
-#include "model/core/error.hpp"
-#include "model/import/pickle.hpp"
-#include "model/import/torch_checkpoint.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/import/pickle.hpp"
+#include "model/tools/import/torch_checkpoint.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   grconv::pickle::Limits limits;

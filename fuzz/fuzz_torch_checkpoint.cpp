@@ -1,8 +1,8 @@
-// PyTorch checkpoints (model/import/torch_checkpoint): legacy and zip containers, the restricted unpickler,
+// PyTorch checkpoints (model/tools/import/torch_checkpoint): legacy and zip containers, the restricted unpickler,
 // storages and tensor views.
 #include "fuzz/fuzz_support.hpp"
-#include "model/core/error.hpp"
-#include "model/import/torch_checkpoint.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/import/torch_checkpoint.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

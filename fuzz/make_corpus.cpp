@@ -13,12 +13,12 @@
 #include "calib/calib_file.hpp"
 #include "drivers/can/canopen.hpp"
 #include "import/torch_writer.hpp"
-#include "model/format/model_file.hpp"
-#include "model/io/npy.hpp"
-#include "model/quant/calibration.hpp"
-#include "model/quant/int8_model_file.hpp"
-#include "model/quant/quantizer.hpp"
-#include "model/synth/scene_camera.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/runtime/io/npy.hpp"
+#include "model/tools/quant/calibration.hpp"
+#include "model/runtime/quant/int8_model_file.hpp"
+#include "model/tools/quant/quantizer.hpp"
+#include "model/base/scene_camera.hpp"
 
 namespace fs = std::filesystem;
 namespace gt = grconv::testing;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::kin {
 

@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::kin {
 

@@ -1,11 +1,11 @@
 #pragma once
-// Where the demo's table and camera are in Baxter's base frame. The synthetic scenes (model/synth) live in
+// Where the demo's table and camera are in Baxter's base frame. The synthetic scenes (model/tools/synth) live in
 // a table frame: origin on the table surface under the camera's aim point, z up, the camera tilted towards
 // +y. The demo puts that frame in front of the left arm, its +y pointing away from the robot (base +x), so
 // the camera looks forward and down at the table; base_T_camera = base_T_table · table_T_camera.
 #include <Eigen/Geometry>
 
-#include "model/synth/scene_camera.hpp"
+#include "model/base/scene_camera.hpp"
 
 namespace grconv::task {
 

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "calib/kinematics/forward.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::task {
 namespace {

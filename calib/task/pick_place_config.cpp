@@ -12,8 +12,8 @@
 #include "calib/calib_file.hpp"
 #include "calib/kinematics/baxter.hpp"
 #include "calib/task/demo_scene.hpp"
-#include "model/core/error.hpp"
-#include "model/synth/scene_camera.hpp"
+#include "model/base/error.hpp"
+#include "model/base/scene_camera.hpp"
 
 namespace grconv::task {
 namespace {

@@ -6,10 +6,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "model/core/error.hpp"
-#include "model/dataset/grasp_dataset.hpp"
-#include "model/dataset/grasp_files.hpp"
-#include "model/io/npy.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/npy.hpp"
 
 namespace grconv::camera {
 namespace fs = std::filesystem;

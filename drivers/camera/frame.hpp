@@ -5,8 +5,8 @@
 #include <string>
 
 #include "calib/camera.hpp"
-#include "model/preprocess/preprocess.hpp"
-#include "model/preprocess/rgbd_frame.hpp"
+#include "model/runtime/preprocess/preprocess.hpp"
+#include "model/runtime/preprocess/rgbd_frame.hpp"
 
 namespace grconv::camera {
 

@@ -7,7 +7,7 @@
 #include "drivers/camera/synthetic_source.hpp"
 #include "drivers/camera/v4l2_source.hpp"
 #include "drivers/dds/dds.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::camera {
 

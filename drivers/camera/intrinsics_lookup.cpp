@@ -5,8 +5,8 @@
 #include <numbers>
 
 #include "calib/calib_file.hpp"
-#include "model/core/error.hpp"
-#include "model/synth/scene_camera.hpp"
+#include "model/base/error.hpp"
+#include "model/base/scene_camera.hpp"
 
 namespace grconv::camera {
 namespace fs = std::filesystem;

@@ -1,6 +1,6 @@
 #include "drivers/camera/pacer.hpp"
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::camera {
 

@@ -3,8 +3,8 @@
 #include <climits>
 #include <cstdio>
 
-#include "model/core/error.hpp"
-#include "model/synth/scene_generator.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/synth/scene_generator.hpp"
 
 namespace grconv::camera {
 namespace {

@@ -1,5 +1,5 @@
 #pragma once
-// The synthetic scene generator (model/synth) as a live camera: scene 0, 1, 2, ... of a seed rendered at
+// The synthetic scene generator (model/tools/synth) as a live camera: scene 0, 1, 2, ... of a seed rendered at
 // the set rate, with the generator's camera intrinsics. Rendering happens in next(), so a rate above what
 // the renderer sustains simply runs as fast as it can.
 #include <memory>

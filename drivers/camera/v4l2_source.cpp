@@ -13,7 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "drivers/dds/dds.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 #if __has_include(<linux/videodev2.h>)
 #include <linux/videodev2.h>

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "drivers/can/can_error.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::can {
 namespace {

@@ -3,7 +3,7 @@
 #include <string>
 #include <string_view>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::can {
 

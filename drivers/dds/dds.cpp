@@ -6,8 +6,8 @@
 #include <memory>
 #include <thread>
 
-#include "model/core/error.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/error.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::dds {
 

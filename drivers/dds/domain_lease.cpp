@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::dds {
 

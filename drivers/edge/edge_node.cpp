@@ -6,9 +6,9 @@
 
 #include "drivers/dds/topics.hpp"
 #include "kernels/cpu/cpu_features.hpp"
-#include "model/core/error.hpp"
-#include "model/format/model_file.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::edge {
 namespace {

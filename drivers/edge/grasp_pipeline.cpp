@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "drivers/dds/dds.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::edge {
 namespace {

@@ -7,8 +7,8 @@
 
 #include "drivers/camera/frame.hpp"
 #include "drivers/dds/messages.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/preprocess/preprocess.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/preprocess/preprocess.hpp"
 #include "model/runtime/network.hpp"
 
 namespace grconv::edge {

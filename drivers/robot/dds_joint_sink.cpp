@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "drivers/dds/topics.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::robot {
 

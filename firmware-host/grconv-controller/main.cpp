@@ -24,8 +24,8 @@
 #include "drivers/robot/dds_joint_sink.hpp"
 #include "drivers/robot/limb_joints.hpp"
 #include "grconv-controller/trajectory_plot.hpp"
-#include "model/core/error.hpp"
-#include "model/synth/scene_camera.hpp"
+#include "model/base/error.hpp"
+#include "model/base/scene_camera.hpp"
 
 namespace {
 

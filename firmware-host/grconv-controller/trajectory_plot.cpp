@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::controller {
 

@@ -13,7 +13,7 @@
 
 #include "drivers/dds/json.hpp"
 #include "drivers/dds/topics.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace {
 

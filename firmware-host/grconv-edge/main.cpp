@@ -12,8 +12,8 @@
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/edge/edge_node.hpp"
-#include "model/core/error.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/error.hpp"
+#include "model/base/paths.hpp"
 
 namespace {
 

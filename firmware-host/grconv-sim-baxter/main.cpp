@@ -17,7 +17,7 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/limb_joints.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace {
 

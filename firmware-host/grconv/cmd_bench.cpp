@@ -26,12 +26,12 @@
 #include "kernels/cpu/cpu_features.hpp"
 #include "kernels/cpu/peak.hpp"
 #include "kernels/threading/thread_pool.hpp"
-#include "model/core/error.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/preprocess/preprocess.hpp"
-#include "model/quant/int8_network.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/preprocess/preprocess.hpp"
+#include "model/runtime/quant/int8_network.hpp"
 #include "model/runtime/network.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::cli {
 namespace {

@@ -10,13 +10,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "grconv/command.hpp"
-#include "model/core/error.hpp"
-#include "model/dataset/dataset_split.hpp"
-#include "model/decode/grasp_json.hpp"
-#include "model/decode/grasp_overlay.hpp"
-#include "model/metric/evaluation.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/dataset/dataset_split.hpp"
+#include "model/runtime/decode/grasp_json.hpp"
+#include "model/runtime/decode/grasp_overlay.hpp"
+#include "model/tools/metric/evaluation.hpp"
 #include "model/runtime/network.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::cli {
 namespace {

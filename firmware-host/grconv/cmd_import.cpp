@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "grconv/command.hpp"
-#include "model/format/model_file.hpp"
-#include "model/import/import_checkpoint.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/tools/import/import_checkpoint.hpp"
 
 namespace grconv::cli {
 namespace {

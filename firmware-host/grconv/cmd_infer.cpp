@@ -12,15 +12,15 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "grconv/command.hpp"
-#include "model/core/error.hpp"
-#include "model/dataset/grasp_files.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/decode/grasp_json.hpp"
-#include "model/decode/grasp_overlay.hpp"
-#include "model/io/npy.hpp"
-#include "model/preprocess/preprocess.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/decode/grasp_json.hpp"
+#include "model/runtime/decode/grasp_overlay.hpp"
+#include "model/runtime/io/npy.hpp"
+#include "model/runtime/preprocess/preprocess.hpp"
 #include "model/runtime/network.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::cli {
 namespace {

@@ -6,16 +6,16 @@
 #include <filesystem>
 
 #include "grconv/command.hpp"
-#include "model/core/error.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/format/model_file.hpp"
-#include "model/io/reference_weights.hpp"
-#include "model/quant/calibration.hpp"
-#include "model/quant/calibration_source.hpp"
-#include "model/quant/compare.hpp"
-#include "model/quant/int8_model_file.hpp"
-#include "model/quant/int8_network.hpp"
-#include "model/quant/quantizer.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/tools/io/reference_weights.hpp"
+#include "model/tools/quant/calibration.hpp"
+#include "model/tools/quant/calibration_source.hpp"
+#include "model/tools/quant/compare.hpp"
+#include "model/runtime/quant/int8_model_file.hpp"
+#include "model/runtime/quant/int8_network.hpp"
+#include "model/tools/quant/quantizer.hpp"
 
 namespace grconv::cli {
 namespace {

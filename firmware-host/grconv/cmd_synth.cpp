@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "grconv/command.hpp"
-#include "model/core/error.hpp"
-#include "model/synth/scene_generator.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/synth/scene_generator.hpp"
 
 namespace grconv::cli {
 namespace {

@@ -6,11 +6,11 @@
 #include <string>
 
 #include "grconv/command.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 #ifdef GRCONV_HAVE_TRAINING
-#include "model/synth/scene_generator.hpp"
-#include "model/train/trainer.hpp"
+#include "model/tools/synth/scene_generator.hpp"
+#include "model/tools/train/trainer.hpp"
 #endif
 
 namespace grconv::cli {

@@ -1,9 +1,9 @@
 #include "model/runtime/network.hpp"
 
-#include "model/core/error.hpp"
-#include "model/format/model_file.hpp"
-#include "model/quant/int8_model_file.hpp"
-#include "model/quant/int8_network.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/runtime/quant/int8_model_file.hpp"
+#include "model/runtime/quant/int8_network.hpp"
 
 namespace grconv {
 

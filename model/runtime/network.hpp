@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "model/graph/float_model.hpp"
+#include "model/runtime/graph/float_model.hpp"
 
 namespace grconv::kernels {
 class ThreadPool;

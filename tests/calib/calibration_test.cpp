@@ -16,7 +16,7 @@
 #include "calib/hand_eye.hpp"
 #include "calib/intrinsics.hpp"
 #include "calib/task/demo_scene.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 #include "synthetic_views.hpp"
 #include "common/shared_data.hpp"
 

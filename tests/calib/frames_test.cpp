@@ -7,7 +7,7 @@
 
 #include "calib/frames.hpp"
 #include "calib/task/demo_scene.hpp"
-#include "model/synth/scene_camera.hpp"
+#include "model/base/scene_camera.hpp"
 
 namespace grconv::calib {
 namespace {

@@ -24,7 +24,7 @@
 #include "drivers/dds/domain_lease.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
-#include "model/synth/scene_generator.hpp"
+#include "model/tools/synth/scene_generator.hpp"
 #include "common/child_process.hpp"
 
 #include <opencv2/imgcodecs.hpp>

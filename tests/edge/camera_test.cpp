@@ -13,8 +13,8 @@
 #include "drivers/camera/intrinsics_lookup.hpp"
 #include "drivers/camera/v4l2_source.hpp"
 #include "edge_test_support.hpp"
-#include "model/core/error.hpp"
-#include "model/io/npy.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/io/npy.hpp"
 
 namespace grconv::testing {
 namespace {

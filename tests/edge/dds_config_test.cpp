@@ -8,8 +8,8 @@
 
 #include "drivers/dds/dds.hpp"
 #include "edge_test_support.hpp"
-#include "model/core/error.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/error.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv::testing {
 namespace {

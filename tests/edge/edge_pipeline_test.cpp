@@ -15,7 +15,7 @@
 #include "drivers/edge/grasp_pipeline.hpp"
 #include "drivers/edge/latency_window.hpp"
 #include "edge_test_support.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv::testing {
 namespace {

@@ -11,8 +11,8 @@
 #include <fstream>
 
 #include "edge_test_support.hpp"
-#include "model/format/model_file.hpp"
-#include "model/io/reference_weights.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/tools/io/reference_weights.hpp"
 
 namespace grconv::testing {
 namespace {

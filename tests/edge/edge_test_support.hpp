@@ -28,8 +28,8 @@
 #include "common/child_process.hpp"
 #include "common/shared_data.hpp"
 #include "drivers/dds/domain_lease.hpp"
-#include "model/format/model_file.hpp"
-#include "model/graph/architecture.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/runtime/graph/architecture.hpp"
 
 extern char** environ;
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "model/core/error.hpp"
-#include "model/io/npy.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/io/npy.hpp"
 
 namespace grconv {
 namespace {

@@ -1,6 +1,6 @@
 // The model file container (docs/model-format.md): round trips, and every way a file can be wrong fails
 // with a message that names the problem.
-#include "model/format/model_file.hpp"
+#include "model/runtime/format/model_file.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,8 +9,8 @@
 #include <fstream>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
-#include "model/format/crc32.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/format/crc32.hpp"
 
 namespace grconv {
 namespace {

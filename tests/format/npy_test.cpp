@@ -1,6 +1,6 @@
 // NumPy .npy / .npz edge cases: what numpy writes is read, what we write numpy can read, and malformed
 // files fail with a reason.
-#include "model/io/npy.hpp"
+#include "model/runtime/io/npy.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
+#include "model/base/error.hpp"
 
 namespace grconv {
 namespace {

@@ -12,8 +12,8 @@
 
 #include "common/shared_data.hpp"
 #include "import/torch_writer.hpp"
-#include "model/format/model_file.hpp"
-#include "model/io/npy.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/runtime/io/npy.hpp"
 
 namespace grconv {
 namespace {

@@ -1,6 +1,6 @@
 // PyTorch checkpoint import: the real legacy checkpoint against weights.npz, every container x content
 // combination written the way torch.save writes it, and every way a checkpoint can be wrong.
-#include "model/import/import_checkpoint.hpp"
+#include "model/tools/import/import_checkpoint.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,11 +13,11 @@
 
 #include "common/shared_data.hpp"
 #include "import/torch_writer.hpp"
-#include "model/core/error.hpp"
-#include "model/import/sha256.hpp"
-#include "model/import/torch_checkpoint.hpp"
-#include "model/io/npy.hpp"
-#include "model/io/reference_weights.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/import/sha256.hpp"
+#include "model/tools/import/torch_checkpoint.hpp"
+#include "model/runtime/io/npy.hpp"
+#include "model/tools/io/reference_weights.hpp"
 
 namespace grconv {
 namespace {

@@ -1,5 +1,5 @@
 // The restricted unpickler: opcodes, memo, limits, and refusal of anything that could run code.
-#include "model/import/pickle.hpp"
+#include "model/tools/import/pickle.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -7,8 +7,8 @@
 #include <random>
 
 #include "import/torch_writer.hpp"
-#include "model/core/error.hpp"
-#include "model/import/torch_checkpoint.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/import/torch_checkpoint.hpp"
 
 namespace grconv::pickle {
 namespace {

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
-#include "model/graph/architecture.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/graph/architecture.hpp"
 
 namespace grconv::testing {
 

@@ -7,8 +7,8 @@
 #include <numeric>
 #include <vector>
 
-#include "model/core/error.hpp"
-#include "model/quant/calibration.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/quant/calibration.hpp"
 
 namespace grconv::quant {
 namespace {

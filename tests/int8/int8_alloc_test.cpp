@@ -5,9 +5,9 @@
 #include "common/counting_new.hpp"
 #include "int8_test_util.hpp"
 #include "kernels/int8/dispatch.hpp"
-#include "model/quant/calibration.hpp"
-#include "model/quant/int8_executor.hpp"
-#include "model/quant/quantizer.hpp"
+#include "model/tools/quant/calibration.hpp"
+#include "model/runtime/quant/int8_executor.hpp"
+#include "model/tools/quant/quantizer.hpp"
 
 using namespace grconv;
 namespace tu = grconv::testing;

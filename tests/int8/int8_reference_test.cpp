@@ -7,15 +7,15 @@
 #include <memory>
 
 #include "common/shared_data.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/io/npy.hpp"
-#include "model/io/reference_weights.hpp"
-#include "model/quant/calibration.hpp"
-#include "model/quant/calibration_source.hpp"
-#include "model/quant/compare.hpp"
-#include "model/quant/int8_executor.hpp"
-#include "model/quant/int8_network.hpp"
-#include "model/quant/quantizer.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/io/npy.hpp"
+#include "model/tools/io/reference_weights.hpp"
+#include "model/tools/quant/calibration.hpp"
+#include "model/tools/quant/calibration_source.hpp"
+#include "model/tools/quant/compare.hpp"
+#include "model/runtime/quant/int8_executor.hpp"
+#include "model/runtime/quant/int8_network.hpp"
+#include "model/tools/quant/quantizer.hpp"
 
 using namespace grconv;
 namespace tu = grconv::testing;

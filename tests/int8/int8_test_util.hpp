@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "kernels/int8/int8_ops.hpp"
-#include "model/graph/architecture.hpp"
+#include "model/runtime/graph/architecture.hpp"
 
 namespace grconv::testing {
 

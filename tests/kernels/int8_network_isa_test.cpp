@@ -9,7 +9,7 @@
 
 #include "bench/random_int8_model.hpp"
 #include "kernels/int8/dispatch.hpp"
-#include "model/quant/int8_executor.hpp"
+#include "model/runtime/quant/int8_executor.hpp"
 #include "simd_test_util.hpp"
 
 namespace grconv::testing {

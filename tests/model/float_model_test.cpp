@@ -4,10 +4,10 @@
 #include <random>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
-#include "model/graph/float_model.hpp"
-#include "model/io/npy.hpp"
-#include "model/io/reference_weights.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/graph/float_model.hpp"
+#include "model/runtime/io/npy.hpp"
+#include "model/tools/io/reference_weights.hpp"
 
 namespace grconv {
 namespace {

@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <string>
 
-#include "model/dataset/grasp_dataset.hpp"
-#include "model/format/model_file.hpp"
-#include "model/metric/evaluation.hpp"
+#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/tools/metric/evaluation.hpp"
 #include "model/runtime/network.hpp"
-#include "model/runtime/paths.hpp"
+#include "model/base/paths.hpp"
 
 namespace grconv {
 namespace {

@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "model/format/model_file.hpp"
-#include "model/io/reference_weights.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/tools/io/reference_weights.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

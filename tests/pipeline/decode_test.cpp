@@ -5,8 +5,8 @@
 #include <numbers>
 
 #include "kernels/threading/thread_pool.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/metric/grasp_rectangle.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/decode/grasp_rectangle.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "model/dataset/grasp_maps.hpp"
-#include "model/metric/polygon_raster.hpp"
-#include "model/metric/rectangle_metric.hpp"
+#include "model/tools/dataset/grasp_maps.hpp"
+#include "model/tools/metric/polygon_raster.hpp"
+#include "model/tools/metric/rectangle_metric.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
-#include "model/io/npy.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/io/npy.hpp"
 
 namespace grconv::testing {
 

@@ -5,8 +5,8 @@
 
 #include "common/allocation_count.hpp"
 #include "kernels/threading/thread_pool.hpp"
-#include "model/decode/grasp_decoder.hpp"
-#include "model/preprocess/preprocess.hpp"
+#include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/preprocess/preprocess.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

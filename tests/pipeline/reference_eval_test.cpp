@@ -5,8 +5,8 @@
 #include <future>
 #include <numbers>
 
-#include "model/io/reference_weights.hpp"
-#include "model/metric/evaluation.hpp"
+#include "model/tools/io/reference_weights.hpp"
+#include "model/tools/metric/evaluation.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

@@ -12,10 +12,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
-#include "model/synth/scene_generator.hpp"
-#include "model/synth/scene_random.hpp"
-#include "model/synth/scene_tracer.hpp"
+#include "model/base/error.hpp"
+#include "model/tools/synth/scene_generator.hpp"
+#include "model/tools/synth/scene_random.hpp"
+#include "model/tools/synth/scene_tracer.hpp"
 
 namespace grconv::synth {
 namespace {

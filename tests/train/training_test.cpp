@@ -12,13 +12,13 @@
 #include <torch/torch.h>
 
 #include "common/shared_data.hpp"
-#include "model/core/error.hpp"
-#include "model/format/model_file.hpp"
-#include "model/graph/float_model.hpp"
-#include "model/synth/scene_generator.hpp"
-#include "model/train/grconv_net.hpp"
-#include "model/train/trainer.hpp"
-#include "model/train/training_samples.hpp"
+#include "model/base/error.hpp"
+#include "model/runtime/format/model_file.hpp"
+#include "model/runtime/graph/float_model.hpp"
+#include "model/tools/synth/scene_generator.hpp"
+#include "model/tools/train/grconv_net.hpp"
+#include "model/tools/train/trainer.hpp"
+#include "model/tools/train/training_samples.hpp"
 
 namespace grconv::train {
 namespace {

@@ -1,0 +1,129 @@
+#include "model/base/scene_camera.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include "model/base/error.hpp"
+
+namespace grconv::synth {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+double number(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j.at(key).is_number()) throw Error(std::string("camera.json: missing number '") + key + "'");
+  return j.at(key).get<double>();
+}
+
+}  // namespace
+
+Eigen::Matrix4d SceneCamera::world_from_camera() const {
+  const double t = pose.tilt_deg * kDeg;
+  const Eigen::Vector3d z_axis(0.0, std::sin(t), -std::cos(t));  // optical axis, looking down
+  const Eigen::Vector3d x_axis(1.0, 0.0, 0.0);                     // image right
+  const Eigen::Vector3d y_axis = z_axis.cross(x_axis);             // image down
+  const Eigen::Vector3d centre = -(pose.height_m / std::cos(t)) * z_axis;  // aims at the world origin
+  Eigen::Matrix3d r;
+  r.col(0) = x_axis;
+  r.col(1) = y_axis;
+  r.col(2) = z_axis;
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(pose.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = yaw * r;
+  m.topRightCorner<3, 1>() = yaw * centre;
+  return m;
+}
+
+Eigen::Matrix4d SceneCamera::camera_from_world() const {
+  const Eigen::Matrix4d w = world_from_camera();
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = w.topLeftCorner<3, 3>().transpose();
+  m.topRightCorner<3, 1>() = -w.topLeftCorner<3, 3>().transpose() * w.topRightCorner<3, 1>();
+  return m;
+}
+
+Eigen::Vector2d SceneCamera::project(const Eigen::Vector3d& p) const {
+  return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+}
+
+Eigen::Vector3d SceneCamera::deproject(double u, double v, double z) const {
+  return {(u - cx) * z / fx, (v - cy) * z / fy, z};
+}
+
+void validate_scene_camera(const SceneCamera& c) {
+  if (c.width < 32 || c.width > 8192 || c.height < 32 || c.height > 8192)
+    throw Error("camera: image size " + std::to_string(c.width) + "x" + std::to_string(c.height) + " out of range");
+  if (!(c.fx > 0) || !(c.fy > 0)) throw Error("camera: focal lengths must be positive");
+  if (!(c.cx >= 0 && c.cx < c.width && c.cy >= 0 && c.cy < c.height))
+    throw Error("camera: principal point outside the image");
+  if (!(c.pose.height_m > 0.1 && c.pose.height_m < 5.0)) throw Error("camera: height must be in (0.1, 5) m");
+  if (!(std::abs(c.pose.tilt_deg) < 60.0)) throw Error("camera: tilt must be within ±60°");
+  if (!std::isfinite(c.pose.yaw_deg)) throw Error("camera: yaw must be finite");
+}
+
+nlohmann::json scene_camera_to_json(const SceneCamera& c) {
+  nlohmann::json j;
+  j["width"] = c.width;
+  j["height"] = c.height;
+  j["fx"] = c.fx;
+  j["fy"] = c.fy;
+  j["cx"] = c.cx;
+  j["cy"] = c.cy;
+  j["height_m"] = c.pose.height_m;
+  j["tilt_deg"] = c.pose.tilt_deg;
+  j["yaw_deg"] = c.pose.yaw_deg;
+  const Eigen::Matrix4d m = c.world_from_camera();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+  j["world_from_camera"] = rows;
+  j["conventions"] = {
+      {"camera_frame", "x right, y down, z forward (OpenCV); pixel centres at integer coordinates"},
+      {"world_frame", "table frame: origin on the table surface, z up"},
+      {"depth", "float32 TIFF, camera z in metres, 0 = missing"},
+  };
+  return j;
+}
+
+SceneCamera scene_camera_from_json(const nlohmann::json& j) {
+  if (!j.is_object()) throw Error("camera.json: not a JSON object");
+  SceneCamera c;
+  c.width = int(number(j, "width"));
+  c.height = int(number(j, "height"));
+  c.fx = number(j, "fx");
+  c.fy = number(j, "fy");
+  c.cx = number(j, "cx");
+  c.cy = number(j, "cy");
+  c.pose.height_m = number(j, "height_m");
+  c.pose.tilt_deg = number(j, "tilt_deg");
+  c.pose.yaw_deg = number(j, "yaw_deg");
+  validate_scene_camera(c);
+  return c;
+}
+
+void write_scene_camera(const std::string& path, const SceneCamera& camera) {
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot open for writing");
+  out << scene_camera_to_json(camera).dump(2) << "\n";
+  if (!out) throw Error(path + ": write failed");
+}
+
+SceneCamera read_scene_camera(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open camera file");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": invalid JSON (" + e.what() + ")");
+  }
+  try {
+    return scene_camera_from_json(j);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+}
+
+}  // namespace grconv::synth
