@@ -9,7 +9,6 @@
 
 #include "kernels/int8/conv_simd_impl.hpp"
 #include "kernels/int8/heads_pixel_lanes.hpp"
-#include "kernels/int8/simd_kernels.hpp"
 #include "kernels/int8/simd_ymm_traits.hpp"
 
 namespace grconv::kernels::int8 {
@@ -38,20 +37,16 @@ struct Avx2PixelLanes : YmmPixelLanes<true> {
   static V dot(V acc, V x, V w) { return _mm256_add_epi32(acc, _mm256_madd_epi16(x, w)); }
 };
 
-void heads_pixel_lanes(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
-                       int row_begin, int row_end, void* scratch) {
-  pixel_lane_heads_run<Avx2PixelLanes, Avx2Madd>(g, packed, in, out, row_begin, row_end, scratch);
-}
-
 }  // namespace
 
-namespace avx2 {
-size_t heads_packed_size(const ConvGeometry& g) { return pixel_lane_heads_packed_size<Avx2PixelLanes, Avx2Madd>(g); }
-void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
-  pixel_lane_heads_pack<Avx2PixelLanes, Avx2Madd>(g, p, packed);
-}
-size_t heads_scratch_size(const ConvGeometry& g) { return pixel_lane_heads_scratch_size<Avx2PixelLanes, Avx2Madd>(g); }
-}  // namespace avx2
-}  // namespace grconv::kernels::int8
+constinit const Int8Kernels avx2_kernels = {
+    .isa = Isa::avx2,
+    .conv = simd_conv_op<Avx2Madd>("conv_u8s8_8c__avx2"),
+    .conv_transpose = simd_conv_transpose_op<Avx2Madd>("conv_transpose_u8s8_8c_subpixel__avx2"),
+    .heads = pixel_lane_heads_op<Avx2PixelLanes, Avx2Madd>("heads_u8s8_f32_8px__avx2"),
+    .quantize_input = simd_quantize_input<Avx2Madd>,
+    .quantize_input_name = "quantize_input_4c__avx2",
+    .fixed_point = simd_fixed_point_arrays<Avx2Madd>(),
+};
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avx2, Avx2Madd, heads_pixel_lanes)
+}  // namespace grconv::kernels::int8

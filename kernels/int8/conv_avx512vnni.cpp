@@ -14,7 +14,6 @@
 
 #include "kernels/int8/conv_simd_impl.hpp"
 #include "kernels/int8/heads_pixel_lanes.hpp"
-#include "kernels/int8/simd_kernels.hpp"
 
 namespace grconv::kernels::int8 {
 namespace {
@@ -174,22 +173,16 @@ struct Avx512PixelLanes {
   }
 };
 
-void heads_pixel_lanes(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
-                       int row_begin, int row_end, void* scratch) {
-  pixel_lane_heads_run<Avx512PixelLanes, Avx512Vnni>(g, packed, in, out, row_begin, row_end, scratch);
-}
-
 }  // namespace
 
-namespace avx512vnni {
-size_t heads_packed_size(const ConvGeometry& g) { return pixel_lane_heads_packed_size<Avx512PixelLanes, Avx512Vnni>(g); }
-void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
-  pixel_lane_heads_pack<Avx512PixelLanes, Avx512Vnni>(g, p, packed);
-}
-size_t heads_scratch_size(const ConvGeometry& g) {
-  return pixel_lane_heads_scratch_size<Avx512PixelLanes, Avx512Vnni>(g);
-}
-}  // namespace avx512vnni
-}  // namespace grconv::kernels::int8
+constinit const Int8Kernels avx512vnni_kernels = {
+    .isa = Isa::avx512vnni,
+    .conv = simd_conv_op<Avx512Vnni>("conv_u8s8_16c__avx512vnni"),
+    .conv_transpose = simd_conv_transpose_op<Avx512Vnni>("conv_transpose_u8s8_16c_subpixel__avx512vnni"),
+    .heads = pixel_lane_heads_op<Avx512PixelLanes, Avx512Vnni>("heads_u8s8_f32_16px__avx512vnni"),
+    .quantize_input = simd_quantize_input<Avx512Vnni>,
+    .quantize_input_name = "quantize_input_4c__avx512vnni",
+    .fixed_point = simd_fixed_point_arrays<Avx512Vnni>(),
+};
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avx512vnni, Avx512Vnni, heads_pixel_lanes)
+}  // namespace grconv::kernels::int8

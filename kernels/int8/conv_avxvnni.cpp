@@ -6,7 +6,6 @@
 
 #include "kernels/int8/conv_simd_impl.hpp"
 #include "kernels/int8/heads_pixel_lanes.hpp"
-#include "kernels/int8/simd_kernels.hpp"
 #include "kernels/int8/simd_ymm_traits.hpp"
 
 namespace grconv::kernels::int8 {
@@ -28,20 +27,16 @@ struct AvxVnniPixelLanes : YmmPixelLanes<false> {
   static V dot(V acc, V x, V w) { return _mm256_dpbusd_avx_epi32(acc, x, w); }
 };
 
-void heads_pixel_lanes(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
-                       int row_begin, int row_end, void* scratch) {
-  pixel_lane_heads_run<AvxVnniPixelLanes, AvxVnni>(g, packed, in, out, row_begin, row_end, scratch);
-}
-
 }  // namespace
 
-namespace avxvnni {
-size_t heads_packed_size(const ConvGeometry& g) { return pixel_lane_heads_packed_size<AvxVnniPixelLanes, AvxVnni>(g); }
-void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
-  pixel_lane_heads_pack<AvxVnniPixelLanes, AvxVnni>(g, p, packed);
-}
-size_t heads_scratch_size(const ConvGeometry& g) { return pixel_lane_heads_scratch_size<AvxVnniPixelLanes, AvxVnni>(g); }
-}  // namespace avxvnni
-}  // namespace grconv::kernels::int8
+constinit const Int8Kernels avxvnni_kernels = {
+    .isa = Isa::avxvnni,
+    .conv = simd_conv_op<AvxVnni>("conv_u8s8_8c__avxvnni"),
+    .conv_transpose = simd_conv_transpose_op<AvxVnni>("conv_transpose_u8s8_8c_subpixel__avxvnni"),
+    .heads = pixel_lane_heads_op<AvxVnniPixelLanes, AvxVnni>("heads_u8s8_f32_8px__avxvnni"),
+    .quantize_input = simd_quantize_input<AvxVnni>,
+    .quantize_input_name = "quantize_input_4c__avxvnni",
+    .fixed_point = simd_fixed_point_arrays<AvxVnni>(),
+};
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(avxvnni, AvxVnni, heads_pixel_lanes)
+}  // namespace grconv::kernels::int8

@@ -6,7 +6,6 @@
 #include <arm_neon.h>
 
 #include "kernels/int8/conv_simd_impl.hpp"
-#include "kernels/int8/simd_kernels_neon.hpp"
 #include "kernels/int8/simd_neon_traits.hpp"
 
 namespace grconv::kernels::int8 {
@@ -37,6 +36,15 @@ struct NeonMull : NeonBase {
 };
 
 }  // namespace
-}  // namespace grconv::kernels::int8
 
-GRCONV_DEFINE_INT8_SIMD_KERNELS(neon, NeonMull, simd_heads<NeonMull>)
+constinit const Int8Kernels neon_kernels = {
+    .isa = Isa::neon,
+    .conv = simd_conv_op<NeonMull>("conv_u8s8_4c__neon"),
+    .conv_transpose = simd_conv_transpose_op<NeonMull>("conv_transpose_u8s8_4c_subpixel__neon"),
+    .heads = simd_heads_op<NeonMull>("heads_u8s8_f32_4c__neon"),
+    .quantize_input = simd_quantize_input<NeonMull>,
+    .quantize_input_name = "quantize_input_4c__neon",
+    .fixed_point = simd_fixed_point_arrays<NeonMull>(),
+};
+
+}  // namespace grconv::kernels::int8

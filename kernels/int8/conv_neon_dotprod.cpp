@@ -7,7 +7,6 @@
 #include <arm_neon.h>
 
 #include "kernels/int8/conv_simd_impl.hpp"
-#include "kernels/int8/simd_kernels_neon.hpp"
 #include "kernels/int8/simd_neon_traits.hpp"
 
 namespace grconv::kernels::int8 {
@@ -33,42 +32,27 @@ ConvParams rebiased(const ConvParams& p) {
   return q;
 }
 
-}  // namespace
-}  // namespace grconv::kernels::int8
-
-// The generic entry points (GRCONV_DEFINE_INT8_SIMD_KERNELS) with the re-biasing pack.
-namespace grconv::kernels::int8::neon_dotprod {
-using T = NeonSdot;
-size_t conv_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, false); }
-void conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) { simd_pack<T>(g, rebiased(p), false, packed); }
-size_t conv_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }
-void conv_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
-              const ActivationView& out, int row_begin, int row_end, void* scratch) {
-  simd_conv<T>(g, packed, in, stage, out, row_begin, row_end, scratch);
+// The engine's pack for the re-biased activations; sizes and run are the engine's own.
+void conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  simd_pack<NeonSdot>(g, rebiased(p), false, packed);
 }
-size_t conv_transpose_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, true); }
 void conv_transpose_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
-  simd_pack<T>(g, rebiased(p), true, packed);
+  simd_pack<NeonSdot>(g, rebiased(p), true, packed);
 }
-size_t conv_transpose_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, true); }
-void conv_transpose_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
-                        const ActivationView& out, int row_begin, int row_end, void* scratch) {
-  simd_conv_transpose<T>(g, packed, in, stage, out, row_begin, row_end, scratch);
-}
-void heads_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
-               int row_begin, int row_end, void* scratch) {
-  simd_heads<T>(g, packed, in, out, row_begin, row_end, scratch);
-}
-void quantize_input(const float* input, const float* inv_scale, const ActivationView& out, int row_begin,
-                    int row_end) {
-  simd_quantize_input<T>(input, inv_scale, out, row_begin, row_end);
-}
-void srdhm_array(const int32_t* a, const int32_t* b, int32_t* out, size_t n) { simd_srdhm_array<T>(a, b, out, n); }
-void rounding_divide_by_pot_array(const int32_t* x, const int32_t* exponent, int32_t* out, size_t n) {
-  simd_rdbp_array<T>(x, exponent, out, n);
-}
-void multiply_by_quantized_multiplier_array(const int32_t* x, const int32_t* multiplier, const int32_t* shift,
-                                            int32_t* out, size_t n) {
-  simd_mbqm_array<T>(x, multiplier, shift, out, n);
-}
-}  // namespace grconv::kernels::int8::neon_dotprod
+
+}  // namespace
+
+constinit const Int8Kernels neon_dotprod_kernels = {
+    .isa = Isa::neon_dotprod,
+    .conv = {"conv_u8s8_4c_sdot__neon_dotprod", simd_conv_packed_size<NeonSdot>, conv_pack,
+             simd_conv_scratch_size<NeonSdot>, simd_conv<NeonSdot>},
+    .conv_transpose = {"conv_transpose_u8s8_4c_subpixel_sdot__neon_dotprod", simd_conv_transpose_packed_size<NeonSdot>,
+                       conv_transpose_pack, simd_conv_transpose_scratch_size<NeonSdot>, simd_conv_transpose<NeonSdot>},
+    .heads = {"heads_u8s8_f32_4c_sdot__neon_dotprod", simd_conv_packed_size<NeonSdot>, conv_pack,
+              simd_conv_scratch_size<NeonSdot>, simd_heads<NeonSdot>},
+    .quantize_input = simd_quantize_input<NeonSdot>,
+    .quantize_input_name = "quantize_input_4c__neon_dotprod",
+    .fixed_point = simd_fixed_point_arrays<NeonSdot>(),
+};
+
+}  // namespace grconv::kernels::int8

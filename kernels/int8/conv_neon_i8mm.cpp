@@ -10,7 +10,6 @@
 
 #include "kernels/int8/conv_simd_impl.hpp"
 #include "kernels/int8/conv_usmmla_neon.hpp"
-#include "kernels/int8/simd_kernels_neon.hpp"
 #include "kernels/int8/simd_neon_traits.hpp"
 
 namespace grconv::kernels::int8 {
@@ -25,11 +24,9 @@ struct NeonUsdot : NeonBase {
   static void widen_row(int16_t*, const uint8_t*, int64_t) {}
 };
 
-}  // namespace
-}  // namespace grconv::kernels::int8
-
-namespace grconv::kernels::int8::neon_i8mm {
 using T = NeonUsdot;
+
+// usmmla where usmmla_applies(g), the usdot engine elsewhere: pack, sizes and run pick by the same test.
 size_t conv_packed_size(const ConvGeometry& g) {
   return usmmla_applies(g) ? usmmla_packed_size<T>(g, false) : simd_packed_size<T>(g, false);
 }
@@ -37,7 +34,6 @@ void conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
   if (usmmla_applies(g)) usmmla_pack<T>(g, p, false, packed);
   else simd_pack<T>(g, p, false, packed);
 }
-size_t conv_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }  // 0: u8 in place
 void conv_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
               const ActivationView& out, int row_begin, int row_end, void* scratch) {
   if (usmmla_applies(g)) usmmla_conv<T>(g, packed, in, stage, out, row_begin, row_end);
@@ -50,30 +46,26 @@ void conv_transpose_pack(const ConvGeometry& g, const ConvParams& p, void* packe
   if (usmmla_applies(g)) usmmla_pack<T>(g, p, true, packed);
   else simd_pack<T>(g, p, true, packed);
 }
-size_t conv_transpose_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, true); }
 void conv_transpose_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
                         const ActivationView& out, int row_begin, int row_end, void* scratch) {
   if (usmmla_applies(g)) usmmla_conv_transpose<T>(g, packed, in, stage, out, row_begin, row_end);
   else simd_conv_transpose<T>(g, packed, in, stage, out, row_begin, row_end, scratch);
 }
-// The heads (4 outputs, float out) stay on usdot: half of every 8-channel usmmla block would be padding.
-size_t heads_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, false); }
-void heads_pack(const ConvGeometry& g, const ConvParams& p, void* packed) { simd_pack<T>(g, p, false, packed); }
-size_t heads_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }
-void heads_run(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
-               int row_begin, int row_end, void* scratch) {
-  simd_heads<T>(g, packed, in, out, row_begin, row_end, scratch);
-}
-void quantize_input(const float* input, const float* inv_scale, const ActivationView& out, int row_begin,
-                    int row_end) {
-  simd_quantize_input<T>(input, inv_scale, out, row_begin, row_end);
-}
-void srdhm_array(const int32_t* a, const int32_t* b, int32_t* out, size_t n) { simd_srdhm_array<T>(a, b, out, n); }
-void rounding_divide_by_pot_array(const int32_t* x, const int32_t* exponent, int32_t* out, size_t n) {
-  simd_rdbp_array<T>(x, exponent, out, n);
-}
-void multiply_by_quantized_multiplier_array(const int32_t* x, const int32_t* multiplier, const int32_t* shift,
-                                            int32_t* out, size_t n) {
-  simd_mbqm_array<T>(x, multiplier, shift, out, n);
-}
-}  // namespace grconv::kernels::int8::neon_i8mm
+
+}  // namespace
+
+// The scratch sizes are the engine's (0: usmmla reads u8 in place). The heads (4 outputs, float out) stay on
+// usdot: half of every 8-channel usmmla block would be padding.
+constinit const Int8Kernels neon_i8mm_kernels = {
+    .isa = Isa::neon_i8mm,
+    .conv = {"conv_u8s8_8x8_usmmla_4c_usdot__neon_i8mm", conv_packed_size, conv_pack, simd_conv_scratch_size<T>,
+             conv_run},
+    .conv_transpose = {"conv_transpose_u8s8_subpixel_8x8_usmmla_4c_usdot__neon_i8mm", conv_transpose_packed_size,
+                       conv_transpose_pack, simd_conv_transpose_scratch_size<T>, conv_transpose_run},
+    .heads = simd_heads_op<T>("heads_u8s8_f32_4c_usdot__neon_i8mm"),
+    .quantize_input = simd_quantize_input<T>,
+    .quantize_input_name = "quantize_input_4c__neon_i8mm",
+    .fixed_point = simd_fixed_point_arrays<T>(),
+};
+
+}  // namespace grconv::kernels::int8

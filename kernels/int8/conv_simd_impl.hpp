@@ -30,6 +30,7 @@
 #include <limits>
 #include <utility>
 
+#include "kernels/int8/dispatch.hpp"
 #include "kernels/int8/fixed_point.hpp"
 #include "kernels/int8/int8_ops.hpp"
 
@@ -691,6 +692,42 @@ void simd_mbqm_array(const int32_t* x, const int32_t* multiplier, const int32_t*
   }
   for (size_t i = n / T::kLanes * T::kLanes; i < n; ++i)
     out[i] = multiply_by_quantized_multiplier(x[i], multiplier[i], shift[i]);
+}
+
+// ---- Kernel-set entries from the traits (dispatch.hpp): conv_<isa>.cpp builds its set from these -----------
+
+template <class T>
+size_t simd_conv_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, false); }
+template <class T>
+void simd_conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) { simd_pack<T>(g, p, false, packed); }
+template <class T>
+size_t simd_conv_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }
+template <class T>
+size_t simd_conv_transpose_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, true); }
+template <class T>
+void simd_conv_transpose_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  simd_pack<T>(g, p, true, packed);
+}
+template <class T>
+size_t simd_conv_transpose_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, true); }
+
+template <class T>
+constexpr ConvOp simd_conv_op(const char* name) {
+  return {name, simd_conv_packed_size<T>, simd_conv_pack<T>, simd_conv_scratch_size<T>, simd_conv<T>};
+}
+template <class T>
+constexpr ConvOp simd_conv_transpose_op(const char* name) {
+  return {name, simd_conv_transpose_packed_size<T>, simd_conv_transpose_pack<T>, simd_conv_transpose_scratch_size<T>,
+          simd_conv_transpose<T>};
+}
+// The heads through the engine: packed as a plain convolution, float out.
+template <class T>
+constexpr HeadsOp simd_heads_op(const char* name) {
+  return {name, simd_conv_packed_size<T>, simd_conv_pack<T>, simd_conv_scratch_size<T>, simd_heads<T>};
+}
+template <class T>
+constexpr FixedPointArrays simd_fixed_point_arrays() {
+  return {simd_srdhm_array<T>, simd_rdbp_array<T>, simd_mbqm_array<T>};
 }
 
 }  // namespace

@@ -2,21 +2,16 @@
 // The int8 kernel table: one group of function pointers per op kind, one table per ISA, filled once.
 // The executor (model/quant/) calls kernels only through this table; semantics are in int8_ops.hpp.
 //
-// HOW AN ISA PLUGS IN (without editing this folder's scalar files):
-//   * Define `void register_<isa>_kernels(Int8Kernels& table)` (declared below) in a file named
-//     kernels/int8/register_<isa>.cpp (register_avx2.cpp, register_avxvnni.cpp, register_avx512vnni.cpp,
-//     register_neon.cpp, register_neon_dotprod.cpp, register_neon_i8mm.cpp). dispatch.cpp calls it when GRCONV_HAVE_<ISA> is defined (aarch64:
-//     __aarch64__) AND that file exists (tested with __has_include, so the tree builds before it does;
-//     after adding the file for the first time in an existing build folder, touch dispatch.cpp).
-//   * It is called at most once, under a once-guard, and only when cpu_features() says the CPU can run
-//     the ISA. `table` arrives as a copy of the parent table (avx2: scalar; avxvnni and avx512vnni: avx2
-//     when available, else scalar; neon: scalar; neon_dotprod: neon; neon_i8mm: neon_dotprod) with `isa` already set; overwrite whole op
-//     groups (packed_size + pack + scratch_size + run + name together: a run function only ever sees
-//     blobs made by its own pack function). Leave a group alone to inherit the parent's.
-//   * A run function may specialise on the geometry (9×9 with 4 input channels, 3×3, 4×4 s2, ...) and fall
-//     back to calling the parent's functions for geometries it does not cover, as long as its pack did
-//     the same.
+// One kernel set per ISA: kernels/int8/conv_<isa>.cpp (compiled with that ISA's flags) defines
+// `const Int8Kernels <isa>_kernels` (declared below, constant-initialised: reading it runs no ISA code), and
+// dispatch.cpp lists it once in its table. That table serves the executor, the tests and the benchmarks
+// (built_kernel_sets()); every set is complete (each op group with its own pack, sizes and run: a run function
+// only ever sees blobs made by its own pack function). A run function may specialise on the geometry and fall
+// back to a generic path for the geometries it does not cover, as long as its pack does the same. Steps for a
+// new ISA or kernel: docs/kernels.md, "Adding a kernel or an ISA".
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -36,8 +31,10 @@ using HeadsRunFn = void (*)(const ConvGeometry& g, const void* packed, const Act
 using QuantizeInputFn = void (*)(const float* input, const float* inv_scale, const ActivationView& out,
                                  int row_begin, int row_end);
 
+// Every op's name is the symbol that runs and the tile it uses, XNNPACK style: <op>_<types>_<tile>__<isa>,
+// e.g. "conv_u8s8_16c__avx512vnni" (16 output channels per vector); benchmarks print it.
 struct ConvOp {
-  const char* name = nullptr;  // e.g. "conv_u8s8__scalar", "conv_u8s8__avx512vnni"
+  const char* name = nullptr;  // e.g. "conv_u8s8__scalar", "conv_u8s8_16c__avx512vnni"
   PackedSizeFn packed_size = nullptr;
   PackFn pack = nullptr;
   ScratchSizeFn scratch_size = nullptr;
@@ -52,6 +49,15 @@ struct HeadsOp {
   HeadsRunFn run = nullptr;
 };
 
+// The vector fixed point of an ISA lane by lane (out[i] = f(a[i], b[i]) as in fixed_point.hpp): what its output
+// stage computes, exposed for the tests. Null in the scalar set (fixed_point.hpp is the scalar form).
+struct FixedPointArrays {
+  void (*srdhm)(const int32_t* a, const int32_t* b, int32_t* out, size_t n) = nullptr;
+  void (*rounding_divide_by_pot)(const int32_t* x, const int32_t* exponent, int32_t* out, size_t n) = nullptr;
+  void (*multiply_by_quantized_multiplier)(const int32_t* x, const int32_t* multiplier, const int32_t* shift,
+                                           int32_t* out, size_t n) = nullptr;
+};
+
 struct Int8Kernels {
   Isa isa = Isa::scalar;
   ConvOp conv;            // plain convolution, any k / stride / padding (conv1-3, residual blocks)
@@ -59,22 +65,24 @@ struct Int8Kernels {
   HeadsOp heads;          // 4-output convolution, float out: in GR-ConvNet heads ∘ conv6, 10×10 pad 4 over conv5
   QuantizeInputFn quantize_input = nullptr;
   const char* quantize_input_name = nullptr;
+  FixedPointArrays fixed_point;
 };
 
-// ISA registration hooks (defined in kernels/int8/register_<isa>.cpp by the SIMD files).
-void register_avx2_kernels(Int8Kernels& table);
-void register_avxvnni_kernels(Int8Kernels& table);
-void register_avx512vnni_kernels(Int8Kernels& table);
-void register_neon_kernels(Int8Kernels& table);
-void register_neon_dotprod_kernels(Int8Kernels& table);
-void register_neon_i8mm_kernels(Int8Kernels& table);
+// The kernel set of each ISA (defined in kernels/int8/int8_ref.cpp for scalar, else conv_<isa>.cpp). Only the
+// sets of this build are defined; use them through built_kernel_sets() or int8_kernels().
+extern const Int8Kernels scalar_kernels;
+extern const Int8Kernels avx2_kernels, avxvnni_kernels, avx512vnni_kernels;
+extern const Int8Kernels neon_kernels, neon_dotprod_kernels, neon_i8mm_kernels;
 
-// True when this build contains int8 kernels of its own for `isa` (a registration file), scalar always.
+// Every kernel set compiled into this binary, scalar first, whether or not this CPU runs it (calling one of
+// its functions needs isa_supported_by_cpu(set->isa)).
+std::span<const Int8Kernels* const> built_kernel_sets();
+
+// True when this build contains int8 kernels of its own for `isa` (a row in the table), scalar always.
 bool int8_isa_registered(Isa isa);
 
-// The table for an ISA: throws std::invalid_argument (naming the reason) when the ISA was not built or this
-// CPU cannot run it. An ISA that is built and supported but has no int8 registration file yet returns its
-// parent's kernels (the op names say which ones run).
+// The kernel set for an ISA: throws std::invalid_argument (naming the reason) when the ISA was not built or
+// this CPU cannot run it.
 const Int8Kernels& int8_kernels(Isa isa);
 
 // "auto" / "" → resolve_isa() (the GRCONV_ISA environment variable, else the best available), else a name.

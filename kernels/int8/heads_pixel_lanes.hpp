@@ -201,5 +201,13 @@ void pixel_lane_heads_run(const ConvGeometry& g, const void* packed, const Activ
   }
 }
 
+// The kernel-set entry (dispatch.hpp): these heads with their own packing, the engine's (Fallback) outside
+// pixel_lane_heads_apply.
+template <class T, class Fallback>
+constexpr HeadsOp pixel_lane_heads_op(const char* name) {
+  return {name, pixel_lane_heads_packed_size<T, Fallback>, pixel_lane_heads_pack<T, Fallback>,
+          pixel_lane_heads_scratch_size<T, Fallback>, pixel_lane_heads_run<T, Fallback>};
+}
+
 }  // namespace
 }  // namespace grconv::kernels::int8

@@ -1,9 +1,10 @@
-// Scalar reference of every int8 op (semantics: int8_ops.hpp). Written for clarity; the only concessions
-// to speed are the loop order (one output pixel at a time, the taps of a kernel row contiguous in memory)
-// and int16 products in the dot product, which let the compiler vectorise it without changing a result.
+// Scalar reference of every int8 op (semantics: int8_ops.hpp), and the scalar kernel set. Written as the
+// specification: plain int32 loops, one output pixel at a time (the taps of a kernel row are contiguous in
+// memory). Speed belongs in the ISA kernel sets, never here.
 #include <algorithm>
 #include <cstring>
 
+#include "kernels/int8/dispatch.hpp"
 #include "kernels/int8/int8_ops.hpp"
 
 namespace grconv::kernels::int8 {
@@ -39,13 +40,10 @@ struct RefPacked {
   }
 };
 
-// Σ (x[j] − zero_point) · w[j] over n contiguous bytes. Each product is exact in int16 (|x − z| ≤ 255,
-// |w| ≤ 128, 255 · 128 < 2^15), which lets the compiler use 16-bit multiply-adds (pmaddwd): ~5× faster than
-// the same sum written in int32, same result.
+// Σ (x[j] − zero_point) · w[j] over n contiguous bytes (exact in int32: int8_ops.hpp bounds every sum).
 int32_t dot_u8s8(const uint8_t* x, const int8_t* w, int n, int32_t zero_point) {
-  const int16_t z = int16_t(zero_point);
   int32_t sum = 0;
-  for (int j = 0; j < n; ++j) sum += int32_t(int16_t(int16_t(x[j]) - z) * int16_t(w[j]));
+  for (int j = 0; j < n; ++j) sum += (int32_t(x[j]) - zero_point) * int32_t(w[j]);
   return sum;
 }
 
@@ -215,5 +213,15 @@ void quantize_input_ref(const float* input, const float* inv_scale, const Activa
         dst[c] = quantize_input_value(input[c * plane + int64_t(y) * out.w + x], inv_scale[c], out.zero_point);
     }
 }
+
+constinit const Int8Kernels scalar_kernels = {
+    .isa = Isa::scalar,
+    .conv = {"conv_u8s8__scalar", ref_packed_size, ref_pack, ref_scratch_size, conv_ref},
+    .conv_transpose = {"conv_transpose_u8s8__scalar", ref_packed_size, ref_pack, ref_scratch_size, conv_transpose_ref},
+    .heads = {"heads_u8s8_f32__scalar", ref_packed_size, ref_pack, ref_scratch_size, heads_ref},
+    .quantize_input = quantize_input_ref,
+    .quantize_input_name = "quantize_input__scalar",
+    .fixed_point = {},
+};
 
 }  // namespace grconv::kernels::int8

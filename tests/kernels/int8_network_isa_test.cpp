@@ -36,7 +36,7 @@ void expect_same_bits(const Tensor& want, const Tensor& got, const std::string& 
 class SimdNetwork : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { GRCONV_REQUIRE_SIMD_SET(GetParam(), set_); }
-  SimdKernelSet set_{};
+  k8::Int8Kernels set_{};
 };
 
 TEST_P(SimdNetwork, BitExactWithScalarForEveryThreadCount) {

@@ -15,7 +15,6 @@
 
 #include "kernels/int8/dispatch.hpp"
 #include "kernels/int8/int8_ops.hpp"
-#include "kernels/int8/simd_kernels.hpp"
 #include "simd_test_util.hpp"
 
 namespace grconv::testing {
@@ -67,7 +66,7 @@ int32_t definition_acc(const ConvCase& c, const RandomLayer& layer, const Activa
   return int32_t(acc);
 }
 
-void run_conv_case(const SimdKernelSet& k, const ConvCase& c, uint32_t seed) {
+void run_conv_case(const k8::Int8Kernels& k, const ConvCase& c, uint32_t seed) {
   const auto& g = c.g;
   ASSERT_STREQ(k8::check_geometry(g, c.transposed), "") << describe(c);
   std::mt19937 rng(seed);
@@ -108,17 +107,14 @@ void run_conv_case(const SimdKernelSet& k, const ConvCase& c, uint32_t seed) {
   // SIMD, over a few row ranges (results must not depend on the split).
   Activation actual(g.out_h, g.out_w, g.out_c, c.out_halo, out_zp,
                     c.fence == Fence::none ? Fence::none : Fence::after);
-  const size_t packed_size = c.transposed ? k.conv_transpose_packed_size(g) : k.conv_packed_size(g);
-  Aligned packed(packed_size);
-  if (c.transposed) k.conv_transpose_pack(g, layer.params, packed.get());
-  else k.conv_pack(g, layer.params, packed.get());
-  Aligned scratch(c.transposed ? k.conv_transpose_scratch_size(g) : k.conv_scratch_size(g));
+  const k8::ConvOp& op = c.transposed ? k.conv_transpose : k.conv;
+  Aligned packed(op.packed_size(g));
+  op.pack(g, layer.params, packed.get());
+  Aligned scratch(op.scratch_size(g));
   std::vector<int> cuts = {0, g.out_h};
   if (g.out_h > 2) cuts.insert(cuts.begin() + 1, {g.out_h / 3, g.out_h / 3 + 1});
-  for (size_t i = 0; i + 1 < cuts.size(); ++i) {
-    if (c.transposed) k.conv_transpose_run(g, packed.get(), in.view, stage, actual.view, cuts[i], cuts[i + 1], scratch.get());
-    else k.conv_run(g, packed.get(), in.view, stage, actual.view, cuts[i], cuts[i + 1], scratch.get());
-  }
+  for (size_t i = 0; i + 1 < cuts.size(); ++i)
+    op.run(g, packed.get(), in.view, stage, actual.view, cuts[i], cuts[i + 1], scratch.get());
 
   const auto want = expected.all_bytes(), got = actual.all_bytes();
   ASSERT_EQ(want.size(), got.size());
@@ -139,7 +135,7 @@ void run_conv_case(const SimdKernelSet& k, const ConvCase& c, uint32_t seed) {
 class SimdConv : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { GRCONV_REQUIRE_SIMD_SET(GetParam(), set_); }
-  SimdKernelSet set_{};
+  k8::Int8Kernels set_{};
 };
 
 k8::ConvGeometry plain(int in_h, int in_w, int in_c, int out_c, int k, int s, int pad_top, int pad_left,
@@ -406,12 +402,12 @@ std::string describe(const HeadsCase& c) {
   return s.str();
 }
 
-// The heads through the dispatch table's own pack / scratch (an ISA may pack the heads differently from its
-// plain convolution) and the set's run function (the table serves it: DispatchTableUsesThisIsa).
-void run_heads_case(const SimdKernelSet& k, const HeadsCase& c, uint32_t seed) {
+// The heads through the set's own pack / scratch / run (an ISA may pack the heads differently from its plain
+// convolution).
+void run_heads_case(const k8::Int8Kernels& k, const HeadsCase& c, uint32_t seed) {
   const auto& g = c.g;
   ASSERT_STREQ(k8::check_geometry(g, false), "") << describe(c);
-  const k8::HeadsOp& op = k8::int8_kernels(k.isa).heads;
+  const k8::HeadsOp& op = k.heads;
   std::mt19937 rng(seed);
   const int32_t zp = std::uniform_int_distribution<int>(0, 255)(rng);
   Activation in(g.in_h, g.in_w, g.in_c, k8::input_halo(g, false) + c.extra_in_halo, zp, c.fence);
@@ -435,7 +431,7 @@ void run_heads_case(const SimdKernelSet& k, const HeadsCase& c, uint32_t seed) {
   op.pack(g, layer.params, packed.get());
   Aligned scratch(op.scratch_size(g));
   std::vector<int> cuts = c.cuts.empty() ? std::vector<int>{0, g.out_h / 2, g.out_h} : c.cuts;
-  for (size_t i = 0; i + 1 < cuts.size(); ++i) k.heads_run(g, packed.get(), in.view, pg, cuts[i], cuts[i + 1], scratch.get());
+  for (size_t i = 0; i + 1 < cuts.size(); ++i) op.run(g, packed.get(), in.view, pg, cuts[i], cuts[i + 1], scratch.get());
   for (int o = 0; o < heads; ++o)
     for (size_t i = 0; i < want[size_t(o)].size(); ++i) {
       uint32_t a, b;
@@ -543,17 +539,29 @@ TEST_P(SimdConv, QuantizeInputMatchesTheReference) {
 
 // ---- The dispatch table serves these kernels ------------------------------------------------------------------
 
-TEST_P(SimdConv, DispatchTableUsesThisIsa) {
-  const auto& table = k8::int8_kernels(set_.isa);
+// int8_kernels() hands out the very set the sweeps above tested, complete, every op named after its ISA.
+TEST_P(SimdConv, DispatchTableServesThisSetComplete) {
+  const k8::Int8Kernels& table = k8::int8_kernels(set_.isa);
   EXPECT_EQ(table.isa, set_.isa);
+  EXPECT_EQ(table.conv.run, set_.conv.run);
+  EXPECT_EQ(table.heads.pack, set_.heads.pack);
   const std::string suffix = std::string("__") + kernels::isa_name(set_.isa);
-  EXPECT_TRUE(std::string(table.conv.name).ends_with(suffix)) << table.conv.name;
-  EXPECT_TRUE(std::string(table.conv_transpose.name).ends_with(suffix)) << table.conv_transpose.name;
+  for (const k8::ConvOp* op : {&table.conv, &table.conv_transpose}) {
+    ASSERT_NE(op->name, nullptr);
+    EXPECT_TRUE(std::string(op->name).ends_with(suffix)) << op->name;
+    EXPECT_TRUE(op->packed_size && op->pack && op->scratch_size && op->run) << op->name;
+  }
+  ASSERT_NE(table.heads.name, nullptr);
   EXPECT_TRUE(std::string(table.heads.name).ends_with(suffix)) << table.heads.name;
+  EXPECT_TRUE(table.heads.packed_size && table.heads.pack && table.heads.scratch_size && table.heads.run);
+  ASSERT_NE(table.quantize_input_name, nullptr);
   EXPECT_TRUE(std::string(table.quantize_input_name).ends_with(suffix)) << table.quantize_input_name;
-  EXPECT_EQ(table.conv.run, set_.conv_run);
-  EXPECT_EQ(table.conv_transpose.run, set_.conv_transpose_run);
-  EXPECT_EQ(table.heads.run, set_.heads_run);
+  EXPECT_NE(table.quantize_input, nullptr);
+  EXPECT_TRUE(table.fixed_point.srdhm && table.fixed_point.rounding_divide_by_pot &&
+              table.fixed_point.multiply_by_quantized_multiplier);
+  // A name is the symbol and its tile: no two ops of the table share one.
+  EXPECT_STRNE(table.conv.name, table.conv_transpose.name);
+  EXPECT_STRNE(table.conv.name, table.heads.name);
 }
 
 INSTANTIATE_TEST_SUITE_P(Isa, SimdConv, ::testing::ValuesIn(built_simd_isa_names()),

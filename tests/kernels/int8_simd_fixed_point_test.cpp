@@ -29,7 +29,7 @@ std::vector<int32_t> edge_values() {
 class SimdFixedPoint : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { GRCONV_REQUIRE_SIMD_SET(GetParam(), set_); }
-  SimdKernelSet set_{};
+  k8::Int8Kernels set_{};
 };
 
 TEST_P(SimdFixedPoint, SaturatingRoundingDoublingHighMul) {
@@ -41,7 +41,7 @@ TEST_P(SimdFixedPoint, SaturatingRoundingDoublingHighMul) {
   for (int i = 0; i < 20000; ++i) a.push_back(int32_t(rng())), b.push_back(int32_t(rng()));
   while (a.size() % 16) a.push_back(0), b.push_back(0);  // whole vectors: every element goes through SIMD
   std::vector<int32_t> out(a.size());
-  set_.srdhm_array(a.data(), b.data(), out.data(), a.size());
+  set_.fixed_point.srdhm(a.data(), b.data(), out.data(), a.size());
   for (size_t i = 0; i < a.size(); ++i)
     ASSERT_EQ(out[i], k8::saturating_rounding_doubling_high_mul(a[i], b[i]))
         << GetParam() << " lane " << i % 16 << ": srdhm(" << a[i] << ", " << b[i] << ")";
@@ -62,7 +62,7 @@ TEST_P(SimdFixedPoint, RoundingDivideByPowerOfTwoIncludingExactHalves) {
   for (int i = 0; i < 20000; ++i) x.push_back(int32_t(rng())), e.push_back(int(rng() % 32));
   while (x.size() % 16) x.push_back(7), e.push_back(1);
   std::vector<int32_t> out(x.size());
-  set_.rdbp_array(x.data(), e.data(), out.data(), x.size());
+  set_.fixed_point.rounding_divide_by_pot(x.data(), e.data(), out.data(), x.size());
   for (size_t i = 0; i < x.size(); ++i)
     ASSERT_EQ(out[i], k8::rounding_divide_by_pot(x[i], e[i]))
         << GetParam() << " lane " << i % 16 << ": rounding_divide_by_pot(" << x[i] << ", " << e[i] << ")";
@@ -79,7 +79,7 @@ TEST_P(SimdFixedPoint, MultiplyByQuantizedMultiplierEveryShift) {
   for (int i = 0; i < 20000; ++i) x.push_back(int32_t(rng())), m.push_back(int32_t(rng() | 0x40000000u) & INT32_MAX), s.push_back(shifts(rng));
   while (x.size() % 16) x.push_back(1), m.push_back(1 << 30), s.push_back(0);
   std::vector<int32_t> out(x.size());
-  set_.mbqm_array(x.data(), m.data(), s.data(), out.data(), x.size());
+  set_.fixed_point.multiply_by_quantized_multiplier(x.data(), m.data(), s.data(), out.data(), x.size());
   for (size_t i = 0; i < x.size(); ++i)
     ASSERT_EQ(out[i], k8::multiply_by_quantized_multiplier(x[i], m[i], s[i]))
         << GetParam() << " lane " << i % 16 << ": multiply_by_quantized_multiplier(" << x[i] << ", " << m[i] << ", "

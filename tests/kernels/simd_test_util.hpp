@@ -1,6 +1,6 @@
 #pragma once
-// Helpers for the SIMD int8 kernel tests: the ISA kernel sets under test (each skipped at run time when the
-// CPU lacks it), activation buffers laid out as the executor lays them out (zero-point halo, padded
+// Helpers for the SIMD int8 kernel tests: the ISA kernel sets under test (the dispatch table's, each skipped at
+// run time when the CPU lacks it), activation buffers laid out as the executor lays them out (zero-point halo, padded
 // channels, guard bytes) that can also sit against an inaccessible page, and random layer parameters.
 #include <gtest/gtest.h>
 #include <sys/mman.h>
@@ -17,80 +17,32 @@
 #include <vector>
 
 #include "kernels/cpu/cpu_features.hpp"
+#include "kernels/int8/dispatch.hpp"
 #include "kernels/int8/int8_ops.hpp"
-#include "kernels/int8/simd_kernels.hpp"
-#if defined(__aarch64__)
-#include "kernels/int8/simd_kernels_neon.hpp"
-#endif
 
 namespace grconv::testing {
 
 namespace k8 = kernels::int8;
 
-// One ISA's entry points (simd_kernels.hpp).
-struct SimdKernelSet {
-  kernels::Isa isa;
-  size_t (*conv_packed_size)(const k8::ConvGeometry&);
-  void (*conv_pack)(const k8::ConvGeometry&, const k8::ConvParams&, void*);
-  size_t (*conv_scratch_size)(const k8::ConvGeometry&);
-  void (*conv_run)(const k8::ConvGeometry&, const void*, const k8::ActivationView&, const k8::OutputStage&,
-                   const k8::ActivationView&, int, int, void*);
-  size_t (*conv_transpose_packed_size)(const k8::ConvGeometry&);
-  void (*conv_transpose_pack)(const k8::ConvGeometry&, const k8::ConvParams&, void*);
-  size_t (*conv_transpose_scratch_size)(const k8::ConvGeometry&);
-  void (*conv_transpose_run)(const k8::ConvGeometry&, const void*, const k8::ActivationView&,
-                             const k8::OutputStage&, const k8::ActivationView&, int, int, void*);
-  void (*heads_run)(const k8::ConvGeometry&, const void*, const k8::ActivationView&, const k8::FloatPlanes&, int,
-                    int, void*);
-  void (*quantize_input)(const float*, const float*, const k8::ActivationView&, int, int);
-  void (*srdhm_array)(const int32_t*, const int32_t*, int32_t*, size_t);
-  void (*rdbp_array)(const int32_t*, const int32_t*, int32_t*, size_t);
-  void (*mbqm_array)(const int32_t*, const int32_t*, const int32_t*, int32_t*, size_t);
-};
-
-#define GRCONV_SIMD_KERNEL_SET(ns)                                                                       \
-  SimdKernelSet {                                                                                        \
-    kernels::Isa::ns, k8::ns::conv_packed_size, k8::ns::conv_pack, k8::ns::conv_scratch_size,           \
-        k8::ns::conv_run, k8::ns::conv_transpose_packed_size, k8::ns::conv_transpose_pack,               \
-        k8::ns::conv_transpose_scratch_size, k8::ns::conv_transpose_run, k8::ns::heads_run,              \
-        k8::ns::quantize_input, k8::ns::srdhm_array, k8::ns::rounding_divide_by_pot_array,               \
-        k8::ns::multiply_by_quantized_multiplier_array                                                   \
-  }
-
-// Every SIMD ISA compiled into this binary (whether or not this CPU runs it).
-inline std::vector<SimdKernelSet> built_simd_kernel_sets() {
-  std::vector<SimdKernelSet> sets;
-#if defined(__x86_64__) && GRCONV_HAVE_AVX2
-  sets.push_back(GRCONV_SIMD_KERNEL_SET(avx2));
-#endif
-#if defined(__x86_64__) && GRCONV_HAVE_AVXVNNI
-  sets.push_back(GRCONV_SIMD_KERNEL_SET(avxvnni));
-#endif
-#if defined(__x86_64__) && GRCONV_HAVE_AVX512VNNI
-  sets.push_back(GRCONV_SIMD_KERNEL_SET(avx512vnni));
-#endif
-#if defined(__aarch64__) && GRCONV_HAVE_NEON
-  sets.push_back(GRCONV_SIMD_KERNEL_SET(neon));
-  sets.push_back(GRCONV_SIMD_KERNEL_SET(neon_dotprod));
-  sets.push_back(GRCONV_SIMD_KERNEL_SET(neon_i8mm));
-#endif
-  return sets;
-}
-
+// The SIMD ISAs of the dispatch table (k8::built_kernel_sets(), scalar left out), whether or not this CPU
+// runs them: the parameters of the per-ISA suites.
 inline std::vector<std::string> built_simd_isa_names() {
   std::vector<std::string> names;
-  for (const auto& s : built_simd_kernel_sets()) names.push_back(kernels::isa_name(s.isa));
+  for (const k8::Int8Kernels* set : k8::built_kernel_sets())
+    if (set->isa != kernels::Isa::scalar) names.push_back(kernels::isa_name(set->isa));
   if (names.empty()) names.push_back("none");  // keeps the parameterised suites instantiated
   return names;
 }
 
-// The set for `name`, or GTEST_SKIP when the CPU cannot run it (or nothing was built).
+// The table's set for `name` (a k8::Int8Kernels), or GTEST_SKIP when the CPU cannot run it (or nothing was
+// built).
 #define GRCONV_REQUIRE_SIMD_SET(name, out_set)                                                          \
   do {                                                                                                  \
-    bool found_ = false;                                                                                \
-    for (const auto& s_ : ::grconv::testing::built_simd_kernel_sets())                                  \
-      if (name == ::grconv::kernels::isa_name(s_.isa)) out_set = s_, found_ = true;                     \
+    const ::grconv::kernels::int8::Int8Kernels* found_ = nullptr;                                       \
+    for (const auto* s_ : ::grconv::kernels::int8::built_kernel_sets())                                 \
+      if (name == ::grconv::kernels::isa_name(s_->isa)) found_ = s_;                                    \
     if (!found_) GTEST_SKIP() << "no SIMD int8 kernels built";                                          \
+    out_set = *found_;                                                                                  \
     if (!::grconv::kernels::isa_supported_by_cpu(out_set.isa))                                          \
       GTEST_SKIP() << name << " is not supported by this CPU (" << ::grconv::kernels::describe_cpu_features() \
                    << ")";                                                                              \
