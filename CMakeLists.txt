@@ -81,6 +81,7 @@ find_package(libzip REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 add_subdirectory(kernels)
+add_subdirectory(bench/peak)  # the peak loops: bench/ and `grconv bench` link them, whatever GRCONV_BUILD_BENCH says
 add_subdirectory(model)
 add_subdirectory(calib)
 if(GRCONV_WITH_DDS)

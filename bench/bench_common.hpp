@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "kernels/cpu/peak.hpp"
+#include "bench/peak/peak.hpp"
 #include "kernels/threading/thread_pool.hpp"
 
 namespace grconv::bench {
@@ -61,12 +61,12 @@ inline std::map<int, std::vector<double>>& peak_samples() {
 
 inline MachinePeak machine_int8_peak(int threads) {
   MachinePeak peak;
-  for (kernels::PeakLoop loop :
-       {kernels::PeakLoop::vnni_zmm, kernels::PeakLoop::vnni_ymm, kernels::PeakLoop::maddubs_ymm}) {
-    if (!kernels::peak_loop_available(loop)) continue;
+  for (PeakLoop loop :
+       {PeakLoop::vnni_zmm, PeakLoop::vnni_ymm, PeakLoop::maddubs_ymm}) {
+    if (!peak_loop_available(loop)) continue;
     kernels::ThreadPool pool(threads);
-    peak.loop = kernels::peak_loop_info(loop).name;
-    peak.gmac_per_s = kernels::measure_peak(loop, pool, 0.01, 3);
+    peak.loop = peak_loop_info(loop).name;
+    peak.gmac_per_s = measure_peak(loop, pool, 0.01, 3);
     peak_samples()[threads].push_back(peak.gmac_per_s);
     break;
   }

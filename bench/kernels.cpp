@@ -179,9 +179,8 @@ void bm_layer(benchmark::State& state, bench::LayerShape shape, int channels, ke
   const double peak = bench::machine_int8_peak(threads).gmac_per_s;  // right now, on the same threads
   state.counters["peak_GMAC/s"] = peak;
   if (peak > 0) state.counters["pct_peak"] = 100.0 * macs * 1e-9 / seconds_per_run / peak;
-  state.SetLabel(isa == kernels::Isa::scalar ? "scalar" : std::string(layer.transposed ? table->conv_transpose.name
-                                                                       : layer.heads     ? table->heads.name
-                                                                                          : table->conv.name));
+  // The microkernel that ran and its tile (the table's name), e.g. conv_u8s8_16c__avx512vnni.
+  state.SetLabel(layer.transposed ? table->conv_transpose.name : layer.heads ? table->heads.name : table->conv.name);
 }
 
 // The peer's runs share run_seconds(), under the ISA name "xnnpack".
@@ -341,9 +340,10 @@ int main(int argc, char** argv) {
     else if (std::strncmp(argv[i], "--tasks_per_thread=", 19) == 0) kTasksPerThread = std::max(1, std::atoi(argv[i] + 19));
     else rest.push_back(argv[i]);
   }
-  std::vector<kernels::Isa> isas;
-  for (kernels::Isa isa : kernels::available_isas())
-    if (isa != kernels::Isa::scalar || with_scalar) isas.push_back(isa);
+  std::vector<kernels::Isa> isas;  // the dispatch table's rows this CPU runs, slowest first
+  for (const k8::Int8Kernels* set : k8::built_kernel_sets())
+    if (kernels::isa_supported_by_cpu(set->isa) && (set->isa != kernels::Isa::scalar || with_scalar))
+      isas.push_back(set->isa);
   for (int c : channel_sizes) {
     const auto layers = bench::grconv_layers(c);
     for (const auto& l : layers) {

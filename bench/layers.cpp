@@ -79,7 +79,7 @@ class LayerChain {
     const size_t nt = names.size();
     std::vector<int> h(nt), w(nt), c(nt), halo(nt, 0);
     h[0] = w[0] = kSize, c[0] = m.arch.input_channels;
-    const auto shapes = bench::grconv_layers(m.arch.channels, m.arch.input_channels, kSize);
+    const auto shapes = bench::int8_layers(m.arch.channels, m.arch.input_channels, kSize);
     for (const auto& l : m.layers) {
       Layer s;
       s.name = l.name, s.kind = l.kind;
@@ -94,11 +94,8 @@ class LayerChain {
                            : (g.in_w + 2 * l.padding - l.kernel) / l.stride + 1;
       halo[size_t(s.in)] = std::max(halo[size_t(s.in)], k8::input_halo(g, transposed));
       if (s.out >= 0) h[size_t(s.out)] = g.out_h, w[size_t(s.out)] = g.out_w, c[size_t(s.out)] = g.out_c;
-      for (const auto& shape : shapes)
+      for (const auto& shape : shapes)  // what actually runs: the executor's "heads" is conv6 ∘ heads
         if (shape.name == l.name) s.macs = shape.macs;
-      // What actually runs: a convolution's taps from its geometry. The executor's "heads" layer is conv6∘heads
-      // composed into one 10×10 C → 4 convolution (model/quant/quantized_model.cpp), not the 2×2 heads.
-      if (!transposed) s.macs = int64_t{g.out_c} * g.out_h * g.out_w * g.in_c * g.kernel * g.kernel;
       if (s.kind == quant::QLayerKind::heads && g.kernel > 2) s.name = "conv6+heads";
       layers_.push_back(std::move(s));
     }

@@ -7,12 +7,13 @@
 
 #include "bench/bench_common.hpp"
 #include "kernels/cpu/cpu_features.hpp"
-#include "kernels/cpu/peak.hpp"
+#include "bench/peak/peak.hpp"
 #include "kernels/threading/thread_pool.hpp"
 
 namespace {
 
 using namespace grconv::kernels;
+using namespace grconv::bench;
 
 void bm_peak(benchmark::State& state, PeakLoop loop, int threads) {
   const PeakLoopInfo& info = peak_loop_info(loop);

@@ -26,3 +26,6 @@ foreach(dir IN LISTS program_dirs)
   grconv_warnings(${program})
   install(TARGETS ${program} RUNTIME DESTINATION bin)
 endforeach()
+if(TARGET grconv)
+  target_link_libraries(grconv PRIVATE grconv::bench_peak)  # `grconv bench` reports % of the measured peak
+endif()

@@ -21,10 +21,10 @@
 #include <opencv2/core.hpp>
 
 #include "bench/layer_shapes.hpp"
+#include "bench/peak/peak.hpp"
 #include "bench/random_int8_model.hpp"
 #include "grconv/command.hpp"
 #include "kernels/cpu/cpu_features.hpp"
-#include "kernels/cpu/peak.hpp"
 #include "kernels/threading/thread_pool.hpp"
 #include "model/core/error.hpp"
 #include "model/decode/grasp_decoder.hpp"
@@ -126,10 +126,10 @@ void run_bench(const BenchArgs& args) {
   // The machine's int8 peak is sampled every 25 frames on the same threads (this machine's speed drifts: a
   // peak from another moment would not be comparable); its median is the denominator of pct_of_peak.
   kernels::ThreadPool pool(args.threads);
-  kernels::PeakLoop machine_loop_id = kernels::PeakLoop::vnni_zmm;
+  bench::PeakLoop machine_loop_id = bench::PeakLoop::vnni_zmm;
   bool have_machine_loop = false;
-  for (kernels::PeakLoop loop : {kernels::PeakLoop::vnni_zmm, kernels::PeakLoop::vnni_ymm, kernels::PeakLoop::maddubs_ymm})
-    if (kernels::peak_loop_available(loop)) {
+  for (bench::PeakLoop loop : {bench::PeakLoop::vnni_zmm, bench::PeakLoop::vnni_ymm, bench::PeakLoop::maddubs_ymm})
+    if (bench::peak_loop_available(loop)) {
       machine_loop_id = loop, have_machine_loop = true;
       break;
     }
@@ -155,7 +155,7 @@ void run_bench(const BenchArgs& args) {
   for (int i = 0; i < args.warmup || (args.warmup > 0 && ms_since(warm_start) < 1000.0); ++i) run_frame();
   for (int timed = 0; timed < args.frames; ++timed) {
     run_frame();
-    if (have_machine_loop && timed % 25 == 0) peak_samples.push_back(kernels::measure_peak(machine_loop_id, pool, 0.01, 3));
+    if (have_machine_loop && timed % 25 == 0) peak_samples.push_back(bench::measure_peak(machine_loop_id, pool, 0.01, 3));
     pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
     net_cpu_ms.push_back(b_cpu);
     if (progress && (timed + 1) % 20 == 0) std::fprintf(stderr, "\rbench: %d/%d frames", timed + 1, args.frames);
@@ -166,7 +166,7 @@ void run_bench(const BenchArgs& args) {
 
   // The int8 peak of this machine (median of the samples) and of the ISA that ran (measured now).
   const double machine_peak = peak_samples.empty() ? 0.0 : stats(peak_samples).median_ms;
-  const std::string machine_loop = have_machine_loop ? kernels::peak_loop_info(machine_loop_id).name : "none";
+  const std::string machine_loop = have_machine_loop ? bench::peak_loop_info(machine_loop_id).name : "none";
   double isa_peak = 0;
   std::string isa = "float32";
   const std::string description = network->description();
@@ -180,9 +180,9 @@ void run_bench(const BenchArgs& args) {
                        : double(bench::int8_executed_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
   const double gmac_per_s = gmacs / (net.median_ms * 1e-3);
   if (auto parsed = kernels::parse_isa(isa)) {
-    kernels::PeakLoop loop;
-    if (kernels::int8_peak_loop_for(*parsed, loop) && kernels::peak_loop_available(loop))
-      isa_peak = kernels::measure_peak(loop, pool);
+    bench::PeakLoop loop;
+    if (bench::int8_peak_loop_for(*parsed, loop) && bench::peak_loop_available(loop))
+      isa_peak = bench::measure_peak(loop, pool);
   }
 
   auto stage_json = [&](auto member) {

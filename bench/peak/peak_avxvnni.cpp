@@ -2,9 +2,9 @@
 // VEX-addressable ymm registers hold 12 accumulators and the 2 sources).
 #include <immintrin.h>
 
-#include "kernels/cpu/peak_loops.hpp"
+#include "bench/peak/peak_loops.hpp"
 
-namespace grconv::kernels::detail {
+namespace grconv::bench::detail {
 namespace {
 volatile int g_sink = 0;
 volatile int g_seed = 1;
@@ -28,12 +28,10 @@ uint64_t peak_vnni_ymm(uint64_t blocks) {
   __m256i s = _mm256_add_epi32(_mm256_add_epi32(_mm256_add_epi32(c0, c1), _mm256_add_epi32(c2, c3)),
                                _mm256_add_epi32(_mm256_add_epi32(c4, c5), _mm256_add_epi32(c6, c7)));
   s = _mm256_add_epi32(s, _mm256_add_epi32(_mm256_add_epi32(c8, c9), _mm256_add_epi32(c10, c11)));
-  alignas(32) int lanes[8];
+  alignas(32) int32_t lanes[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), s);
-  int total = 0;
-  for (int v : lanes) total += v;
-  g_sink = total;
+  g_sink = wrapping_lane_sum(lanes);
   return blocks * 12 * 32;
 }
 
-}  // namespace grconv::kernels::detail
+}  // namespace grconv::bench::detail

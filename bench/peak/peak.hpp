@@ -1,5 +1,6 @@
 #pragma once
-// Peak-throughput microkernels: long independent chains of one instruction (vpdpbusd zmm/ymm, the AVX2
+// Peak-throughput microkernels (the benchmarks' and `grconv bench`'s yardstick, not part of the shipped
+// kernel library): long independent chains of one instruction (vpdpbusd zmm/ymm, the AVX2
 // vpmaddubsw+vpmaddwd+vpaddd triple, FMA zmm/ymm) with no loads, so the number is what the core can issue.
 // Benchmarks divide every kernel's rate by these to print "% of the measured peak".
 #include <cstdint>
@@ -8,7 +9,7 @@
 #include "kernels/cpu/cpu_features.hpp"
 #include "kernels/threading/thread_pool.hpp"
 
-namespace grconv::kernels {
+namespace grconv::bench {
 
 enum class PeakLoop {
   vnni_zmm,     // AVX-512 VNNI vpdpbusd zmm: 64 u8×s8 MACs per instruction
@@ -22,7 +23,7 @@ struct PeakLoopInfo {
   PeakLoop loop;
   const char* name;  // "vnni_zmm", ...
   const char* unit;  // "MAC" (int8 multiply-accumulates) or "FLOP" (an FMA counts 2)
-  Isa isa;           // the kernel family whose translation unit holds it
+  kernels::Isa isa;  // the kernel family whose translation unit holds it
 };
 
 std::span<const PeakLoopInfo> peak_loops();
@@ -30,7 +31,7 @@ const PeakLoopInfo& peak_loop_info(PeakLoop loop);
 bool peak_loop_available(PeakLoop loop);  // built and this CPU runs it
 
 // The int8 MAC loop an ISA's convolution kernels are built from (scalar has none: returns false).
-bool int8_peak_loop_for(Isa isa, PeakLoop& loop);
+bool int8_peak_loop_for(kernels::Isa isa, PeakLoop& loop);
 
 // Runs the loop `blocks` times on the calling thread; returns the operations done (MACs or FLOPs).
 // Precondition: peak_loop_available(loop).
@@ -38,6 +39,6 @@ uint64_t run_peak_loop(PeakLoop loop, uint64_t blocks);
 
 // Giga-operations per second with pool.threads() threads each running the loop for about `seconds`
 // (best of `rounds` rounds, so a shared machine's hiccups do not lower the peak).
-double measure_peak(PeakLoop loop, ThreadPool& pool, double seconds = 0.02, int rounds = 3);
+double measure_peak(PeakLoop loop, kernels::ThreadPool& pool, double seconds = 0.02, int rounds = 3);
 
-}  // namespace grconv::kernels
+}  // namespace grconv::bench

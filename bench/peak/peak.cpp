@@ -1,19 +1,19 @@
-#include "kernels/cpu/peak.hpp"
+#include "bench/peak/peak.hpp"
 
 #include <algorithm>
 #include <chrono>
 
-#include "kernels/cpu/peak_loops.hpp"
+#include "bench/peak/peak_loops.hpp"
 
-namespace grconv::kernels {
+namespace grconv::bench {
 namespace {
 
 constexpr PeakLoopInfo kLoops[] = {
-    {PeakLoop::vnni_zmm, "vnni_zmm", "MAC", Isa::avx512vnni},
-    {PeakLoop::vnni_ymm, "vnni_ymm", "MAC", Isa::avxvnni},
-    {PeakLoop::maddubs_ymm, "maddubs_ymm", "MAC", Isa::avx2},
-    {PeakLoop::fma_zmm, "fma_zmm", "FLOP", Isa::avx512vnni},
-    {PeakLoop::fma_ymm, "fma_ymm", "FLOP", Isa::avx2},
+    {PeakLoop::vnni_zmm, "vnni_zmm", "MAC", kernels::Isa::avx512vnni},
+    {PeakLoop::vnni_ymm, "vnni_ymm", "MAC", kernels::Isa::avxvnni},
+    {PeakLoop::maddubs_ymm, "maddubs_ymm", "MAC", kernels::Isa::avx2},
+    {PeakLoop::fma_zmm, "fma_zmm", "FLOP", kernels::Isa::avx512vnni},
+    {PeakLoop::fma_ymm, "fma_ymm", "FLOP", kernels::Isa::avx2},
 };
 
 }  // namespace
@@ -27,15 +27,15 @@ const PeakLoopInfo& peak_loop_info(PeakLoop loop) {
 }
 
 bool peak_loop_available(PeakLoop loop) {
-  const Isa isa = peak_loop_info(loop).isa;
-  return isa_built(isa) && isa_supported_by_cpu(isa);
+  const kernels::Isa isa = peak_loop_info(loop).isa;
+  return kernels::isa_built(isa) && kernels::isa_supported_by_cpu(isa);
 }
 
-bool int8_peak_loop_for(Isa isa, PeakLoop& loop) {
+bool int8_peak_loop_for(kernels::Isa isa, PeakLoop& loop) {
   switch (isa) {
-    case Isa::avx512vnni: loop = PeakLoop::vnni_zmm; return true;
-    case Isa::avxvnni: loop = PeakLoop::vnni_ymm; return true;
-    case Isa::avx2: loop = PeakLoop::maddubs_ymm; return true;
+    case kernels::Isa::avx512vnni: loop = PeakLoop::vnni_zmm; return true;
+    case kernels::Isa::avxvnni: loop = PeakLoop::vnni_ymm; return true;
+    case kernels::Isa::avx2: loop = PeakLoop::maddubs_ymm; return true;
     default: return false;
   }
 }
@@ -59,7 +59,7 @@ uint64_t run_peak_loop(PeakLoop loop, uint64_t blocks) {
   }
 }
 
-double measure_peak(PeakLoop loop, ThreadPool& pool, double seconds, int rounds) {
+double measure_peak(PeakLoop loop, kernels::ThreadPool& pool, double seconds, int rounds) {
   if (!peak_loop_available(loop)) return 0;
   using clock = std::chrono::steady_clock;
   // Calibrate the block count on one thread (also warms the vector units up to their full clock).
@@ -87,4 +87,4 @@ double measure_peak(PeakLoop loop, ThreadPool& pool, double seconds, int rounds)
   return best;
 }
 
-}  // namespace grconv::kernels
+}  // namespace grconv::bench

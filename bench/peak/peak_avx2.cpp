@@ -2,20 +2,18 @@
 // vpmaddwd by ones → int32, vpaddd), 4 chains with their own weights; and fp32 FMA on ymm, 12 chains.
 #include <immintrin.h>
 
-#include "kernels/cpu/peak_loops.hpp"
+#include "bench/peak/peak_loops.hpp"
 
-namespace grconv::kernels::detail {
+namespace grconv::bench::detail {
 namespace {
 volatile int g_sink_i = 0;
 volatile float g_sink_f = 0;
 volatile int g_seed = 1;
 
 int hsum(__m256i v) {
-  alignas(32) int lanes[8];
+  alignas(32) int32_t lanes[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), v);
-  uint32_t s = 0;  // the chains wrap around by design: sum modulo 2^32 (signed overflow would be UB)
-  for (int x : lanes) s += uint32_t(x);
-  return int(s);
+  return wrapping_lane_sum(lanes);
 }
 }  // namespace
 
@@ -66,4 +64,4 @@ uint64_t peak_fma_ymm(uint64_t blocks) {
   return blocks * 12 * 8 * 2;
 }
 
-}  // namespace grconv::kernels::detail
+}  // namespace grconv::bench::detail

@@ -3,9 +3,9 @@
 // spill anything: what is timed is exactly 16 instructions per block.
 #include <immintrin.h>
 
-#include "kernels/cpu/peak_loops.hpp"
+#include "bench/peak/peak_loops.hpp"
 
-namespace grconv::kernels::detail {
+namespace grconv::bench::detail {
 namespace {
 volatile int g_sink_i = 0;
 volatile float g_sink_f = 0;
@@ -13,11 +13,9 @@ volatile int g_seed = 1;
 
 // Horizontal sums through memory (GCC 12's _mm512_reduce_* trip -Wuninitialized inside its own headers).
 int hsum(__m512i v) {
-  alignas(64) int lanes[16];
+  alignas(64) int32_t lanes[16];
   _mm512_store_si512(lanes, v);
-  uint32_t s = 0;  // the chains wrap around by design: sum modulo 2^32 (signed overflow would be UB)
-  for (int x : lanes) s += uint32_t(x);
-  return int(s);
+  return wrapping_lane_sum(lanes);
 }
 float hsum(__m512 v) {
   alignas(64) float lanes[16];
@@ -73,4 +71,4 @@ uint64_t peak_fma_zmm(uint64_t blocks) {
   return blocks * 16 * 16 * 2;
 }
 
-}  // namespace grconv::kernels::detail
+}  // namespace grconv::bench::detail
