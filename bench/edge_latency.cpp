@@ -216,8 +216,8 @@ BENCHMARK(BM_DdsHop)->Unit(benchmark::kMicrosecond)->Iterations(2000)->UseRealTi
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Loopback only, and a domain of our own so a benchmark never meets a running demo or test.
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 0);
+  // A domain of our own so a benchmark never meets a running demo or test (DDS stays on loopback: the
+  // participant defaults to the bundled configuration).
   if (argc > 1 && std::strcmp(argv[1], "--dds-echo-child") == 0) return run_echo_child();
   grconv::dds::DomainLease domain;  // exported in GRCONV_DDS_DOMAIN, which the echo child inherits
   // One pass per benchmark: each already reports the median and p99 of its own samples.

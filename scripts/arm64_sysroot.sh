@@ -22,7 +22,7 @@ if [[ -f "$stamp" ]] && [[ "$(cat "$stamp")" == "$want" ]]; then
   exit 0
 fi
 if ! command -v mmdebstrap >/dev/null; then
-  echo "arm64_sysroot: mmdebstrap is missing (GRCONV_WITH_CROSS=1 scripts/setup.sh installs it)" >&2
+  echo "arm64_sysroot: mmdebstrap is missing (GRCONV_INSTALL_CROSS=1 scripts/setup.sh installs it)" >&2
   exit 1
 fi
 sudo_cmd=()

@@ -29,7 +29,7 @@ echo "cross_edge_test: arm64 build and package in $((SECONDS - start)) s"
 
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-CYCLONEDDS_URI="file://$root/drivers/dds/loopback.xml" GRCONV_ARM64_EDGE="$build/firmware-host/grconv-edge" \
+GRCONV_ARM64_EDGE="$build/firmware-host/grconv-edge" \
   GRCONV_ARM64_QEMU="$build/qemu-aarch64.sh" "$native/tests/test_edge" --gtest_filter='Arm64Edge.*' | tee "$log"
 if grep -q "SKIPPED" "$log" || ! grep -q "\[  PASSED  \] 1 test" "$log"; then
   echo "cross_edge_test: FAIL Arm64Edge did not run and pass" >&2

@@ -14,7 +14,7 @@ cpus=${GRCONV_CROSS_CPUS:-cortex-a76 max cortex-a53}
 
 for tool in aarch64-linux-gnu-g++ qemu-aarch64-static; do
   if ! command -v "$tool" >/dev/null; then
-    echo "cross_test: $tool is missing (GRCONV_WITH_CROSS=1 scripts/setup.sh installs it)" >&2
+    echo "cross_test: $tool is missing (GRCONV_INSTALL_CROSS=1 scripts/setup.sh installs it)" >&2
     exit 1
   fi
 done

@@ -6,7 +6,6 @@ set -euo pipefail
 build_dir=$1 model=$2 scene=$3
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$build_dir/firmware-host"
-export CYCLONEDDS_URI="file://$root/drivers/dds/loopback.xml"
 export GRCONV_DDS_DOMAIN=${GRCONV_DDS_DOMAIN:-$((40 + RANDOM % 150))}  # keep demos apart from tests
 log="$root/out/demo/logs"
 mkdir -p "$log"
@@ -14,13 +13,8 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 
-if [[ -f "$scene/camera.json" ]]; then
-  source_arg="cornell:$scene"
-  camera_args=(--scene-camera "$scene/camera.json")
-else
-  source_arg="synthetic:7"
-  camera_args=()
-fi
+source_arg="cornell:$scene"
+camera_args=(--scene-camera "$scene/camera.json")
 
 echo "== system: grconv-sim-baxter, grconv-controller, grconv-edge ($source_arg) on DDS domain $GRCONV_DDS_DOMAIN"
 "$bin/grconv-sim-baxter" --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)

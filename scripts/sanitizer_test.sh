@@ -13,7 +13,6 @@ start=$SECONDS
 [[ -f "$build/build.ninja" ]] || cmake --preset asan >/dev/null
 cmake --build "$build" -j "$jobs"
 echo "sanitizer_test: built in $((SECONDS - start)) s"
-export CYCLONEDDS_URI="file://$root/drivers/dds/loopback.xml"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 ctest --test-dir "$build" --output-on-failure -j "$jobs" --timeout 900 "$@"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs every Debian package grconv-edge needs. Idempotent; silent when all is present.
-# GRCONV_WITH_TRAINING=1 also installs LibTorch (large) for `grconv train`.
+# GRCONV_INSTALL_TRAINING=1 also installs LibTorch (large) for `grconv train`.
 set -euo pipefail
 
 packages=(
@@ -15,10 +15,10 @@ packages=(
   python3  # scripts/soak.sh summarises its samples
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh): clang with libFuzzer
 )
-if [[ "${GRCONV_WITH_TRAINING:-0}" == 1 ]]; then
+if [[ "${GRCONV_INSTALL_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)
 fi
-if [[ "${GRCONV_WITH_CROSS:-0}" == 1 ]]; then
+if [[ "${GRCONV_INSTALL_CROSS:-0}" == 1 ]]; then
   # mmdebstrap: the arm64 sysroot of the edge node (scripts/arm64_sysroot.sh)
   packages+=(g++-aarch64-linux-gnu qemu-user-static googletest mmdebstrap)
 fi

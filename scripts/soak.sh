@@ -5,8 +5,7 @@
 # any published array is older (capture -> publish) than one camera period.
 #   scripts/soak.sh [SECONDS]            (default 60; 600 for the 10-minute local soak)
 # Environment: GRCONV_BUILD (default build/release), GRCONV_SOAK_RATE camera Hz (default 15),
-#   GRCONV_SOAK_MODEL (default models/default_int8.grcv; without it, the reference checkpoint in ../shared is
-#   imported and quantised on the replayed scenes), GRCONV_SOAK_THREADS (default 1), GRCONV_SOAK_OUT (out/soak).
+#   GRCONV_SOAK_MODEL (default models/default_int8.grcv), GRCONV_SOAK_THREADS (default 1), GRCONV_SOAK_OUT (out/soak).
 # Writes <out>/soak.json and prints the numbers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,20 +27,12 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-export CYCLONEDDS_URI="file://$root/drivers/dds/loopback.xml"
 # A domain of its own, above the ids the test suite leases (1..200).
 export GRCONV_DDS_DOMAIN=$((201 + $$ % 30))
 
 "$bin/grconv" synth --seed 5 --count 8 --out "$work/scenes" >/dev/null
 model=${GRCONV_SOAK_MODEL:-$root/models/default_int8.grcv}
-if [[ ! -f "$model" ]]; then
-  ckpt=$root/../shared/models/grconvnet3_cornell_rgbd_ch16/epoch_30_iou_0.97
-  [[ -e "$ckpt" ]] || { echo "soak: no model (set GRCONV_SOAK_MODEL or add models/default_int8.grcv)" >&2; exit 2; }
-  "$bin/grconv" import --from "$ckpt" --out "$work/float.grcv" >/dev/null
-  "$bin/grconv" quantize --model "$work/float.grcv" --calib "$work/scenes" --calib-kind cornell --max-frames 8 \
-    --out "$work/int8.grcv" >/dev/null
-  model=$work/int8.grcv
-fi
+[[ -f "$model" ]] || { echo "soak: no model $model (set GRCONV_SOAK_MODEL)" >&2; exit 2; }
 
 "$bin/grconv-echo" rt/grconv/grasps --info >"$work/grasps.jsonl" 2>"$work/echo_grasps.err" &
 pids+=($!)

@@ -2,7 +2,7 @@
 # Reproduces the committed default model (models/default.grcv, models/default_int8.grcv): synthetic scenes,
 # three training stages, int8 calibration and the held-out evaluation. docs/training.md records what each stage
 # cost on the 2-vCPU build machine (about 3 hours of one core in all). Needs the training build:
-#   GRCONV_WITH_TRAINING=1 scripts/setup.sh && cmake --preset training && cmake --build build/training
+#   GRCONV_INSTALL_TRAINING=1 scripts/setup.sh && cmake --preset training && cmake --build build/training
 # Usage: scripts/train_default_model.sh [WORK_DIR]   (default out/default-model)
 set -euo pipefail
 cd "$(dirname "$0")/.."

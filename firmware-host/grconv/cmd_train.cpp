@@ -152,7 +152,7 @@ void add_train(CLI::App& root) {
   auto* cmd = root.add_subcommand("train", "Train GR-ConvNet3 (not built: needs -DGRCONV_WITH_TRAINING=ON)");
   cmd->allow_extras();
   cmd->callback([] {
-    throw Error("training was not built into this grconv: install LibTorch with `GRCONV_WITH_TRAINING=1 "
+    throw Error("training was not built into this grconv: install LibTorch with `GRCONV_INSTALL_TRAINING=1 "
                 "scripts/setup.sh` and configure with `cmake -DGRCONV_WITH_TRAINING=ON`");
   });
 }

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "can_test_support.hpp"
+#include "common/loopback_dds.hpp"
 #include "common/shared_data.hpp"
 #include "drivers/can/bus_config.hpp"
 #include "drivers/dds/domain_lease.hpp"
@@ -129,7 +130,7 @@ bool abstract_socket_bound(const std::string& address) {
 }
 
 TEST(ControllerOnCanSink, EnablesTheDrivesAndStopsAllJointsWhenADriveGoesSilent) {
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
+  grconv::testing::use_loopback_dds();
   const dds::DomainLease lease;  // a DDS domain of our own (the controller still listens for grasps)
   const grconv::testing::TempDir dir;
   const std::string address = "@grconv-controller-can-test-" + std::to_string(::getpid());
@@ -189,7 +190,7 @@ TEST(ControllerOnCanSink, EnablesTheDrivesAndStopsAllJointsWhenADriveGoesSilent)
 }
 
 TEST(ControllerOnCanSink, RejectsAnUnknownSink) {
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
+  grconv::testing::use_loopback_dds();
   const dds::DomainLease lease;
   const grconv::testing::TempDir dir;
   Child controller({std::string(GRCONV_BIN_DIR) + "/grconv-controller", "--joint-sink", "serial:/dev/ttyS0"}, false,

@@ -20,6 +20,7 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/task/pick_place_config.hpp"
+#include "common/loopback_dds.hpp"
 #include "common/shared_data.hpp"
 #include "drivers/dds/domain_lease.hpp"
 #include "drivers/dds/messages.hpp"
@@ -40,7 +41,7 @@ std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR
 
 // Loopback DDS and a domain of our own for this process and its children.
 dds::DomainLease& dds_setup() {
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
+  use_loopback_dds();
   static dds::DomainLease lease;
   return lease;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "common/loopback_dds.hpp"
 #include "drivers/dds/domain_lease.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/dds_joint_sink.hpp"
@@ -15,7 +16,7 @@ namespace {
 using namespace std::chrono_literals;
 
 dds::DomainLease& dds_setup() {
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
+  grconv::testing::use_loopback_dds();
   static dds::DomainLease lease;
   return lease;
 }

@@ -26,6 +26,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/child_process.hpp"
+#include "common/loopback_dds.hpp"
 #include "common/shared_data.hpp"
 #include "drivers/dds/domain_lease.hpp"
 #include "model/format/model_file.hpp"
@@ -35,13 +36,11 @@ extern char** environ;
 
 namespace grconv::testing {
 
-inline std::string loopback_config_path() { return std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml"; }
-
 // Every test process: Cyclone on the project's loopback configuration, in a domain of its own.
 class DdsTestEnvironment {
  public:
   DdsTestEnvironment() {
-    ::setenv("CYCLONEDDS_URI", ("file://" + loopback_config_path()).c_str(), 1);
+    use_loopback_dds();
     lease_ = std::make_unique<dds::DomainLease>();
   }
   uint32_t domain() const { return lease_->id(); }
