@@ -33,3 +33,11 @@ foreach(dir IN LISTS test_dirs)
   endforeach()
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The C++ files follow .clang-format (scripts/format_check.sh). Disabled until the tree has been formatted
+# once; then remove DISABLED and it runs with the rest of the quick suite.
+find_program(GRCONV_CLANG_FORMAT clang-format)
+if(GRCONV_CLANG_FORMAT)
+  add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format_check.sh)
+  set_tests_properties(format_check PROPERTIES ENVIRONMENT "CLANG_FORMAT=${GRCONV_CLANG_FORMAT}" DISABLED TRUE)
+endif()

@@ -2,6 +2,7 @@
 // decoding) over many frames and reports medians and p99 against the 20 ms budget, the network's GMAC/s and
 // the measured int8 peak of this machine for the same thread count (DESIGN.md §5):
 //   grconv bench [--model MODEL | --channels C] [--threads N] [--isa ISA] [--frames N] [--json OUT]
+//   grconv bench --list-isas
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -41,6 +42,7 @@ constexpr double kBudgetMs = 20.0;
 struct BenchArgs {
   std::string model, isa = "auto", json;
   int channels = 0, threads = 1, frames = 200, warmup = 10;
+  bool list_isas = false;
 };
 
 // A plausible tabletop frame: a plane at 0.7 m with a few boxes, 0.5 % missing depth (so inpainting runs as it
@@ -247,7 +249,15 @@ void add_bench(CLI::App& root) {
   cmd->add_option("--frames", args->frames, "Timed frames (after --warmup untimed ones)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--warmup", args->warmup, "Untimed frames first (for at least 1 s when > 0)")->check(CLI::Range(0, 100000));
   cmd->add_option("--json", args->json, "Write the results as JSON");
-  cmd->callback([args] { run_bench(*args); });
+  cmd->add_flag("--list-isas", args->list_isas,
+                "Print the ISAs this build and this CPU can run, slowest first, one per line, and exit");
+  cmd->callback([args] {
+    if (args->list_isas) {
+      for (kernels::Isa isa : kernels::available_isas()) std::printf("%s\n", kernels::isa_name(isa));
+      return;
+    }
+    run_bench(*args);
+  });
 }
 
 }  // namespace

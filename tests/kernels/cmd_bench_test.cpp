@@ -1,4 +1,4 @@
-// `grconv bench --json` through the built program: the report has every key DESIGN.md §5 names, with values
+// `grconv bench --json` through the built program: the report has every key docs/performance.md lists, with values
 // that agree with each other; bad usage fails with a reason. Three frames of random C = 16 weights: fast.
 #include <gtest/gtest.h>
 
@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "common/shared_data.hpp"
+#include "kernels/cpu/cpu_features.hpp"
 
 namespace grconv {
 namespace {
@@ -69,6 +71,22 @@ TEST(GrconvBench, BadUsageFailsWithoutWritingAReport) {
   EXPECT_NE(run_grconv("bench --channels 16 --isa no_such_isa --frames 1 --json " + out), 0);
   EXPECT_NE(run_grconv("bench --model " + (dir / "missing.grcv") + " --frames 1 --json " + out), 0);
   EXPECT_FALSE(fs::exists(out));
+}
+
+// scripts/bench.sh takes its ISA list from here: exactly the ISAs this build and CPU run, scalar first.
+TEST(GrconvBench, ListIsasNamesWhatThisMachineRuns) {
+  if (!fs::exists(GRCONV_BIN_DIR "/grconv")) GTEST_SKIP() << "grconv is not built";
+  testing::TempDir dir;
+  const std::string out = dir / "isas.txt";
+  ASSERT_EQ(std::system((std::string(GRCONV_BIN_DIR "/grconv bench --list-isas >") + out).c_str()), 0);
+  std::ifstream in(out);
+  std::vector<std::string> listed;
+  for (std::string line; std::getline(in, line);) listed.push_back(line);
+  std::vector<std::string> expected;
+  for (kernels::Isa isa : kernels::available_isas()) expected.push_back(kernels::isa_name(isa));
+  EXPECT_EQ(listed, expected);
+  ASSERT_FALSE(listed.empty());
+  EXPECT_EQ(listed.front(), "scalar");
 }
 
 }  // namespace
