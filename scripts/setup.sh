@@ -14,6 +14,7 @@ packages=(
   iproute2
   python3  # scripts/soak.sh summarises its samples
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh): clang with libFuzzer
+  clang-format  # scripts/format_check.sh
 )
 if [[ "${GRCONV_INSTALL_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)
