@@ -1,7 +1,16 @@
-# Camera sources, Cyclone DDS wrapper + IDL, SocketCAN/CANopen, joint-command sinks.
+# Camera sources, Cyclone DDS wrapper + IDL, SocketCAN/CANopen, joint-command sinks; ros1/ is its own target.
 file(GLOB idl_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/idl/*.idl)
-grconv_library(drivers DEPS grconv::model grconv::calib CycloneDDS::ddsc ${OpenCV_LIBS})
+grconv_library(drivers DEPS grconv::model grconv::calib CycloneDDS::ddsc ${OpenCV_LIBS} EXCLUDE "/drivers/ros1/")
 if(idl_files)
   idlc_generate(TARGET grconv_msgs FILES ${idl_files} WARNINGS no-implicit-extensibility)
   target_link_libraries(grconv_drivers PUBLIC grconv_msgs)
+endif()
+# On by default: driving a real Baxter is a core feature. Cross builds have no arm64 roscpp in their sysroot.
+set(ros1_default ON)
+if(CMAKE_CROSSCOMPILING)
+  set(ros1_default OFF)
+endif()
+option(GRCONV_WITH_ROS1 "Build the ROS 1 (roscpp) interface to a real Baxter: grconv::ros1" ${ros1_default})
+if(GRCONV_WITH_ROS1)
+  add_subdirectory(ros1)
 endif()

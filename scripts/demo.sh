@@ -6,6 +6,20 @@
 set -euo pipefail
 build_dir=$1
 shift || true
+# --robot dds (default): the simulated arm over DDS; --robot ros1: the ROS 1 simulated Baxter on a real roscore,
+# driven exactly as a real Baxter (scripts/demo_system_ros1.sh).
+robot=dds
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --robot) robot=${2:-}; shift 2 || shift ;;
+    --robot=*) robot=${1#--robot=}; shift ;;
+    *) echo "demo: unknown option $1 (expected --robot dds|ros1)" >&2; exit 2 ;;
+  esac
+done
+if [[ $robot != dds && $robot != ros1 ]]; then
+  echo "demo: --robot '$robot': expected dds or ros1" >&2
+  exit 2
+fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$build_dir/firmware-host"
 out="$root/out/demo"
@@ -42,6 +56,9 @@ cat "$out/grasps.json"
 echo
 
 if [[ -x "$bin/grconv-edge" && -x "$bin/grconv-controller" && -x "$bin/grconv-sim-baxter" ]]; then
+  if [[ $robot == ros1 ]]; then
+    exec "$root/scripts/demo_system_ros1.sh" "$build_dir" "$model" "$scene"
+  fi
   exec "$root/scripts/demo_system.sh" "$build_dir" "$model" "$scene"
 else
   echo "demo: edge node / controller not built in this configuration; stopping after inference" >&2

@@ -14,6 +14,10 @@ packages=(
   iproute2
   python3  # scripts/soak.sh summarises its samples
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh): clang with libFuzzer
+  # ROS 1 (drivers/ros1: a real Baxter through its SDK's topics): roscpp, the message generators, and for
+  # the tests and `./run demo --robot ros1` a real roscore and rostopic
+  libroscpp-dev libstd-msgs-dev libsensor-msgs-dev python3-gencpp python3-genmsg python3-genpy
+  ros-core python3-rostopic python3-sensor-msgs
 )
 if [[ "${GRCONV_WITH_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)

@@ -3,6 +3,8 @@
 // calib/task/pick_place.hpp; this file is the DDS plumbing, the clock and the logs.
 // --joint-sink can:WHERE sends the joint (and gripper) set-points to CiA 402 drives over CAN instead
 // (drivers/can/can_joint_sink.hpp); the arm's measured positions then come from the drives, not from DDS.
+// --joint-sink ros1 drives a real Baxter through its SDK's ROS 1 topics (drivers/ros1/ros1_baxter.hpp): joint
+// and gripper states and commands all go over ROS 1 then; grasps still arrive over DDS.
 #include <CLI/CLI.hpp>
 
 #include <array>
@@ -23,6 +25,9 @@
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/dds_joint_sink.hpp"
 #include "drivers/robot/limb_joints.hpp"
+#ifdef GRCONV_WITH_ROS1
+#include "drivers/ros1/ros1_baxter.hpp"
+#endif
 #include "grconv-controller/trajectory_plot.hpp"
 #include "model/core/error.hpp"
 #include "model/synth/scene_camera.hpp"
@@ -73,7 +78,14 @@ int run(const Options& o) {
   // The joint command sink: DDS (Baxter's JointCommand) by default, or CiA 402 drives on a CAN bus.
   std::unique_ptr<robot::JointCommandSink> sink_owner;
   can::CanJointSink* can_sink = nullptr;
-  if (o.joint_sink == "dds") {
+  std::unique_ptr<robot::RobotInterface> ros1_arm;  // a real Baxter over ROS 1: joints and gripper both ways
+  if (o.joint_sink == "ros1") {
+#ifdef GRCONV_WITH_ROS1
+    ros1_arm = std::make_unique<ros1::Ros1Baxter>();
+#else
+    throw Error("--joint-sink ros1: this build has no ROS 1 support (GRCONV_WITH_ROS1=OFF)");
+#endif
+  } else if (o.joint_sink == "dds") {
     sink_owner = std::make_unique<robot::DdsJointCommandSink>(
         participant, left ? topics::kLeftJointCommand : topics::kRightJointCommand);
   } else if (o.joint_sink.rfind("can:", 0) == 0) {
@@ -81,14 +93,21 @@ int run(const Options& o) {
     can_sink = c.get();
     sink_owner = std::move(c);
   } else {
-    throw Error("--joint-sink '" + o.joint_sink + "': expected dds, can:IFACE, can:sim or can:unix:ADDR");
+    throw Error("--joint-sink '" + o.joint_sink + "': expected dds, ros1, can:IFACE, can:sim or can:unix:ADDR");
   }
-  robot::JointCommandSink& sink = *sink_owner;
+  robot::JointCommandSink* sink = sink_owner.get();
   const bool can_gripper = can_sink && can_sink->has_gripper();
   robot::LimbJoints limb_joints(config.limb);
-  sink.configure(limb_joints.names());
-  sink.activate();
-  std::fprintf(stderr, "[controller] joint sink: %s (%s)\n", sink.name(), o.joint_sink.c_str());
+  if (sink) {
+    sink->configure(limb_joints.names());
+    sink->activate();
+  } else {
+    ros1_arm->configure(config.limb);
+    ros1_arm->activate();
+  }
+  std::fprintf(stderr, "[controller] joint sink: %s (%s)\n", sink ? sink->name() : ros1_arm->name(), o.joint_sink.c_str());
+  robot::ArmState arm_state;
+  robot::ArmCommand arm_command;
   std::string sink_fault;  // set when the sink refuses a write (CAN safe stop): the arm is halted, we stop
   std::array<double, kin::kArmDof> can_q{};
   double can_gripper_command = 100;
@@ -145,7 +164,7 @@ int run(const Options& o) {
         grasps.push_back(c);
       }
     }
-    while (joint_reader.try_take(joints_in, &info)) {
+    while (!ros1_arm && joint_reader.try_take(joints_in, &info)) {
       if (!joint_order.newer(joints_in.header.stamp.to_ns())) {
         joint_order.count_ignored();
         continue;
@@ -159,7 +178,7 @@ int run(const Options& o) {
         last_why = why;
       }
     }
-    while (gripper_reader.try_take(gripper_in, &info)) {
+    while (!ros1_arm && gripper_reader.try_take(gripper_in, &info)) {
       gripper_ns = info.source_timestamp_ns;
       have_gripper = true;
     }
@@ -173,6 +192,26 @@ int run(const Options& o) {
       gripper_in.moving = std::abs(gripper_in.position - can_gripper_command) > 1.0;
       gripper_ns = dds::wall_time_ns();
       have_gripper = true;
+    }
+    if (ros1_arm) {
+      const bool healthy = ros1_arm->read(dds::wall_time_ns(), arm_state);
+      for (const std::string& e : ros1_arm->drain_events()) std::fprintf(stderr, "[controller] ros1: %s\n", e.c_str());
+      if (!healthy) {  // e-stop, robot error or lost master: the robot holds; we send nothing more
+        sink_fault = ros1_arm->fault();
+        std::fprintf(stderr, "[controller] the robot stopped, stopping: %s\n", sink_fault.c_str());
+        break;
+      }
+      if (arm_state.have_joints) {
+        q = arm_state.q;
+        joints_ns = arm_state.joints_ns;
+        have_joints = true;
+      }
+      if (arm_state.have_gripper) {
+        gripper_in.position = arm_state.gripper_position;
+        gripper_in.moving = arm_state.gripper_moving;
+        gripper_ns = arm_state.gripper_ns;
+        have_gripper = true;
+      }
     }
     const int64_t wall = dds::wall_time_ns();
     task::ControlInputs in;
@@ -190,7 +229,16 @@ int run(const Options& o) {
     in.gripper_age_s = seconds_since(gripper_ns, wall);
     const task::ControlOutputs& out = machine.step(in);
     try {
-      if (out.send_joints) sink.write({out.q_command.data(), kin::kArmDof}, wall);
+      if (sink && out.send_joints) sink->write({out.q_command.data(), kin::kArmDof}, wall);
+      if (ros1_arm) {
+        arm_command.send_joints = out.send_joints;
+        arm_command.q = out.q_command;
+        arm_command.send_gripper = out.send_gripper;
+        arm_command.gripper_position = out.gripper_position;
+        arm_command.gripper_force = out.gripper_force;
+        arm_command.gripper_command_id = out.gripper_command_id;
+        ros1_arm->write(arm_command, wall);
+      }
       if (out.send_gripper && can_gripper) {
         can_sink->write_gripper(out.gripper_position);
         can_gripper_command = out.gripper_position;
@@ -201,7 +249,7 @@ int run(const Options& o) {
       std::fprintf(stderr, "[controller] joint sink refused the command, stopping: %s\n", e.what());
       break;
     }
-    if (out.send_gripper && !can_gripper) {
+    if (out.send_gripper && !can_gripper && !ros1_arm) {
       gripper_cmd.header.stamp = msg::Time::from_ns(wall);
       gripper_cmd.command = msg::GripperCommand::go;
       gripper_cmd.position = out.gripper_position;
@@ -232,7 +280,8 @@ int run(const Options& o) {
   if (can_sink)
     for (const std::string& e : can_sink->master().drain_events()) std::fprintf(stderr, "[controller] can: %s\n", e.c_str());
   try {
-    sink.deactivate();
+    if (sink) sink->deactivate();
+    if (ros1_arm) ros1_arm->deactivate();
   } catch (const Error& e) {
     if (sink_fault.empty()) throw;  // after a safe stop the drives are already halted
   }
@@ -297,7 +346,8 @@ int main(int argc, char** argv) {
   app.add_option("--timeout", o.timeout_s, "Give up (exit 2) after this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--plot", o.plot, "Write the joint-trajectory plot (commanded and measured, stages marked) as PNG");
   app.add_option("--joint-sink", o.joint_sink,
-                 "Where joint set-points go: dds (default, Baxter JointCommand), can:IFACE (CiA 402 drives on "
+                 "Where joint set-points go: dds (default, Baxter JointCommand), ros1 (a real Baxter through its SDK's ROS 1 "
+                 "topics; master from $ROS_MASTER_URI), can:IFACE (CiA 402 drives on "
                  "SocketCAN, e.g. can:can0), can:sim (simulated drives in a child process), can:unix:ADDR");
   app.add_option("--can-config", o.can_config,
                  "CAN bus configuration: joint → node id, counts per radian (default drivers/can/config/baxter_<limb>.yaml)");

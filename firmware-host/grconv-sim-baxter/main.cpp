@@ -2,6 +2,7 @@
 // applies the joint position and speed limits and first-order joint dynamics, moves the grippers at a
 // fixed rate, and publishes JointState (both limbs) and GripperState at a fixed rate. Reports the
 // end-effector pose (forward kinematics) on stderr and, with --record, as JSON lines.
+// --ros1 serves the Baxter SDK's ROS 1 topics instead, with the same dynamics (ros1_sim.cpp).
 #include <CLI/CLI.hpp>
 
 #include <csignal>
@@ -17,6 +18,7 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/limb_joints.hpp"
+#include "grconv-sim-baxter/sim_options.hpp"
 #include "model/core/error.hpp"
 
 namespace {
@@ -26,12 +28,7 @@ void on_signal(int) { g_stop = 1; }
 
 using namespace grconv;
 
-struct Options {
-  double rate_hz = 100, tau_s = 0.05, gripper_rate = 200, duration_s = 0, hand_to_tip_m = kin::kElectricGripperTip;
-  std::string record;
-  int domain = -1;
-  bool verbose = false;
-};
+using sim::Options;
 
 // One simulated limb: its dynamics, gripper, and DDS endpoints.
 struct SimLimb {
@@ -245,10 +242,22 @@ int main(int argc, char** argv) {
   app.add_option("--record", o.record, "Write the state (joints, end-effector pose, gripper) as JSON lines, one per tick");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
   app.add_flag("--verbose,-v", o.verbose, "Print the end-effector pose once a second");
+  app.add_flag("--ros1", o.ros1,
+               "Serve the Baxter SDK's ROS 1 topics (master at $ROS_MASTER_URI) instead of DDS; SIGUSR1 presses the "
+               "e-stop, SIGUSR2 pauses or resumes the joint states");
+  app.add_option("--gripper-id", o.gripper_id, "ROS 1: the id both grippers report (commands must carry it)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
+    if (o.ros1) {
+#ifdef GRCONV_WITH_ROS1
+      return sim::run_ros1(o, g_stop);
+#else
+      throw grconv::Error("--ros1: this build has no ROS 1 support (GRCONV_WITH_ROS1=OFF)");
+#endif
+    }
     return run(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "grconv-sim-baxter: error: %s\n", e.what());

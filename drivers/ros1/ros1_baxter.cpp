@@ -1,0 +1,395 @@
+#include "drivers/ros1/ros1_baxter.hpp"
+
+#include <baxter_core_msgs/AssemblyState.h>
+#include <baxter_core_msgs/EndEffectorCommand.h>
+#include <baxter_core_msgs/EndEffectorState.h>
+#include <baxter_core_msgs/JointCommand.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Bool.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include "calib/kinematics/baxter.hpp"
+#include "drivers/ros1/baxter_topics.hpp"
+#include "model/core/error.hpp"
+
+namespace grconv::ros1 {
+namespace {
+
+int64_t wall_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::string estop_text(const baxter_core_msgs::AssemblyState& s) {
+  using A = baxter_core_msgs::AssemblyState;
+  const char* source = s.estop_source == A::ESTOP_SOURCE_USER    ? "the e-stop button"
+                       : s.estop_source == A::ESTOP_SOURCE_FAULT ? "a joint fault"
+                       : s.estop_source == A::ESTOP_SOURCE_BRAIN ? "a lapse of the main computer's heartbeat"
+                                                                 : "an unknown source";
+  return std::string("the robot is e-stopped (by ") + source + ")";
+}
+
+}  // namespace
+
+struct Ros1Baxter::Impl {
+  ros::CallbackQueue queue;  // ours alone, so the spinner below runs only our callbacks
+  std::unique_ptr<ros::NodeHandle> node;
+  std::unique_ptr<ros::AsyncSpinner> spinner;
+  ros::Subscriber joints_sub, state_sub, gripper_sub;
+  ros::Publisher command_pub, gripper_pub, enable_pub;
+  std::string master_uri;
+
+  // Spinner thread only: the publisher's joint name list and where the limb's joints are in it.
+  std::array<std::string, kin::kArmDof> names;
+  std::vector<std::string> resolved_for;
+  std::array<size_t, kin::kArmDof> index{};
+  bool resolved = false;
+
+  // Sender thread only: the messages, sized once.
+  baxter_core_msgs::JointCommand joint_msg;
+  baxter_core_msgs::EndEffectorCommand gripper_msg;
+
+  // Shared, under `mutex`.
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool stopping = false;
+  robot::ArmState snapshot;
+  bool faulted = false;
+  std::string fault;
+  bool have_robot_state = false, enabled = false, ever_enabled = false;
+  bool have_gripper_id = false;
+  uint32_t gripper_id = 0;
+  bool calibrate_pending = false, calibrate_sent = false, gripper_calibrated = false;
+  bool joint_pending = false;
+  kin::JointVector joint_command = kin::JointVector::Zero();
+  bool gripper_pending = false, gripper_queued_once = false;
+  double gripper_position = 100;
+  uint32_t gripper_command_id = 0;
+  std::vector<std::string> events;
+  std::string last_joint_problem;
+
+  // Callers hold `mutex`.
+  void set_fault(const std::string& why) {
+    if (faulted) return;
+    faulted = true;
+    fault = why;
+    joint_pending = gripper_pending = calibrate_pending = false;
+    events.push_back("fault: " + why + "; sending nothing more");
+    wake.notify_all();
+  }
+  void joint_problem(const std::string& why) {
+    if (why == last_joint_problem) return;
+    last_joint_problem = why;
+    events.push_back("ignoring joint state: " + why);
+  }
+
+  void on_joints(const sensor_msgs::JointState& m) {
+    // Arrival time, not the stamp: the robot's clock is not ours, and the watchdog judges what we received.
+    const int64_t arrival = wall_ns();
+    if (m.position.size() != m.name.size()) {
+      std::lock_guard lock(mutex);
+      joint_problem("joint state has " + std::to_string(m.name.size()) + " names but " +
+                    std::to_string(m.position.size()) + " positions");
+      return;
+    }
+    if (!resolved || m.name != resolved_for) {
+      resolved = false;
+      for (size_t i = 0; i < names.size(); ++i) {
+        size_t k = 0;
+        while (k < m.name.size() && m.name[k] != names[i]) ++k;
+        if (k == m.name.size()) {
+          std::lock_guard lock(mutex);
+          joint_problem("joint state lacks " + names[i]);
+          return;
+        }
+        index[i] = k;
+      }
+      resolved_for = m.name;
+      resolved = true;
+    }
+    kin::JointVector q;
+    for (size_t i = 0; i < names.size(); ++i) {
+      q[static_cast<Eigen::Index>(i)] = m.position[index[i]];
+      if (!std::isfinite(q[static_cast<Eigen::Index>(i)])) {
+        std::lock_guard lock(mutex);
+        joint_problem("joint state has a non-finite " + names[i]);
+        return;
+      }
+    }
+    std::lock_guard lock(mutex);
+    snapshot.q = q;
+    snapshot.joints_ns = arrival;
+    snapshot.have_joints = true;
+  }
+
+  void on_state(const baxter_core_msgs::AssemblyState& s) {
+    std::lock_guard lock(mutex);
+    if (!have_robot_state)
+      events.push_back(std::string("robot state: ") + (s.enabled ? "enabled" : "disabled") +
+                       (s.stopped ? ", stopped" : "") + (s.error ? ", error" : ""));
+    have_robot_state = true;
+    if (s.stopped) set_fault(estop_text(s));
+    else if (s.error) set_fault("the robot reports an error");
+    else if (ever_enabled && !s.enabled) set_fault("the robot was disabled");
+    enabled = s.enabled;
+    if (s.enabled && !ever_enabled) {
+      ever_enabled = true;
+      events.push_back("robot enabled");
+    }
+    wake.notify_all();
+  }
+
+  void on_gripper(const baxter_core_msgs::EndEffectorState& g) {
+    using E = baxter_core_msgs::EndEffectorState;
+    const int64_t arrival = wall_ns();
+    std::lock_guard lock(mutex);
+    if (!have_gripper_id || g.id != gripper_id) {
+      char line[96];
+      std::snprintf(line, sizeof line, "gripper id %u (%scalibrated)", g.id, g.calibrated == E::STATE_TRUE ? "" : "not ");
+      events.emplace_back(line);
+    }
+    have_gripper_id = true;
+    gripper_id = g.id;
+    const bool calibrated_now = g.calibrated == E::STATE_TRUE;
+    if (calibrated_now && !gripper_calibrated) wake.notify_all();  // a goal may be waiting for it
+    gripper_calibrated = calibrated_now;
+    if (g.calibrated == E::STATE_FALSE && !calibrate_sent && !faulted) {
+      calibrate_pending = true;
+      wake.notify_all();
+    }
+    if (std::isfinite(g.position)) {
+      snapshot.gripper_position = g.position;
+      snapshot.gripper_moving = g.moving == E::STATE_TRUE;
+      snapshot.gripper_ns = arrival;
+      snapshot.have_gripper = true;
+    }
+  }
+};
+
+Ros1Baxter::Ros1Baxter(Ros1BaxterOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {}
+
+Ros1Baxter::~Ros1Baxter() {
+  try {
+    deactivate();
+  } catch (...) {  // a destructor does not throw; deactivate() only stops threads and closes topics
+  }
+}
+
+void Ros1Baxter::configure(kin::Limb limb) {
+  if (active_) throw Error("ros1: configure() while active");
+  limb_ = limb;
+  const kin::ArmModel arm = kin::baxter_arm(limb);
+  lower_ = arm.lower();
+  upper_ = arm.upper();
+  for (int i = 0; i < kin::kArmDof; ++i) impl_->names[static_cast<size_t>(i)] = arm.joint_name(i);
+  impl_->joint_msg.mode = baxter_core_msgs::JointCommand::POSITION_MODE;
+  impl_->joint_msg.names.assign(impl_->names.begin(), impl_->names.end());
+  impl_->joint_msg.command.assign(kin::kArmDof, 0.0);
+  impl_->gripper_msg.command = baxter_core_msgs::EndEffectorCommand::CMD_GO;
+  impl_->gripper_msg.sender = "grconv_controller";
+  impl_->gripper_msg.args.reserve(64);
+  configured_ = true;
+}
+
+void Ros1Baxter::activate() {
+  if (!configured_) throw Error("ros1: activate() before configure()");
+  if (active_) return;
+  init_node(options_.node_name);
+  Impl& m = *impl_;
+  m.master_uri = ros::master::getURI();
+  if (!ros::master::check())
+    throw Error("ros1: no ROS master answers at " + m.master_uri + " (set ROS_MASTER_URI, and ROS_IP to this "
+                "machine's address on the robot's network)");
+  m.node = std::make_unique<ros::NodeHandle>();
+  m.node->setCallbackQueue(&m.queue);
+  const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();  // small messages at 100 Hz
+  m.joints_sub = m.node->subscribe(kJointStates, 4, &Impl::on_joints, &m, no_delay);
+  m.state_sub = m.node->subscribe(kRobotState, 4, &Impl::on_state, &m, no_delay);
+  m.gripper_sub = m.node->subscribe(gripper_state_topic(limb_), 4, &Impl::on_gripper, &m, no_delay);
+  m.command_pub = m.node->advertise<baxter_core_msgs::JointCommand>(joint_command_topic(limb_), 4);
+  m.gripper_pub = m.node->advertise<baxter_core_msgs::EndEffectorCommand>(gripper_command_topic(limb_), 4);
+  m.enable_pub = m.node->advertise<std_msgs::Bool>(kSuperEnable, 1, /*latch=*/true);
+  m.spinner = std::make_unique<ros::AsyncSpinner>(1, &m.queue);
+  m.spinner->start();
+  {
+    std::lock_guard lock(m.mutex);
+    m.stopping = false;
+  }
+  activated_ns_ = wall_ns();
+  sender_ = std::thread([this] { sender_loop(); });
+  master_watch_ = std::thread([this] { master_loop(); });
+  active_ = true;
+}
+
+bool Ros1Baxter::read(int64_t now_ns, robot::ArmState& state) {
+  Impl& m = *impl_;
+  std::lock_guard lock(m.mutex);
+  // Without /robot/state nobody would tell us of an e-stop: no state, no commands. An RSDK 1.1 robot's
+  // AssemblyState (no `ready`) has another md5, so roscpp never connects it and we end up here.
+  if (!m.have_robot_state && !m.faulted &&
+      now_ns - activated_ns_ > static_cast<int64_t>(options_.robot_state_timeout_s * 1e9)) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "no %s (baxter_core_msgs/AssemblyState) within %.1f s: is this the robot's master, and is the robot "
+                  "on RSDK 1.2 (older AssemblyStates have another md5)?",
+                  kRobotState, options_.robot_state_timeout_s);
+    m.set_fault(why);
+  }
+  state = m.snapshot;
+  if (m.faulted && fault_seen_.empty()) fault_seen_ = m.fault;  // once, at the fault
+  return !m.faulted;
+}
+
+void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
+  if (!active_) throw Error("ros1: write() while not active");
+  if (command.send_joints) {
+    for (int i = 0; i < kin::kArmDof; ++i) {
+      const double v = command.q[i];
+      if (!std::isfinite(v)) throw Error("ros1: non-finite set-point for " + impl_->names[static_cast<size_t>(i)]);
+      if (v < lower_[i] - 1e-9 || v > upper_[i] + 1e-9)
+        throw Error("ros1: set-point " + std::to_string(v) + " rad for " + impl_->names[static_cast<size_t>(i)] +
+                    " is outside its limits");
+    }
+  }
+  if (command.send_gripper && !std::isfinite(command.gripper_position))
+    throw Error("ros1: non-finite gripper position");
+  Impl& m = *impl_;
+  std::lock_guard lock(m.mutex);
+  if (m.faulted) throw Error("ros1: " + m.fault);
+  if (command.send_joints) {
+    m.joint_command = command.q;
+    m.joint_pending = true;
+  }
+  // The gripper gets one `go` per new goal, not one per period.
+  if (command.send_gripper && (!m.gripper_queued_once || command.gripper_command_id != m.gripper_command_id ||
+                               command.gripper_position != m.gripper_position)) {
+    m.gripper_position = std::clamp(command.gripper_position, 0.0, 100.0);
+    m.gripper_command_id = command.gripper_command_id;
+    m.gripper_pending = m.gripper_queued_once = true;
+  }
+  if (m.joint_pending || m.gripper_pending) m.wake.notify_all();
+}
+
+void Ros1Baxter::sender_loop() {
+  Impl& m = *impl_;
+  using Clock = std::chrono::steady_clock;
+  auto next_enable = Clock::now();
+  std::unique_lock lock(m.mutex);
+  while (!m.stopping) {
+    // set_super_enable is repeated until the robot says it is enabled, and never again after that or a fault.
+    const bool enabling = !m.ever_enabled && !m.faulted;
+    const auto until = enabling ? next_enable : Clock::now() + std::chrono::hours(1);
+    m.wake.wait_until(lock, until, [&] {
+      // The gripper takes commands once it has reported its id and the robot is enabled; goals wait for
+      // its calibration to finish (a goal sent while it calibrates would be lost).
+      const bool gripper_ready = m.have_gripper_id && m.ever_enabled;
+      return m.stopping || m.joint_pending || (m.gripper_pending && gripper_ready && m.gripper_calibrated) ||
+             (m.calibrate_pending && gripper_ready) || (!m.ever_enabled && !m.faulted && Clock::now() >= next_enable);
+    });
+    if (m.stopping) break;
+    if (m.faulted) continue;
+    if (!m.ever_enabled && Clock::now() >= next_enable) {
+      lock.unlock();
+      std_msgs::Bool on;
+      on.data = true;
+      m.enable_pub.publish(on);
+      lock.lock();
+      next_enable = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(options_.enable_repeat_s));
+    }
+    if (m.joint_pending && !m.ever_enabled) m.joint_pending = false;  // a disabled robot ignores them anyway
+    if (m.joint_pending) {
+      for (int i = 0; i < kin::kArmDof; ++i) m.joint_msg.command[static_cast<size_t>(i)] = m.joint_command[i];
+      m.joint_pending = false;
+      lock.unlock();
+      m.command_pub.publish(m.joint_msg);
+      lock.lock();
+    }
+    if (m.calibrate_pending && m.have_gripper_id && m.ever_enabled && !m.faulted) {
+      baxter_core_msgs::EndEffectorCommand calibrate;
+      calibrate.id = m.gripper_id;
+      calibrate.command = baxter_core_msgs::EndEffectorCommand::CMD_CALIBRATE;
+      calibrate.sender = m.gripper_msg.sender;
+      m.calibrate_pending = false;
+      m.calibrate_sent = true;
+      m.events.push_back("gripper not calibrated: sent calibrate");
+      lock.unlock();
+      m.gripper_pub.publish(calibrate);
+      lock.lock();
+    }
+    if (m.gripper_pending && m.have_gripper_id && m.ever_enabled && m.gripper_calibrated && !m.faulted) {
+      char args[64];
+      std::snprintf(args, sizeof args, "{\"position\": %.2f}", m.gripper_position);
+      m.gripper_msg.id = m.gripper_id;
+      m.gripper_msg.args.assign(args);
+      m.gripper_msg.sequence = m.gripper_command_id;
+      m.gripper_pending = false;
+      lock.unlock();
+      m.gripper_pub.publish(m.gripper_msg);
+      lock.lock();
+    }
+  }
+}
+
+void Ros1Baxter::master_loop() {
+  Impl& m = *impl_;
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options_.master_check_period_s));
+  std::unique_lock lock(m.mutex);
+  while (!m.stopping) {
+    m.wake.wait_for(lock, period, [&] { return m.stopping; });
+    if (m.stopping) break;
+    lock.unlock();
+    // An XML-RPC call: on its own thread, so a master that stops answering never stalls the control loop.
+    const bool alive = ros::master::check();
+    lock.lock();
+    if (!alive) m.set_fault("lost the ROS master at " + m.master_uri);
+  }
+}
+
+void Ros1Baxter::deactivate() {
+  if (!active_) return;
+  Impl& m = *impl_;
+  {
+    std::lock_guard lock(m.mutex);
+    m.stopping = true;
+    m.wake.notify_all();
+  }
+  if (sender_.joinable()) sender_.join();
+  if (master_watch_.joinable()) master_watch_.join();
+  m.spinner->stop();
+  m.joints_sub.shutdown();
+  m.state_sub.shutdown();
+  m.gripper_sub.shutdown();
+  m.command_pub.shutdown();
+  m.gripper_pub.shutdown();
+  m.enable_pub.shutdown();
+  active_ = false;
+}
+
+std::vector<std::string> Ros1Baxter::drain_events() {
+  std::lock_guard lock(impl_->mutex);
+  std::vector<std::string> out;
+  out.swap(impl_->events);
+  return out;
+}
+
+uint32_t Ros1Baxter::gripper_id() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->gripper_id;
+}
+
+bool Ros1Baxter::robot_enabled() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->enabled;
+}
+
+}  // namespace grconv::ros1

@@ -1,0 +1,71 @@
+#pragma once
+// A real Baxter through its SDK's ROS 1 topics, as Rethink's own baxter_interface drives it:
+//  - joint set-points: JointCommand (POSITION_MODE) on /robot/limb/<limb>/joint_command, one per write();
+//  - joint states: /robot/joint_states, indexed by name (the robot sends head, torso and both arms);
+//  - enabling: Bool true on /robot/set_super_enable at activate(); /robot/state (AssemblyState) watched:
+//    stopped (e-stop), error or disabled → fault, nothing more is sent, and it never re-enables by itself;
+//  - the gripper: EndEffectorCommand with the id from EndEffectorState, `calibrate` once if needed, then
+//    `go` with {"position": P};
+//  - a lost master, or no /robot/state at all (an RSDK 1.1 robot's has another md5) → fault; stale joint
+//    states are the controller's watchdog's to judge from joints_ns.
+//
+// Threads: roscpp's callbacks run on a spinner thread of our own queue and copy what they receive into a
+// fixed-size snapshot under a mutex; publishing runs on a sender thread that write() wakes. So read() and
+// write() only copy fixed-size data under the mutex: they allocate nothing and never wait on the network,
+// while roscpp's deserialisation and serialisation (which allocate) stay off the control thread.
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "drivers/robot/robot_interface.hpp"
+
+namespace grconv::ros1 {
+
+struct Ros1BaxterOptions {
+  std::string node_name = "grconv_controller";
+  double master_check_period_s = 0.5;  // how often the master is asked whether it is still there
+  double enable_repeat_s = 0.5;        // set_super_enable is repeated this often until the robot is enabled
+  double robot_state_timeout_s = 5.0;  // no /robot/state this long after activate(): fault
+};
+
+class Ros1Baxter final : public robot::RobotInterface {
+ public:
+  explicit Ros1Baxter(Ros1BaxterOptions options = {});
+  ~Ros1Baxter() override;
+  Ros1Baxter(const Ros1Baxter&) = delete;
+  Ros1Baxter& operator=(const Ros1Baxter&) = delete;
+
+  void configure(kin::Limb limb) override;
+  // Throws grconv::Error when no master answers at ROS_MASTER_URI.
+  void activate() override;
+  bool read(int64_t now_ns, robot::ArmState& state) override;
+  void write(const robot::ArmCommand& command, int64_t now_ns) override;
+  void deactivate() override;
+  const char* name() const override { return "ros1"; }
+  const std::string& fault() const override { return fault_seen_; }
+  std::vector<std::string> drain_events() override;
+
+  // What the robot reported last (for logs and tests).
+  uint32_t gripper_id() const;
+  bool robot_enabled() const;
+
+ private:
+  struct Impl;
+  void sender_loop();
+  void master_loop();
+
+  Ros1BaxterOptions options_;
+  std::unique_ptr<Impl> impl_;
+  kin::Limb limb_ = kin::Limb::left;
+  bool configured_ = false, active_ = false;
+  int64_t activated_ns_ = 0;
+  std::string fault_seen_;  // the control thread's copy of the fault, taken by read()
+  kin::JointVector lower_, upper_;
+  std::thread sender_, master_watch_;
+};
+
+}  // namespace grconv::ros1

@@ -1,0 +1,24 @@
+#pragma once
+// grconv-sim-baxter's options, shared by its DDS loop (main.cpp) and its ROS 1 loop (ros1_sim.cpp): both run
+// the same joint dynamics and grippers (calib/kinematics/joint_dynamics.hpp) with the same parameters.
+#include <csignal>
+#include <cstdint>
+#include <string>
+
+#include "calib/kinematics/baxter.hpp"
+
+namespace grconv::sim {
+
+struct Options {
+  double rate_hz = 100, tau_s = 0.05, gripper_rate = 200, duration_s = 0, hand_to_tip_m = kin::kElectricGripperTip;
+  std::string record;
+  int domain = -1;
+  bool verbose = false;
+  bool ros1 = false;
+  uint32_t gripper_id = 65538;  // what the ROS 1 grippers report as their id
+};
+
+// ROS 1: the Baxter SDK's topics on the master at ROS_MASTER_URI (drivers/ros1/sim_baxter_node.hpp).
+int run_ros1(const Options& o, volatile std::sig_atomic_t& stop);
+
+}  // namespace grconv::sim

@@ -1,0 +1,277 @@
+// Over real processes and a real ROS 1 master on 127.0.0.1 (Debian's roscore on a free port): the ROS 1
+// simulated Baxter (grconv-sim-baxter --ros1), grconv-controller --joint-sink ros1 and the edge node with the
+// default model on the bundled scene, as in `./run demo --robot ros1`. Debian's own rostopic, a client this
+// project did not write, checks the topics' types and rates and sends the commands a test needs.
+//  - pick-and-place completes, with the gripper id read from the gripper's state;
+//  - an e-stop mid-motion: no command reaches the robot later than 0.5 s after it, the controller exits 3;
+//  - joint states that stop: the controller's watchdog holds and the arm stays still;
+//  - the simulated robot ignores commands while disabled and gripper commands with another id.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "common/child_process.hpp"
+#include "common/shared_data.hpp"
+#include "drivers/dds/domain_lease.hpp"
+#include "ros1/ros_master.hpp"
+
+namespace grconv::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR) + "/" + name; }
+std::string source(const std::string& path) { return std::string(GRCONV_SOURCE_DIR) + "/" + path; }
+
+int64_t wall_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// The grasps still travel over DDS (edge → controller): loopback only, in a domain of our own.
+dds::DomainLease& dds_setup() {
+  ::setenv("CYCLONEDDS_URI", ("file://" + source("drivers/dds/loopback.xml")).c_str(), 1);
+  static dds::DomainLease lease;
+  return lease;
+}
+
+struct Sample {
+  double t;
+  std::vector<double> q;
+  double gripper_target;
+  bool enabled;
+};
+
+std::vector<Sample> read_record(const std::string& path) {
+  std::vector<Sample> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const json j = json::parse(line, nullptr, false);
+    if (j.is_discarded()) continue;  // a partial last line
+    out.push_back({j["t"].get<double>(), j["left"]["q"].get<std::vector<double>>(),
+                   j["left"]["gripper_target"].get<double>(), j["enabled"].get<bool>()});
+  }
+  return out;
+}
+
+double max_joint_change(const std::vector<double>& a, const std::vector<double>& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+class Ros1System : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::unique_ptr<RosMaster> master;
+
+  void SetUp() override {
+    dds_setup();
+    for (const char* p : {"grconv-controller", "grconv-sim-baxter", "grconv-edge"})
+      ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
+    if (!std::filesystem::exists("/usr/bin/roscore") || !std::filesystem::exists("/usr/bin/rostopic"))
+      GTEST_SKIP() << "Debian's ros-core / python3-rostopic are not installed (scripts/setup.sh installs them)";
+    master = std::make_unique<RosMaster>(dir.str());
+    ASSERT_TRUE(master->started());
+    ASSERT_TRUE(master->wait_up(60s)) << "roscore did not start:\n" << ChildProcess::slurp(master->log());
+  }
+  void TearDown() override { master.reset(); }  // kills roscore's process group, pass or fail
+
+  std::unique_ptr<ChildProcess> start(const std::string& path, std::vector<std::string> args, const std::string& tag) {
+    args.insert(args.begin(), path);
+    return std::make_unique<ChildProcess>(args, dir / (tag + ".out"), dir / (tag + ".err"));
+  }
+  std::unique_ptr<ChildProcess> start_sim(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"--ros1", "--record", dir / "sim.jsonl"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return start(program("grconv-sim-baxter"), args, "sim");
+  }
+  std::unique_ptr<ChildProcess> start_controller() {
+    return start(program("grconv-controller"),
+                 {"--joint-sink", "ros1", "--cycles", "1", "--timeout", "150", "--grasp-timeout", "30",
+                  "--scene-camera", source("scenes/camera.json")},
+                 "controller");
+  }
+  std::unique_ptr<ChildProcess> start_edge() {
+    return start(program("grconv-edge"), {"--source", "cornell:" + source("scenes"), "--model",
+                                          source("models/default_int8.grcv"), "--rate", "2", "--frames", "1000"},
+                 "edge");
+  }
+  std::unique_ptr<ChildProcess> rostopic(std::vector<std::string> args, const std::string& tag) {
+    args.insert(args.begin(), "/usr/bin/rostopic");
+    return start("/usr/bin/python3", args, tag);  // Debian's Python, with the ROS modules
+  }
+  // Waits until `text` appears in the controller's log (or the controller exits).
+  static bool wait_for_log(ChildProcess& p, const std::string& text, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (p.err().find(text) != std::string::npos) return true;
+      if (!p.running()) return false;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  }
+  static json summary_of(const ChildProcess& p) {
+    const std::string out = p.out();
+    const auto nl = out.find_last_of('\n', out.size() >= 2 ? out.size() - 2 : 0);
+    return json::parse(out.substr(nl == std::string::npos ? 0 : nl + 1), nullptr, false);
+  }
+  // The last "average rate: X" rostopic hz printed.
+  static double hz_of(const std::string& text) {
+    static const std::regex re("average rate: ([0-9.]+)");
+    double rate = 0;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+      rate = std::stod((*it)[1]);
+    return rate;
+  }
+};
+
+TEST_F(Ros1System, PickAndPlaceCompletesWithTheGripperIdFromItsState) {
+  auto sim = start_sim({"--gripper-id", "4242"});
+  auto controller = start_controller();
+  auto edge = start_edge();
+  ASSERT_TRUE(wait_for_log(*controller, "pregrasp", 120s)) << controller->err();
+  // While the arm moves: Debian's rostopic sees our types and rates.
+  auto type_cmd = rostopic({"type", "/robot/limb/left/joint_command"}, "type_cmd");
+  auto type_js = rostopic({"type", "/robot/joint_states"}, "type_js");
+  auto hz_cmd = rostopic({"hz", "/robot/limb/left/joint_command"}, "hz_cmd");
+  auto hz_js = rostopic({"hz", "/robot/joint_states"}, "hz_js");
+  std::this_thread::sleep_for(8s);
+  hz_cmd->signal(SIGINT);
+  hz_js->signal(SIGINT);
+  EXPECT_EQ(type_cmd->wait(30s), 0) << type_cmd->err();
+  EXPECT_EQ(type_js->wait(30s), 0) << type_js->err();
+  hz_cmd->wait(10s);
+  hz_js->wait(10s);
+  EXPECT_EQ(type_cmd->out(), "baxter_core_msgs/JointCommand\n");
+  EXPECT_EQ(type_js->out(), "sensor_msgs/JointState\n");
+  EXPECT_GE(hz_of(hz_cmd->out()), 50.0) << hz_cmd->out() << hz_cmd->err();
+  EXPECT_GE(hz_of(hz_js->out()), 50.0) << hz_js->out() << hz_js->err();
+
+  const int code = controller->wait(150s);
+  edge->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  ASSERT_EQ(code, 0) << controller->err();
+  const json summary = summary_of(*controller);
+  ASSERT_FALSE(summary.is_discarded()) << controller->out();
+  EXPECT_EQ(summary["result"], "done") << controller->err();
+  EXPECT_EQ(summary["joint_sink"], "ros1");
+  EXPECT_LE(summary["grasp_error_mm"].get<double>(), 5.0);
+  // The gripper id came from the state, the uncalibrated gripper was calibrated, and every gripper command
+  // carried the right id: the gripper closed on the grasp and opened again.
+  const std::string log = controller->err();
+  EXPECT_NE(log.find("gripper id 4242"), std::string::npos) << log;
+  EXPECT_NE(log.find("sent calibrate"), std::string::npos) << log;
+  EXPECT_NE(sim->err().find(", 0 gripper commands with a wrong id"), std::string::npos) << sim->err();
+  const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
+  auto closed = std::find_if(rec.begin(), rec.end(), [](const Sample& s) { return s.gripper_target == 0.0; });
+  ASSERT_NE(closed, rec.end()) << "the gripper never closed";
+  EXPECT_NE(std::find_if(closed, rec.end(), [](const Sample& s) { return s.gripper_target == 100.0; }), rec.end());
+  for (const char* s : {"robot enabled", "descend:", "close gripper", "lift:", "place:", "open gripper",
+                        "pick-and-place 1 done"})
+    EXPECT_NE(log.find(s), std::string::npos) << s << "\n" << log;
+}
+
+TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
+  auto sim = start_sim();
+  auto controller = start_controller();
+  auto edge = start_edge();
+  // Every command that reaches the robot's topic, with the time it arrived.
+  auto echo = rostopic({"echo", "-p", "/robot/limb/left/joint_command"}, "echo");
+  ASSERT_TRUE(wait_for_log(*controller, "pregrasp", 120s)) << controller->err();
+  std::this_thread::sleep_for(500ms);  // the arm is on its way to the pre-grasp pose
+  const int64_t estop_ns = wall_ns();
+  sim->signal(SIGUSR1);  // the red button
+  const int code = controller->wait(10s);
+  std::this_thread::sleep_for(1500ms);  // anything still on its way arrives now
+  echo->signal(SIGINT);
+  echo->wait(10s);
+  edge->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  EXPECT_EQ(code, 3) << controller->err();
+  const json summary = summary_of(*controller);
+  EXPECT_EQ(summary["result"], "fault");
+  EXPECT_NE(summary["fault"].get<std::string>().find("e-stopped"), std::string::npos) << summary.dump();
+
+  int64_t last_ns = 0;
+  size_t commands = 0;
+  std::istringstream lines(echo->out());
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '%') continue;  // the header line
+    last_ns = std::max<int64_t>(last_ns, std::stoll(line.substr(0, line.find(','))));
+    ++commands;
+  }
+  ASSERT_GT(commands, 50u) << "rostopic echo saw too few commands:\n" << echo->err();
+  const double after_s = static_cast<double>(last_ns - estop_ns) * 1e-9;
+  std::printf("[ ros1 ] %zu commands seen; the last %.3f s after the e-stop\n", commands, after_s);
+  EXPECT_LE(after_s, 0.5);
+  // The arm was moving when the button was pressed, and the robot stayed stopped.
+  const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
+  ASSERT_GT(rec.size(), 10u);
+  EXPECT_FALSE(rec.back().enabled);
+  EXPECT_NE(controller->err().find("the robot stopped, stopping"), std::string::npos) << controller->err();
+}
+
+TEST_F(Ros1System, JointStatesThatStopMakeTheArmHold) {
+  auto sim = start_sim();
+  auto controller = start_controller();
+  auto edge = start_edge();
+  ASSERT_TRUE(wait_for_log(*controller, "pregrasp", 120s)) << controller->err();
+  std::this_thread::sleep_for(300ms);
+  sim->signal(SIGUSR2);  // the robot's joint states stop
+  ASSERT_TRUE(wait_for_log(*controller, "joint states stale", 10s)) << controller->err();
+  std::this_thread::sleep_for(2500ms);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  controller->signal(SIGTERM);
+  controller->wait(10s);
+  edge->signal(SIGTERM);
+  ASSERT_NE(sim->err().find("joint states paused"), std::string::npos) << sim->err();
+  // From 0.5 s after the watchdog fired to the end, the arm did not move.
+  const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
+  ASSERT_GT(rec.size(), 200u);
+  const double end = rec.back().t;
+  auto from = std::find_if(rec.begin(), rec.end(), [&](const Sample& s) { return s.t >= end - 1.5; });
+  ASSERT_NE(from, rec.end());
+  double moved = 0;
+  for (auto it = from; it != rec.end(); ++it) moved = std::max(moved, max_joint_change(from->q, it->q));
+  std::printf("[ ros1 ] arm motion over the last 1.5 s with joint states stopped: %.2e rad\n", moved);
+  EXPECT_LT(moved, 1e-3);
+}
+
+TEST_F(Ros1System, SimulatedRobotIgnoresCommandsWhileDisabledAndWrongGripperIds) {
+  auto sim = start_sim({"--gripper-id", "77", "--duration", "60"});
+  auto pub = [&](const std::string& topic, const std::string& type, const std::string& yaml, const std::string& tag) {
+    auto p = rostopic({"pub", "-1", topic, type, yaml}, tag);
+    EXPECT_EQ(p->wait(60s), 0) << p->err();
+  };
+  // Disabled: a joint command is ignored.
+  pub("/robot/limb/left/joint_command", "baxter_core_msgs/JointCommand",
+      "{mode: 1, command: [0.3], names: [left_s0]}", "pub1");
+  // A gripper command with another id than the state's is ignored, whatever it says.
+  pub("/robot/end_effector/left_gripper/command", "baxter_core_msgs/EndEffectorCommand",
+      "{id: 5, command: calibrate}", "pub2");
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  const std::string err = sim->err();
+  EXPECT_NE(err.find("ignored a gripper command with id 5 (this gripper is 77)"), std::string::npos) << err;
+  EXPECT_NE(err.find("0 joint commands applied, 1 ignored while disabled"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace grconv::testing
