@@ -72,6 +72,19 @@ double max_joint_change(const std::vector<double>& a, const std::vector<double>&
   return m;
 }
 
+// `rostopic echo -p` lines: "%time,field.mode,…" then one line per message, its arrival time (ns) first.
+size_t command_lines(const std::string& text, int64_t* last_ns = nullptr) {
+  size_t n = 0;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '%' || line.find(',') == std::string::npos) continue;
+    if (last_ns) *last_ns = std::max<int64_t>(*last_ns, std::stoll(line.substr(0, line.find(','))));
+    ++n;
+  }
+  return n;
+}
+
 class Ros1System : public ::testing::Test {
  protected:
   TempDir dir;
@@ -157,6 +170,8 @@ TEST_F(Ros1System, PickAndPlaceCompletesWithTheGripperIdFromItsState) {
   hz_js->wait(10s);
   EXPECT_EQ(type_cmd->out(), "baxter_core_msgs/JointCommand\n");
   EXPECT_EQ(type_js->out(), "sensor_msgs/JointState\n");
+  std::printf("[ ros1 ] rostopic hz: joint_command %.1f Hz, joint_states %.1f Hz\n", hz_of(hz_cmd->out()),
+              hz_of(hz_js->out()));
   EXPECT_GE(hz_of(hz_cmd->out()), 50.0) << hz_cmd->out() << hz_cmd->err();
   EXPECT_GE(hz_of(hz_js->out()), 50.0) << hz_js->out() << hz_js->err();
 
@@ -192,7 +207,12 @@ TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
   // Every command that reaches the robot's topic, with the time it arrived.
   auto echo = rostopic({"echo", "-p", "/robot/limb/left/joint_command"}, "echo");
   ASSERT_TRUE(wait_for_log(*controller, "pregrasp", 120s)) << controller->err();
-  std::this_thread::sleep_for(500ms);  // the arm is on its way to the pre-grasp pose
+  // Python takes its time to start on a loaded machine: press the button once rostopic sees the stream.
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (command_lines(echo->out()) < 100 && std::chrono::steady_clock::now() < deadline && controller->running())
+    std::this_thread::sleep_for(50ms);
+  ASSERT_TRUE(controller->running()) << controller->err();
+  ASSERT_EQ(controller->err().find("pick-and-place 1 done"), std::string::npos) << "finished before the e-stop";
   const int64_t estop_ns = wall_ns();
   sim->signal(SIGUSR1);  // the red button
   const int code = controller->wait(10s);
@@ -208,14 +228,7 @@ TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
   EXPECT_NE(summary["fault"].get<std::string>().find("e-stopped"), std::string::npos) << summary.dump();
 
   int64_t last_ns = 0;
-  size_t commands = 0;
-  std::istringstream lines(echo->out());
-  std::string line;
-  while (std::getline(lines, line)) {
-    if (line.empty() || line[0] == '%') continue;  // the header line
-    last_ns = std::max<int64_t>(last_ns, std::stoll(line.substr(0, line.find(','))));
-    ++commands;
-  }
+  const size_t commands = command_lines(echo->out(), &last_ns);
   ASSERT_GT(commands, 50u) << "rostopic echo saw too few commands:\n" << echo->err();
   const double after_s = static_cast<double>(last_ns - estop_ns) * 1e-9;
   std::printf("[ ros1 ] %zu commands seen; the last %.3f s after the e-stop\n", commands, after_s);
