@@ -4,6 +4,7 @@
 // ROS_HOME / ROS_LOG_DIR under the test's folder set in this process's environment, which the programs the
 // test starts inherit. The whole group is killed on destruction, pass or fail.
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
