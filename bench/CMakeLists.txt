@@ -19,7 +19,7 @@ foreach(src IN LISTS bench_sources)
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE grconv::model benchmark::benchmark)
   if(GRCONV_WITH_DDS)
-    target_link_libraries(bench_${name} PRIVATE grconv::drivers)
+    target_link_libraries(bench_${name} PRIVATE grconv::edge_node)
   endif()
   target_compile_definitions(bench_${name} PRIVATE GRCONV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     GRCONV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GRCONV_BIN_DIR="${PROJECT_BINARY_DIR}/firmware-host")

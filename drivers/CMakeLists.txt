@@ -1,7 +1,14 @@
-# Camera sources, Cyclone DDS wrapper + IDL, SocketCAN/CANopen, joint-command sinks.
-file(GLOB idl_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/idl/*.idl)
-grconv_library(drivers DEPS grconv::model grconv::calib CycloneDDS::ddsc ${OpenCV_LIBS})
-if(idl_files)
-  idlc_generate(TARGET grconv_msgs FILES ${idl_files} WARNINGS no-implicit-extensibility)
-  target_link_libraries(grconv_drivers PUBLIC grconv_msgs)
+# One target per subsystem, each linking only what it uses (headers from the repository root, as everywhere):
+#   grconv::robot   the arm's hardware interface (RobotInterface) and a limb's joint names; no transport
+#   grconv::camera  camera sources (files, synthetic scenes, V4L2)
+#   grconv::can     SocketCAN/CANopen, CiA 402 drives, and the arm on CAN drives (a RobotInterface)
+#   grconv::dds     the Cyclone DDS wrapper, the IDL-generated messages, and the arm on Baxter's DDS topics
+# drivers/clock/clock.hpp (header only) is the clock every subsystem stamps with.
+# GRCONV_WITH_DDS=OFF drops grconv::dds only. A transport that needs a package of its own (ROS 1) adds its folder
+# here behind its option.
+add_subdirectory(robot)
+add_subdirectory(camera)
+add_subdirectory(can)
+if(GRCONV_WITH_DDS)
+  add_subdirectory(dds)
 endif()

@@ -1,28 +1,44 @@
 # One executable per sub-folder: grconv, grconv-edge, grconv-controller, grconv-sim-baxter, grconv-echo, ...
-# Every .cpp in a folder belongs to that program (commands self-register; see grconv/command.hpp).
+# Every .cpp in a folder belongs to that program (commands self-register; see grconv/command.hpp), unless the
+# folder has a CMakeLists.txt of its own: an application whose code tests and benchmarks link as a library
+# (grconv-edge, grconv-controller) says there how it is built.
+# A folder with a NEEDS_DDS file is skipped when GRCONV_WITH_DDS is off.
 file(GLOB program_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-set(libs grconv::model grconv::calib CLI11::CLI11 nlohmann_json::nlohmann_json)
+set(libs grconv::model grconv::calib grconv::robot grconv::camera grconv::can CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(GRCONV_WITH_DDS)
-  list(APPEND libs grconv::drivers)
+  list(APPEND libs grconv::dds)
 endif()
 if(GRCONV_WITH_TRAINING)
   list(APPEND libs grconv::train)
 endif()
+
+# grconv_program(<name> SOURCES ... [LIBS ...]): the executable, its warnings and its install rule. Every program
+# lands in this folder's build directory (tests run them from there), wherever it is defined.
+set(GRCONV_PROGRAM_DIR ${CMAKE_CURRENT_BINARY_DIR})
+function(grconv_program program)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${program} ${ARG_SOURCES})
+  set_target_properties(${program} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${GRCONV_PROGRAM_DIR})
+  target_link_libraries(${program} PRIVATE ${ARG_LIBS})
+  target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
+  grconv_warnings(${program})
+  install(TARGETS ${program} RUNTIME DESTINATION bin)
+endfunction()
+
 foreach(dir IN LISTS program_dirs)
   if(NOT IS_DIRECTORY ${dir})
-    continue()
-  endif()
-  get_filename_component(program ${dir} NAME)
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
-  if(NOT sources)
     continue()
   endif()
   if(NOT GRCONV_WITH_DDS AND EXISTS ${dir}/NEEDS_DDS)
     continue()
   endif()
-  add_executable(${program} ${sources})
-  target_link_libraries(${program} PRIVATE ${libs})
-  target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  grconv_warnings(${program})
-  install(TARGETS ${program} RUNTIME DESTINATION bin)
+  get_filename_component(program ${dir} NAME)
+  if(EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir} ${CMAKE_CURRENT_BINARY_DIR}/${program}.dir)  # (its own build folder: the program
+    continue()                                                           #  itself is ${program} here)
+  endif()
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(sources)
+    grconv_program(${program} SOURCES ${sources} LIBS ${libs})
+  endif()
 endforeach()

@@ -1,4 +1,4 @@
-// DDS samples as the controller receives them (drivers/dds messages + drivers/robot/limb_joints +
+// DDS samples as the controller receives them (drivers/dds messages and camera_grasps, drivers/robot/limb_joints,
 // calib/task/grasp_plan): a JointState or a GraspArray built from the input goes through the C struct
 // decode, the sample-order gate, the joint extraction and the grasp planner, as in grconv-controller.
 // Checks: decode reproduces the sample, accepted joints are finite, a plan is only made of finite joints.
@@ -9,6 +9,7 @@
 
 #include "calib/task/grasp_plan.hpp"
 #include "calib/task/pick_place_config.hpp"
+#include "drivers/dds/camera_grasps.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/sample_order.hpp"
 #include "drivers/robot/limb_joints.hpp"
@@ -55,7 +56,7 @@ void joint_state(FuzzedDataProvider& in, robot::LimbJoints& limb, dds::NewerOnly
   if (!order.newer(got.header.stamp.to_ns())) return;
   kin::JointVector q = kin::JointVector::Constant(7.0);
   std::string why;
-  if (limb.extract(got, q, &why)) {
+  if (limb.extract(got.name, got.position, q, &why)) {
     if (!q.allFinite()) __builtin_trap();  // only finite joints may reach the controller
     order.accept(got.header.stamp.to_ns());
   } else if (why.empty()) {
@@ -87,16 +88,7 @@ void grasp_array(FuzzedDataProvider& in, const task::GraspPlanner& planner) {
   msg::Traits<msg::GraspArray>::decode(c, got);
   if (got.grasps.size() != a.grasps.size() || got.frame_number != a.frame_number) __builtin_trap();
   std::vector<task::CameraGrasp> grasps;
-  for (const msg::Grasp& g : got.grasps) {  // as grconv-controller converts them
-    task::CameraGrasp cg;
-    cg.u = g.u;
-    cg.v = g.v;
-    cg.angle = g.angle;
-    cg.quality = g.quality;
-    cg.p_camera = Eigen::Vector3d(g.x, g.y, g.z);
-    cg.depth_valid = g.depth_valid;
-    grasps.push_back(cg);
-  }
+  msg::to_camera_grasps(got, grasps);  // as grconv-controller converts them
   const task::PlanResult r = planner.plan(grasps, planner.config().home_rad);
   if (r.plan) {
     for (const auto& q : r.plan->approach)

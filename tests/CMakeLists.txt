@@ -1,9 +1,10 @@
 # One GoogleTest binary per sub-folder (tests/<area>/*.cpp -> test_<area>).
 include(GoogleTest)
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-set(libs grconv::model grconv::calib GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+set(libs grconv::model grconv::calib grconv::robot grconv::camera grconv::can GTest::gtest_main GTest::gmock
+  nlohmann_json::nlohmann_json)
 if(GRCONV_WITH_DDS)
-  list(APPEND libs grconv::drivers)
+  list(APPEND libs grconv::dds grconv::edge_node grconv::controller)
 endif()
 if(GRCONV_WITH_TRAINING)
   list(APPEND libs grconv::train)

@@ -6,7 +6,7 @@
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/camera/synthetic_source.hpp"
 #include "drivers/camera/v4l2_source.hpp"
-#include "drivers/dds/dds.hpp"
+#include "drivers/clock/clock.hpp"
 #include "model/core/error.hpp"
 
 namespace grconv::camera {
@@ -45,8 +45,8 @@ void FrameSource::report_corrupt(const std::string& what, const std::string& why
 
 void FrameSource::deliver(Frame& frame) {
   frame.sequence = take_sequence();
-  frame.capture_wall_ns = dds::wall_time_ns();
-  frame.capture_mono_ns = dds::monotonic_ns();
+  frame.capture_wall_ns = clock::wall_ns();
+  frame.capture_mono_ns = clock::monotonic_ns();
   delivered_.fetch_add(1);
 }
 

@@ -12,7 +12,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "drivers/dds/dds.hpp"
 #include "model/core/error.hpp"
 
 #if __has_include(<linux/videodev2.h>)

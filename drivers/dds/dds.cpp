@@ -1,11 +1,10 @@
 #include "drivers/dds/dds.hpp"
 
-#include <time.h>
-
 #include <cstdlib>
 #include <memory>
 #include <thread>
 
+#include "drivers/clock/clock.hpp"
 #include "model/core/error.hpp"
 #include "model/runtime/paths.hpp"
 
@@ -33,13 +32,8 @@ uint32_t default_domain() {
   return static_cast<uint32_t>(v);
 }
 
-static int64_t clock_ns(clockid_t id) {
-  timespec ts{};
-  clock_gettime(id, &ts);
-  return int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
-}
-int64_t wall_time_ns() { return clock_ns(CLOCK_REALTIME); }
-int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
+int64_t wall_time_ns() { return clock::wall_ns(); }
+int64_t monotonic_ns() { return clock::monotonic_ns(); }
 
 void Entity::reset() {
   // Already deleted with its parent is fine: Cyclone answers BAD_PARAMETER / ALREADY_DELETED.

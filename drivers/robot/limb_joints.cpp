@@ -13,29 +13,30 @@ std::vector<std::string> limb_joint_names(kin::Limb limb) {
 
 LimbJoints::LimbJoints(kin::Limb limb) : names_(limb_joint_names(limb)) {}
 
-bool LimbJoints::extract(const msg::JointState& state, kin::JointVector& q, std::string* why) {
-  if (state.position.size() != state.name.size()) {
-    if (why) *why = "joint state has " + std::to_string(state.name.size()) + " names but " +
-                    std::to_string(state.position.size()) + " positions";
+bool LimbJoints::extract(const std::vector<std::string>& names, std::span<const double> positions,
+                         kin::JointVector& q, std::string* why) {
+  if (positions.size() != names.size()) {
+    if (why) *why = "joint state has " + std::to_string(names.size()) + " names but " +
+                    std::to_string(positions.size()) + " positions";
     return false;
   }
-  if (!resolved_ || state.name != resolved_for_) {
+  if (!resolved_ || names != resolved_for_) {
     resolved_ = false;
     for (int i = 0; i < kin::kArmDof; ++i) {
       size_t k = 0;
-      while (k < state.name.size() && state.name[k] != names_[static_cast<size_t>(i)]) ++k;
-      if (k == state.name.size()) {
+      while (k < names.size() && names[k] != names_[static_cast<size_t>(i)]) ++k;
+      if (k == names.size()) {
         if (why) *why = "joint state lacks " + names_[static_cast<size_t>(i)];
         return false;
       }
       index_[static_cast<size_t>(i)] = k;
     }
-    resolved_for_ = state.name;
+    resolved_for_ = names;
     resolved_ = true;
   }
   kin::JointVector out;
   for (int i = 0; i < kin::kArmDof; ++i) {
-    out[i] = state.position[index_[static_cast<size_t>(i)]];
+    out[i] = positions[index_[static_cast<size_t>(i)]];
     if (!std::isfinite(out[i])) {
       if (why) *why = "joint state has a non-finite " + names_[static_cast<size_t>(i)];
       return false;

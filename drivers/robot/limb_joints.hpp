@@ -1,13 +1,14 @@
 #pragma once
-// One limb's seven joints inside a JointState (sensor_msgs/JointState carries every joint of the robot,
-// in the publisher's order). The name → index map is resolved once and kept while the publisher's name
-// list stays the same, so the control loop does not search strings per sample.
+// One limb's seven joints inside a joint state (sensor_msgs/JointState, over DDS or ROS, carries every joint of
+// the robot, in the publisher's order, as a name list and a position list). The name → index map is resolved
+// once and kept while the publisher's name list stays the same, so the control loop does not search strings
+// per sample.
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "calib/kinematics/arm_model.hpp"
-#include "drivers/dds/messages.hpp"
 
 namespace grconv::robot {
 
@@ -17,9 +18,11 @@ std::vector<std::string> limb_joint_names(kin::Limb limb);
 class LimbJoints {
  public:
   explicit LimbJoints(kin::Limb limb);
-  // The limb's positions from a JointState; false (q untouched, `why` set) when a joint is missing, the
-  // arrays' lengths disagree, or a value is not finite.
-  bool extract(const msg::JointState& state, kin::JointVector& q, std::string* why = nullptr);
+  // The limb's positions from a joint state's names and positions; false (q untouched, `why` set) when a joint
+  // is missing, the lists' lengths disagree, or a value is not finite. Allocates nothing while the names stay
+  // the same and the state is accepted.
+  bool extract(const std::vector<std::string>& names, std::span<const double> positions, kin::JointVector& q,
+               std::string* why = nullptr);
   const std::vector<std::string>& names() const { return names_; }
 
  private:

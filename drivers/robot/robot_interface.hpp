@@ -15,9 +15,10 @@ namespace grconv::robot {
 
 // What read() reports. Ages are judged by the caller against its own clock from the *_ns stamps.
 struct ArmState {
-  bool have_joints = false;          // a valid joint state has arrived since activate()
-  kin::JointVector q = kin::JointVector::Zero();  // rad, the limb's seven joints in configure()'s order
-  int64_t joints_ns = 0;             // CLOCK_REALTIME of the newest joint state (its stamp, else its arrival)
+  bool have_joints = false;          // a valid joint state has arrived since configure()
+  kin::JointVector q = kin::JointVector::Zero();  // rad, the limb's seven joints, s0 … w2 (limb_joint_names)
+  int64_t joints_ns = 0;             // CLOCK_REALTIME of the newest joint state (when its publisher sent it,
+                                     // else when it arrived)
   bool have_gripper = false;
   double gripper_position = 0;       // Baxter's scale: 0 closed … 100 open
   bool gripper_moving = false;
@@ -27,7 +28,7 @@ struct ArmState {
 // What write() sends. Joints and gripper are separate: either may be absent in a period.
 struct ArmCommand {
   bool send_joints = false;
-  kin::JointVector q = kin::JointVector::Zero();  // rad, position set-points in configure()'s order
+  kin::JointVector q = kin::JointVector::Zero();  // rad, position set-points, s0 … w2
   bool send_gripper = false;
   double gripper_position = 100;     // 0 closed … 100 open
   double gripper_force = 0;          // N, where the gripper takes a force (0: its default)
@@ -38,6 +39,7 @@ class RobotInterface {
  public:
   virtual ~RobotInterface() = default;
   // Throws grconv::Error naming what is missing (no such joint, no gripper where one is required, …).
+  // Measurements may arrive from here on; commands only after activate().
   virtual void configure(kin::Limb limb) = 0;
   virtual void activate() = 0;
   // Fills `state` with the newest measurements; allocates nothing. Returns false when the arm has stopped
@@ -45,14 +47,25 @@ class RobotInterface {
   // nothing more.
   virtual bool read(int64_t now_ns, ArmState& state) = 0;
   // Sends the command, stamped now_ns (CLOCK_REALTIME). Throws grconv::Error, with nothing sent, when not
-  // active, after a fault, on a non-finite value or outside a joint limit the hardware knows.
+  // active, after a fault, on a non-finite value, a gripper position outside 0 … 100 or outside a joint limit
+  // the hardware knows (check_command() has the checks every arm shares). Allocates nothing.
   virtual void write(const ArmCommand& command, int64_t now_ns) = 0;
+  // Stops commanding; safe to call after a fault (it then only records that the arm is inactive).
   virtual void deactivate() = 0;
   virtual const char* name() const = 0;
   // Why the arm stopped itself; empty while healthy.
   virtual const std::string& fault() const = 0;
-  // Log lines the hardware produced since the last call (state changes, bus events); may allocate.
+  // Log lines the hardware produced since the last call (state changes, bus events, refused states); may
+  // allocate while there is something to report, allocates nothing when there is not (the controller drains
+  // every period).
   virtual std::vector<std::string> drain_events() { return {}; }
+  // Joint states dropped because they were not newer than one already used (a duplicate, a replay, a second
+  // publisher); 0 where the transport cannot deliver such samples.
+  virtual uint64_t joint_states_ignored() const { return 0; }
 };
+
+// The checks every write() makes before sending anything: finite set-points, a gripper position in 0 … 100
+// and a finite, non-negative force. Throws grconv::Error prefixed with `arm`; allocates nothing when it passes.
+void check_command(const ArmCommand& command, const char* arm);
 
 }  // namespace grconv::robot

@@ -11,7 +11,7 @@
 
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
-#include "drivers/edge/edge_node.hpp"
+#include "grconv-edge/edge_node.hpp"
 #include "model/core/error.hpp"
 #include "model/runtime/paths.hpp"
 

@@ -10,10 +10,10 @@
 
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/dds/topics.hpp"
-#include "drivers/edge/edge_node.hpp"
-#include "drivers/edge/frame_mailbox.hpp"
-#include "drivers/edge/grasp_pipeline.hpp"
-#include "drivers/edge/latency_window.hpp"
+#include "grconv-edge/edge_node.hpp"
+#include "grconv-edge/frame_mailbox.hpp"
+#include "grconv-edge/grasp_pipeline.hpp"
+#include "grconv-edge/latency_window.hpp"
 #include "edge_test_support.hpp"
 #include "model/core/error.hpp"
 

@@ -5,7 +5,7 @@
 
 #include "common/counting_new.hpp"
 #include "drivers/dds/messages.hpp"
-#include "drivers/edge/grasp_pipeline.hpp"
+#include "grconv-edge/grasp_pipeline.hpp"
 #include "edge_test_support.hpp"
 
 namespace grconv::testing {

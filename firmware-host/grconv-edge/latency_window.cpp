@@ -1,4 +1,4 @@
-#include "drivers/edge/latency_window.hpp"
+#include "grconv-edge/latency_window.hpp"
 
 #include <algorithm>
 #include <cmath>

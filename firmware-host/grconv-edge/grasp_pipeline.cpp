@@ -1,4 +1,4 @@
-#include "drivers/edge/grasp_pipeline.hpp"
+#include "grconv-edge/grasp_pipeline.hpp"
 
 #include <algorithm>
 #include <cmath>

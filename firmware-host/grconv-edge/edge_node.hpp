@@ -13,9 +13,9 @@
 
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/dds/messages.hpp"
-#include "drivers/edge/frame_mailbox.hpp"
-#include "drivers/edge/grasp_pipeline.hpp"
-#include "drivers/edge/latency_window.hpp"
+#include "grconv-edge/frame_mailbox.hpp"
+#include "grconv-edge/grasp_pipeline.hpp"
+#include "grconv-edge/latency_window.hpp"
 #include "model/runtime/network.hpp"
 
 namespace grconv::edge {

@@ -168,7 +168,7 @@ TEST(ControllerOnCanSink, EnablesTheDrivesAndStopsAllJointsWhenADriveGoesSilent)
   const int rc = controller.wait(3s);
   const std::string log = read_all(dir / "controller.log");
   ASSERT_EQ(rc, 3) << "the controller exits with a fault; log:\n" << log;
-  EXPECT_NE(log.find("joint sink refused the command"), std::string::npos) << log;
+  EXPECT_NE(log.find("joint sink fault, stopping"), std::string::npos) << log;
   EXPECT_NE(log.find("left_e0"), std::string::npos) << log;
   const json summary = json::parse(read_all(dir / "summary.json"));
   EXPECT_EQ(summary["result"], "fault");

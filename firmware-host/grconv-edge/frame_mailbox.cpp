@@ -1,4 +1,4 @@
-#include "drivers/edge/frame_mailbox.hpp"
+#include "grconv-edge/frame_mailbox.hpp"
 
 #include <utility>
 

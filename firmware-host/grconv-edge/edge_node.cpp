@@ -1,4 +1,4 @@
-#include "drivers/edge/edge_node.hpp"
+#include "grconv-edge/edge_node.hpp"
 
 #include <cstdio>
 #include <stdexcept>

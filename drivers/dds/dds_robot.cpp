@@ -1,0 +1,97 @@
+#include "drivers/dds/dds_robot.hpp"
+
+#include "drivers/dds/topics.hpp"
+#include "model/core/error.hpp"
+
+namespace grconv::robot {
+
+DdsRobot::DdsRobot(const dds::Participant& participant) : participant_(participant) {}
+
+void DdsRobot::configure(kin::Limb limb) {
+  if (active_) throw Error("dds arm: configure while active");
+  const bool left = limb == kin::Limb::left;
+  limb_ = std::make_unique<LimbJoints>(limb);
+  joint_reader_ = std::make_unique<dds::Reader<msg::JointState>>(participant_, topics::kJointStates, topics::kStateQos);
+  gripper_reader_ = std::make_unique<dds::Reader<msg::GripperState>>(
+      participant_, left ? topics::kLeftGripperState : topics::kRightGripperState, topics::kStateQos);
+  joint_writer_ = std::make_unique<dds::Writer<msg::JointCommand>>(
+      participant_, left ? topics::kLeftJointCommand : topics::kRightJointCommand, topics::kCommandQos);
+  gripper_writer_ = std::make_unique<dds::Writer<msg::GripperCommand>>(
+      participant_, left ? topics::kLeftGripperCommand : topics::kRightGripperCommand, topics::kCommandQos);
+  joint_command_.mode = msg::JointCommand::position;
+  joint_command_.names = limb_->names();
+  joint_command_.command.assign(joint_command_.names.size(), 0.0);
+  gripper_command_.gripper = std::string(kin::limb_name(limb)) + "_gripper";
+  gripper_command_.command = msg::GripperCommand::go;
+  state_ = ArmState{};
+  joint_order_ = dds::NewerOnly{};
+}
+
+void DdsRobot::activate() {
+  if (!limb_) throw Error("dds arm: activate before configure");
+  active_ = true;
+}
+
+void DdsRobot::take_joint_states() {
+  // Keep-last 1 queues: drain in case more than one arrived since the last period; the newest valid one wins.
+  while (joint_reader_->try_take(joints_in_, &info_)) {
+    const int64_t stamp = joints_in_.header.stamp.to_ns();
+    if (!joint_order_.newer(stamp)) {
+      joint_order_.count_ignored();
+      continue;
+    }
+    if (limb_->extract(joints_in_.name, joints_in_.position, state_.q, &why_)) {
+      joint_order_.accept(stamp);
+      state_.joints_ns = info_.source_timestamp_ns;
+      state_.have_joints = true;
+    } else if (why_ != last_why_) {
+      events_.push_back("ignoring joint state: " + why_);
+      last_why_ = why_;
+    }
+  }
+}
+
+void DdsRobot::take_gripper_states() {
+  while (gripper_reader_->try_take(gripper_in_, &info_)) {
+    state_.gripper_position = gripper_in_.position;
+    state_.gripper_moving = gripper_in_.moving;
+    state_.gripper_ns = info_.source_timestamp_ns;
+    state_.have_gripper = true;
+  }
+}
+
+bool DdsRobot::read(int64_t /*now_ns*/, ArmState& state) {
+  if (!limb_) throw Error("dds arm: read before configure");
+  take_joint_states();
+  take_gripper_states();
+  state = state_;
+  return true;
+}
+
+void DdsRobot::write(const ArmCommand& command, int64_t now_ns) {
+  if (!active_) throw Error("dds arm: write while not active");
+  check_command(command, name());
+  if (command.send_joints) {
+    for (int j = 0; j < kin::kArmDof; ++j) joint_command_.command[static_cast<size_t>(j)] = command.q[j];
+    joint_writer_->write(joint_command_, now_ns);
+  }
+  if (command.send_gripper) {
+    gripper_command_.header.stamp = msg::Time::from_ns(now_ns);
+    gripper_command_.position = command.gripper_position;
+    gripper_command_.force = command.gripper_force;
+    gripper_command_.command_id = command.gripper_command_id;
+    gripper_writer_->write(gripper_command_, now_ns);
+  }
+}
+
+void DdsRobot::deactivate() { active_ = false; }
+
+std::vector<std::string> DdsRobot::drain_events() {
+  std::vector<std::string> out;
+  out.swap(events_);
+  return out;
+}
+
+uint32_t DdsRobot::matched_readers() const { return joint_writer_ ? joint_writer_->matched_readers() : 0; }
+
+}  // namespace grconv::robot

@@ -1,0 +1,15 @@
+# The host controller: grasps over DDS → pick-and-place on an arm behind grconv::robot's interface. Its parts
+# (make_robot, the choice of arm; the control loop's grasp input; the trajectory plot) are the library
+# grconv::controller, which the tests link; main.cpp is the program: set-up, the loop, the summary.
+# Headers: "grconv-controller/<file>.hpp".
+file(GLOB controller_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM controller_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(grconv_controller STATIC ${controller_sources})
+add_library(grconv::controller ALIAS grconv_controller)
+target_include_directories(grconv_controller PUBLIC ${PROJECT_SOURCE_DIR}/firmware-host)
+# One arm per transport: a new one is a link here and a line in make_robot.cpp.
+target_link_libraries(grconv_controller PUBLIC grconv::dds grconv::can grconv::robot grconv::calib grconv::model
+  ${OpenCV_LIBS})
+grconv_warnings(grconv_controller)
+grconv_program(grconv-controller SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
+  LIBS grconv::controller CLI11::CLI11 nlohmann_json::nlohmann_json)

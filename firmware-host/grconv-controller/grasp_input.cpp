@@ -1,0 +1,25 @@
+#include "grconv-controller/grasp_input.hpp"
+
+#include <utility>
+
+#include "drivers/dds/camera_grasps.hpp"
+#include "drivers/dds/topics.hpp"
+
+namespace grconv::controller {
+
+GraspInput::GraspInput(const dds::Participant& participant)
+    : reader_(participant, topics::kGrasps, topics::kGraspsQos) {
+  grasps_.reserve(64);
+}
+
+void GraspInput::poll() {
+  while (reader_.try_take(in_, &info_)) {
+    if (!order_.take(in_.header.stamp.to_ns())) continue;
+    std::swap(newest_, in_);
+    sent_ns_ = info_.source_timestamp_ns;
+    ++arrays_;
+    msg::to_camera_grasps(newest_, grasps_);
+  }
+}
+
+}  // namespace grconv::controller
