@@ -57,6 +57,6 @@ set_target_properties(grconv_ros1 PROPERTIES CXX_STANDARD 17)
 target_include_directories(grconv_ros1 PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # roscpp's and the generated headers are not ours to keep warning-free.
 target_include_directories(grconv_ros1 SYSTEM PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
-target_link_libraries(grconv_ros1 PUBLIC grconv::calib PkgConfig::ROS1 Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(grconv_ros1 PUBLIC grconv::robot grconv::calib PkgConfig::ROS1 Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(grconv_ros1 PUBLIC GRCONV_WITH_ROS1=1)
 grconv_warnings(grconv_ros1)

@@ -250,17 +250,15 @@ bool Ros1Baxter::read(int64_t now_ns, robot::ArmState& state) {
 
 void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
   if (!active_) throw Error("ros1: write() while not active");
+  robot::check_command(command, "ros1");
   if (command.send_joints) {
     for (int i = 0; i < kin::kArmDof; ++i) {
       const double v = command.q[i];
-      if (!std::isfinite(v)) throw Error("ros1: non-finite set-point for " + impl_->names[static_cast<size_t>(i)]);
       if (v < lower_[i] - 1e-9 || v > upper_[i] + 1e-9)
         throw Error("ros1: set-point " + std::to_string(v) + " rad for " + impl_->names[static_cast<size_t>(i)] +
                     " is outside its limits");
     }
   }
-  if (command.send_gripper && !std::isfinite(command.gripper_position))
-    throw Error("ros1: non-finite gripper position");
   Impl& m = *impl_;
   std::lock_guard lock(m.mutex);
   if (m.faulted) throw Error("ros1: " + m.fault);
@@ -271,7 +269,7 @@ void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
   // The gripper gets one `go` per new goal, not one per period.
   if (command.send_gripper && (!m.gripper_queued_once || command.gripper_command_id != m.gripper_command_id ||
                                command.gripper_position != m.gripper_position)) {
-    m.gripper_position = std::clamp(command.gripper_position, 0.0, 100.0);
+    m.gripper_position = command.gripper_position;
     m.gripper_command_id = command.gripper_command_id;
     m.gripper_pending = m.gripper_queued_once = true;
   }

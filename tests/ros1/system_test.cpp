@@ -237,7 +237,7 @@ TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
   const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
   ASSERT_GT(rec.size(), 10u);
   EXPECT_FALSE(rec.back().enabled);
-  EXPECT_NE(controller->err().find("the robot stopped, stopping"), std::string::npos) << controller->err();
+  EXPECT_NE(controller->err().find("joint sink fault, stopping: the robot is e-stopped"), std::string::npos) << controller->err();
 }
 
 TEST_F(Ros1System, JointStatesThatStopMakeTheArmHold) {
