@@ -1,9 +1,10 @@
 # One GoogleTest binary per sub-folder (tests/<area>/*.cpp -> test_<area>).
 include(GoogleTest)
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-set(libs grconv::tools grconv::calib GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+set(libs grconv::tools grconv::calib grconv::robot grconv::camera grconv::can GTest::gtest_main GTest::gmock
+  nlohmann_json::nlohmann_json)
 if(GRCONV_WITH_DDS)
-  list(APPEND libs grconv::drivers)
+  list(APPEND libs grconv::dds grconv::edge_node grconv::controller)
 endif()
 if(GRCONV_WITH_TRAINING)
   list(APPEND libs grconv::train)
@@ -14,11 +15,18 @@ foreach(dir IN LISTS test_dirs)
   endif()
   get_filename_component(area ${dir} NAME)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
-  if(area STREQUAL "common" OR NOT sources OR (NOT GRCONV_WITH_DDS AND EXISTS ${dir}/NEEDS_DDS))
+  if(area STREQUAL "common" OR NOT sources OR (NOT GRCONV_WITH_DDS AND EXISTS ${dir}/NEEDS_DDS)
+     OR (NOT TARGET grconv::ros1 AND EXISTS ${dir}/NEEDS_ROS1))
     continue()
   endif()
   add_executable(test_${area} ${sources})
   target_link_libraries(test_${area} PRIVATE ${libs})
+  if(EXISTS ${dir}/NEEDS_ROS1)
+    target_link_libraries(test_${area} PRIVATE grconv::ros1)
+    set_target_properties(test_${area} PROPERTIES CXX_STANDARD 17)  # roscpp's message headers (drivers/ros1)
+    target_compile_definitions(test_${area} PRIVATE GRCONV_ROS1_PYTHONPATH="${GRCONV_ROS1_PYTHONPATH}"
+      GRCONV_ROS1_MSG_DIR="${PROJECT_SOURCE_DIR}/drivers/ros1/msg")
+  endif()
   target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware-host)
   target_compile_definitions(test_${area} PRIVATE
     GRCONV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
