@@ -12,6 +12,8 @@
 
 #include "calib/calib_file.hpp"
 #include "drivers/can/canopen.hpp"
+#include "drivers/robot/limb_joints.hpp"
+#include "fuzz/dds_wire.hpp"
 #include "import/torch_writer.hpp"
 #include "model/format/model_file.hpp"
 #include "model/io/npy.hpp"
@@ -190,6 +192,79 @@ void dds_seeds() {
   put("dds_samples", "ones.bin", std::vector<uint8_t>(256, 0xff));
 }
 
+// fuzz_dds_wire input: a type byte (its switch order), then the payload Cyclone serialised for our writer.
+template <class Msg>
+void wire_seed(fuzz::WireTypes& types, uint8_t type, const std::string& name, const Msg& m) {
+  std::vector<uint8_t> b = types.get<Msg>().serialize(m);
+  b.insert(b.begin(), type);
+  put("dds_wire", name + ".bin", b);
+}
+
+void dds_wire_seeds() {
+  fuzz::WireTypes types;
+  msg::GraspArray a;
+  a.header = {{1700000000, 5}, "camera_color_optical_frame"};
+  a.frame_number = 7;
+  a.camera_id = "camera0";
+  a.source_frame = "pcd0190";
+  a.image_width = 640;
+  a.image_height = 480;
+  a.roi_x = 208;
+  a.roi_y = 128;
+  a.roi_width = a.roi_height = 224;
+  a.latency = {1, 2, 9, 0.5f, 0.1f, 13};
+  a.grasps = {{320, 240, 0.3f, 60, 30, 0.9f, 0.01f, -0.02f, 0.7f, 0.08f, true},
+              {100, 50, -1.2f, 40, 20, 0.4f, NAN, NAN, NAN, NAN, false}};
+  wire_seed(types, 0, "grasps_two", a);
+  a.grasps.assign(msg::kMaxGrasps, a.grasps[0]);
+  a.camera_id.assign(grconv_msgs_msg_GraspArray_Constants_MAX_CAMERA_ID, 'c');
+  wire_seed(types, 0, "grasps_at_bounds", a);
+  a.grasps.assign(1, {NAN, 1, 9, 1, 1, NAN, 0, 0, -1, 0, true});  // what valid() refuses
+  wire_seed(types, 0, "grasps_nan", a);
+
+  msg::EdgeStatus st;
+  st.camera_id = "camera0";
+  st.source = "replay:/data/cornell";
+  st.state = "running";
+  st.model_hash = "0123abcd";
+  st.model = "int8 avx512vnni x2";
+  st.isa = "avx512vnni";
+  st.threads = 2;
+  st.camera_rate_hz = st.publish_rate_hz = 10;
+  st.uptime_s = 12.5;
+  wire_seed(types, 1, "status", st);
+
+  msg::JointCommand jc;
+  jc.names = robot::limb_joint_names(kin::Limb::left);
+  jc.command.assign(jc.names.size(), 0.25);
+  wire_seed(types, 2, "joint_command", jc);
+  jc.command[3] = NAN;
+  wire_seed(types, 2, "joint_command_nan", jc);
+
+  msg::JointState js;
+  js.header.stamp = {1700000000, 6};
+  for (kin::Limb l : {kin::Limb::left, kin::Limb::right})
+    for (const std::string& n : robot::limb_joint_names(l)) js.name.push_back(n);
+  js.name.push_back("head_pan");
+  js.position.assign(js.name.size(), 0.1);
+  js.velocity.assign(js.name.size(), 0.0);
+  wire_seed(types, 3, "joint_state", js);
+
+  msg::GripperCommand gc;
+  gc.gripper = "left_gripper";
+  gc.position = 40;
+  gc.command_id = 3;
+  wire_seed(types, 4, "gripper_command", gc);
+
+  msg::GripperState gs;
+  gs.gripper = "left_gripper";
+  gs.enabled = gs.calibrated = gs.ready = true;
+  gs.position = 100;
+  wire_seed(types, 5, "gripper_state", gs);
+  gs.position = NAN;
+  wire_seed(types, 5, "gripper_state_nan", gs);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -206,6 +281,7 @@ int main(int argc, char** argv) {
     calib_seeds();
     can_seeds(GRCONV_SOURCE_DIR);
     dds_seeds();
+    dds_wire_seeds();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_fuzz_corpus: %s\n", e.what());
     return 1;

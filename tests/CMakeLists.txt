@@ -33,3 +33,10 @@ foreach(dir IN LISTS test_dirs)
   endforeach()
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# test_edge's peer without our IDL bounds (tests/edge/dds_bounds_test.cpp).
+if(TARGET test_edge)
+  idlc_generate(TARGET test_edge_peer_msgs FILES ${CMAKE_CURRENT_SOURCE_DIR}/edge/idl/unbounded_peer.idl
+    WARNINGS no-implicit-extensibility)
+  target_link_libraries(test_edge PRIVATE test_edge_peer_msgs)
+endif()

@@ -16,6 +16,10 @@ int32_t check(int32_t rc, const std::string& what) {
   return rc;
 }
 
+void throw_dds_error(int32_t rc, const char* call, const std::string& topic) {
+  throw Error(std::string(call) + "(" + topic + "): " + dds_strretcode(rc));
+}
+
 std::string ensure_dds_config() {
   if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) return uri;
   const std::string uri = "file://" + loopback_dds_config();
@@ -103,10 +107,10 @@ RawWriter::RawWriter(const Participant& participant, const dds_topic_descriptor_
   writer_ = Entity(w);
 }
 
-void RawWriter::write(const void* sample) { check(dds_write(writer_.get(), sample), "dds_write(" + topic_name_ + ")"); }
+void RawWriter::write(const void* sample) { check(dds_write(writer_.get(), sample), "dds_write", topic_name_); }
 
 void RawWriter::write(const void* sample, int64_t source_timestamp_ns) {
-  check(dds_write_ts(writer_.get(), sample, source_timestamp_ns), "dds_write_ts(" + topic_name_ + ")");
+  check(dds_write_ts(writer_.get(), sample, source_timestamp_ns), "dds_write_ts", topic_name_);
 }
 
 uint32_t RawWriter::matched_readers() const {
@@ -143,7 +147,7 @@ RawReader::RawReader(const Participant& participant, const dds_topic_descriptor_
 }
 
 bool RawReader::wait(std::chrono::nanoseconds timeout) {
-  const int32_t n = check(dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count()), "dds_waitset_wait(" + topic_name_ + ")");
+  const int32_t n = check(dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count()), "dds_waitset_wait", topic_name_);
   return n > 0;
 }
 

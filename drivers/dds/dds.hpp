@@ -15,6 +15,13 @@ namespace grconv::dds {
 // rc < 0 → grconv::Error("<what>: <dds_strretcode(rc)>"); otherwise returns rc.
 int32_t check(int32_t rc, const std::string& what);
 
+// The same for hot paths: "<call>(<topic>)" is only built when rc < 0, so a successful call allocates nothing.
+[[noreturn]] void throw_dds_error(int32_t rc, const char* call, const std::string& topic);
+inline int32_t check(int32_t rc, const char* call, const std::string& topic) {
+  if (rc < 0) throw_dds_error(rc, call, topic);
+  return rc;
+}
+
 // Sets CYCLONEDDS_URI to the bundled loopback configuration (drivers/dds/loopback.xml) unless the user
 // already set it, and returns the value in effect. Participant calls it, so no program of ours ever
 // starts Cyclone with its default (multicast on every interface) configuration.
@@ -106,12 +113,13 @@ class RawReader {
   bool wait(std::chrono::nanoseconds timeout);
   // Takes one sample into a loan; the callback sees it while the loan is held. Returns false when no
   // sample was available. Invalid samples (dispose / no-writers notifications) are consumed and skipped.
+  // Allocates nothing itself (the control loop takes every period); Cyclone reuses the reader's loan.
   template <class F>
   bool take_one(F&& on_sample) {
     void* buffer[1] = {nullptr};
     dds_sample_info_t info[1];
     for (;;) {
-      const int32_t n = check(dds_take(reader_.get(), buffer, info, 1, 1), "dds_take(" + topic_name_ + ")");
+      const int32_t n = check(dds_take(reader_.get(), buffer, info, 1, 1), "dds_take", topic_name_);
       if (n == 0) return false;
       const bool valid = info[0].valid_data;
       if (valid) {
@@ -124,7 +132,7 @@ class RawReader {
         on_sample(buffer[0], si);
         return true;
       }
-      check(dds_return_loan(reader_.get(), buffer, n), "dds_return_loan(" + topic_name_ + ")");
+      check(dds_return_loan(reader_.get(), buffer, n), "dds_return_loan", topic_name_);
       buffer[0] = nullptr;
     }
   }

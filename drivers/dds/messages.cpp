@@ -1,27 +1,65 @@
 #include "drivers/dds/messages.hpp"
 
 #include <cstring>
+#include <type_traits>
+
+#include "model/core/error.hpp"
 
 namespace grconv::msg {
 namespace {
 
-// C views borrow the C++ storage: Cyclone only reads a sample while writing it.
-char* borrow(const std::string& s) { return const_cast<char*>(s.c_str()); }
+// C views borrow the C++ number buffers (Cyclone only reads a sample while writing it); strings are copied
+// into the structs' bounded char arrays. Longer data than the IDL allows is refused here, with the field's
+// name, rather than by dds_write's bare "bad parameter".
+[[noreturn]] void too_long(const char* field, size_t size, size_t bound, const char* unit) {
+  throw Error(std::string(field) + ": " + std::to_string(size) + " " + unit + ", more than its bound of " +
+              std::to_string(bound) + " (drivers/dds/idl)");
+}
+
+void check_string(const std::string& s, size_t bound, const char* field) {
+  if (s.size() > bound) too_long(field, s.size(), bound, "bytes");
+  if (std::memchr(s.data(), '\0', s.size()))
+    throw Error(std::string(field) + ": contains a NUL byte (a DDS string ends at its first NUL)");
+}
+
+template <size_t N>
+void copy_bounded(char (&dst)[N], const std::string& s, const char* field) {
+  check_string(s, N - 1, field);
+  std::memcpy(dst, s.data(), s.size());
+  dst[s.size()] = '\0';
+}
 
 template <class Seq, class T>
-void borrow(Seq& seq, const std::vector<T>& v) {
+void borrow(Seq& seq, const std::vector<T>& v, size_t bound, const char* field) {
+  if (v.size() > bound) too_long(field, v.size(), bound, "elements");
   seq._maximum = seq._length = static_cast<uint32_t>(v.size());
   seq._buffer = const_cast<T*>(v.data());
   seq._release = false;
 }
 
-void borrow_strings(dds_sequence_string& seq, const std::vector<std::string>& v, std::vector<char*>& scratch) {
-  scratch.resize(v.size());
-  for (size_t i = 0; i < v.size(); ++i) scratch[i] = borrow(v[i]);
-  borrow(seq, scratch);
+// A sequence of string<kMaxJointName>: its C elements are char[kMaxJointName + 1], packed in `scratch`.
+template <class Seq>
+void copy_names(Seq& seq, const std::vector<std::string>& v, std::vector<char>& scratch, size_t bound,
+                const char* field) {
+  using Slot = std::remove_pointer_t<decltype(seq._buffer)>;
+  static_assert(sizeof(Slot) == kMaxJointName + 1);
+  if (v.size() > bound) too_long(field, v.size(), bound, "names");
+  scratch.resize(v.size() * sizeof(Slot));
+  for (size_t i = 0; i < v.size(); ++i) {
+    check_string(v[i], kMaxJointName, field);
+    char* slot = scratch.data() + i * sizeof(Slot);
+    std::memcpy(slot, v[i].data(), v[i].size());
+    slot[v[i].size()] = '\0';
+  }
+  seq._maximum = seq._length = static_cast<uint32_t>(v.size());
+  seq._buffer = reinterpret_cast<Slot*>(scratch.data());
+  seq._release = false;
 }
 
-void assign(std::string& out, const char* s) { out.assign(s ? s : ""); }
+template <size_t N>
+void assign(std::string& out, const char (&s)[N]) {
+  out.assign(s, strnlen(s, N));
+}
 
 template <class Seq, class T>
 void copy_sequence(const Seq& seq, std::vector<T>& out) {
@@ -29,15 +67,16 @@ void copy_sequence(const Seq& seq, std::vector<T>& out) {
   if (seq._length) std::memcpy(out.data(), seq._buffer, seq._length * sizeof(T));
 }
 
-void copy_strings(const dds_sequence_string& seq, std::vector<std::string>& out) {
+template <class Seq>
+void copy_names(const Seq& seq, std::vector<std::string>& out) {
   out.resize(seq._length);
   for (uint32_t i = 0; i < seq._length; ++i) assign(out[i], seq._buffer[i]);
 }
 
-void encode_header(const Header& h, std_msgs_msg_dds__Header_& c) {
+void encode_header(const Header& h, std_msgs_msg_dds__Header_& c, const char* field) {
   c.stamp.sec = h.stamp.sec;
   c.stamp.nanosec = h.stamp.nanosec;
-  c.frame_id = borrow(h.frame_id);
+  copy_bounded(c.frame_id, h.frame_id, field);
 }
 
 void decode_header(const std_msgs_msg_dds__Header_& c, Header& h) {
@@ -72,10 +111,10 @@ Time Time::from_ns(int64_t ns) {
 }
 
 void Traits<GraspArray>::encode(const GraspArray& m, CType& c, Scratch& s) {
-  encode_header(m.header, c.header);
+  encode_header(m.header, c.header, "GraspArray.header.frame_id");
   c.frame_number = m.frame_number;
-  c.camera_id = borrow(m.camera_id);
-  c.source_frame = borrow(m.source_frame);
+  copy_bounded(c.camera_id, m.camera_id, "GraspArray.camera_id");
+  copy_bounded(c.source_frame, m.source_frame, "GraspArray.source_frame");
   c.image_width = m.image_width;
   c.image_height = m.image_height;
   c.roi_x = m.roi_x;
@@ -83,12 +122,13 @@ void Traits<GraspArray>::encode(const GraspArray& m, CType& c, Scratch& s) {
   c.roi_width = m.roi_width;
   c.roi_height = m.roi_height;
   encode_latency(m.latency, c.latency);
+  if (m.grasps.size() > kMaxGrasps) too_long("GraspArray.grasps", m.grasps.size(), kMaxGrasps, "grasps");
   s.grasps.resize(m.grasps.size());
   for (size_t i = 0; i < m.grasps.size(); ++i) {
     const Grasp& g = m.grasps[i];
     s.grasps[i] = {g.u, g.v, g.angle, g.width_px, g.jaw_px, g.quality, g.x, g.y, g.z, g.width_m, g.depth_valid};
   }
-  borrow(c.grasps, s.grasps);
+  borrow(c.grasps, s.grasps, kMaxGrasps, "GraspArray.grasps");
 }
 
 void Traits<GraspArray>::decode(const CType& c, GraspArray& m) {
@@ -111,14 +151,14 @@ void Traits<GraspArray>::decode(const CType& c, GraspArray& m) {
 }
 
 void Traits<EdgeStatus>::encode(const EdgeStatus& m, CType& c, Scratch&) {
-  encode_header(m.header, c.header);
-  c.camera_id = borrow(m.camera_id);
-  c.source = borrow(m.source);
-  c.state = borrow(m.state);
-  c.message = borrow(m.message);
-  c.model_hash = borrow(m.model_hash);
-  c.model = borrow(m.model);
-  c.isa = borrow(m.isa);
+  encode_header(m.header, c.header, "EdgeStatus.header.frame_id");
+  copy_bounded(c.camera_id, m.camera_id, "EdgeStatus.camera_id");
+  copy_bounded(c.source, m.source, "EdgeStatus.source");
+  copy_bounded(c.state, m.state, "EdgeStatus.state");
+  copy_bounded(c.message, m.message, "EdgeStatus.message");
+  copy_bounded(c.model_hash, m.model_hash, "EdgeStatus.model_hash");
+  copy_bounded(c.model, m.model, "EdgeStatus.model");
+  copy_bounded(c.isa, m.isa, "EdgeStatus.isa");
   c.threads = m.threads;
   c.camera_rate_hz = m.camera_rate_hz;
   c.publish_rate_hz = m.publish_rate_hz;
@@ -162,35 +202,35 @@ void Traits<EdgeStatus>::decode(const CType& c, EdgeStatus& m) {
 
 void Traits<JointCommand>::encode(const JointCommand& m, CType& c, Scratch& s) {
   c.mode = m.mode;
-  borrow(c.command, m.command);
-  borrow_strings(c.names, m.names, s.names);
+  borrow(c.command, m.command, kMaxCommandJoints, "JointCommand.command");
+  copy_names(c.names, m.names, s.names, kMaxCommandJoints, "JointCommand.names");
 }
 
 void Traits<JointCommand>::decode(const CType& c, JointCommand& m) {
   m.mode = c.mode;
   copy_sequence(c.command, m.command);
-  copy_strings(c.names, m.names);
+  copy_names(c.names, m.names);
 }
 
 void Traits<JointState>::encode(const JointState& m, CType& c, Scratch& s) {
-  encode_header(m.header, c.header);
-  borrow_strings(c.name, m.name, s.names);
-  borrow(c.position, m.position);
-  borrow(c.velocity, m.velocity);
-  borrow(c.effort, m.effort);
+  encode_header(m.header, c.header, "JointState.header.frame_id");
+  copy_names(c.name, m.name, s.names, kMaxStateJoints, "JointState.name");
+  borrow(c.position, m.position, kMaxStateJoints, "JointState.position");
+  borrow(c.velocity, m.velocity, kMaxStateJoints, "JointState.velocity");
+  borrow(c.effort, m.effort, kMaxStateJoints, "JointState.effort");
 }
 
 void Traits<JointState>::decode(const CType& c, JointState& m) {
   decode_header(c.header, m.header);
-  copy_strings(c.name, m.name);
+  copy_names(c.name, m.name);
   copy_sequence(c.position, m.position);
   copy_sequence(c.velocity, m.velocity);
   copy_sequence(c.effort, m.effort);
 }
 
 void Traits<GripperCommand>::encode(const GripperCommand& m, CType& c, Scratch&) {
-  encode_header(m.header, c.header);
-  c.gripper = borrow(m.gripper);
+  encode_header(m.header, c.header, "GripperCommand.header.frame_id");
+  copy_bounded(c.gripper, m.gripper, "GripperCommand.gripper");
   c.command = m.command;
   c.position = m.position;
   c.force = m.force;
@@ -207,8 +247,8 @@ void Traits<GripperCommand>::decode(const CType& c, GripperCommand& m) {
 }
 
 void Traits<GripperState>::encode(const GripperState& m, CType& c, Scratch&) {
-  encode_header(m.header, c.header);
-  c.gripper = borrow(m.gripper);
+  encode_header(m.header, c.header, "GripperState.header.frame_id");
+  copy_bounded(c.gripper, m.gripper, "GripperState.gripper");
   c.enabled = m.enabled;
   c.calibrated = m.calibrated;
   c.ready = m.ready;

@@ -1,9 +1,11 @@
 #pragma once
 // C++ value types for every message in drivers/dds/idl, and typed writers/readers that convert to and
-// from the idlc-generated C structs. Writing borrows the C++ buffers (no copy; the scratch arrays are
-// reused, so a steady stream of same-sized messages allocates nothing); reading decodes into the
-// caller's message, reusing its capacity.
+// from the idlc-generated C structs. Writing borrows the C++ number buffers and copies strings into the
+// structs' bounded char arrays (the scratch arrays are reused, so a steady stream of same-sized messages
+// allocates nothing); a string or sequence longer than its IDL bound (kMax* below) is refused with a
+// grconv::Error naming the field. Reading decodes into the caller's message, reusing its capacity.
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,6 +15,17 @@
 #include "grconv_robot.h"
 
 namespace grconv::msg {
+
+// The IDL's bounds (drivers/dds/idl, docs/edge.md "Bounds"): strings in bytes without the NUL.
+inline constexpr size_t kMaxFrameId = std_msgs_msg_Header_Constants_MAX_FRAME_ID;
+inline constexpr size_t kMaxGrasps = grconv_msgs_msg_GraspArray_Constants_MAX_GRASPS;
+inline constexpr size_t kMaxCommandJoints = grconv_msgs_msg_JointCommand_Constants_MAX_JOINTS;
+inline constexpr size_t kMaxStateJoints = grconv_msgs_msg_JointState_Constants_MAX_JOINTS;
+inline constexpr size_t kMaxJointName = grconv_msgs_msg_JointState_Constants_MAX_JOINT_NAME;
+inline constexpr size_t kMaxGripperName = grconv_msgs_msg_GripperCommand_Constants_MAX_GRIPPER_NAME;
+inline constexpr size_t kMaxStatusMessage = grconv_msgs_msg_EdgeStatus_Constants_MAX_MESSAGE;
+static_assert(grconv_msgs_msg_JointCommand_Constants_MAX_JOINT_NAME == kMaxJointName,
+              "JointCommand and JointState share the joint-name scratch");
 
 struct Time {
   int32_t sec = 0;
@@ -117,7 +130,7 @@ struct GraspArrayScratch {
   std::vector<grconv_msgs_msg_dds__Grasp_> grasps;
 };
 struct NamesScratch {
-  std::vector<char*> names;
+  std::vector<char> names;  // one (kMaxJointName + 1)-byte slot per name: the C sequence's element type
 };
 
 GRCONV_DDS_TRAITS(GraspArray, grconv_msgs_msg_dds__GraspArray_, GraspArrayScratch);

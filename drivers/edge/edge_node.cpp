@@ -1,5 +1,6 @@
 #include "drivers/edge/edge_node.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <thread>
@@ -170,6 +171,12 @@ void EdgeNode::publish_status(const char* state, double elapsed_s) {
     m.message = !error_.empty() ? error_ : last_message_;
   }
   if (m.message.empty()) m.message = source_->last_problem();
+  // Free text: cut to the IDL's bound rather than refuse the status sample (the writer refuses longer strings).
+  if (m.message.size() > msg::kMaxStatusMessage) {
+    m.message.resize(msg::kMaxStatusMessage - 3);
+    m.message += "...";
+  }
+  std::replace(m.message.begin(), m.message.end(), '\0', ' ');
   m.model_hash = model_hash_;
   m.model = network_->description();
   m.isa = isa_;

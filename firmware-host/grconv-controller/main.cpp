@@ -19,6 +19,7 @@
 #include "calib/task/pick_place.hpp"
 #include "drivers/can/can_joint_sink.hpp"
 #include "drivers/dds/messages.hpp"
+#include "drivers/dds/received.hpp"
 #include "drivers/dds/sample_order.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/dds_joint_sink.hpp"
@@ -97,7 +98,7 @@ int run(const Options& o) {
 
   msg::GraspArray grasps_msg, grasps_in;
   msg::JointState joints_in;
-  msg::GripperState gripper_in;
+  msg::GripperState gripper_in, gripper_state_in;  // the last valid state; the one being taken
   dds::SampleInfo info;
   std::vector<task::CameraGrasp> grasps;
   grasps.reserve(64);
@@ -107,6 +108,12 @@ int run(const Options& o) {
   dds::NewerOnly grasp_order, joint_order;  // duplicates and samples older than the newest used are ignored
   kin::JointVector q = kin::JointVector::Zero();
   std::string why, last_why;
+  // Samples from other processes are checked field by field before use (drivers/dds/received.hpp); each
+  // new reason for a refusal is logged once.
+  const auto refused = [&](const char* what) {
+    if (why != last_why) std::fprintf(stderr, "[controller] ignoring %s: %s\n", what, why.c_str());
+    last_why = why;
+  };
   msg::GripperCommand gripper_cmd;
   gripper_cmd.gripper = limb + "_gripper";
 
@@ -128,6 +135,10 @@ int run(const Options& o) {
     }
     // Newest of each (keep-last 1 queues; drain in case more arrived).
     while (grasp_reader.try_take(grasps_in, &info)) {
+      if (!msg::valid(grasps_in, &why)) {
+        refused("grasp array");
+        continue;
+      }
       if (!grasp_order.take(grasps_in.header.stamp.to_ns())) continue;
       std::swap(grasps_msg, grasps_in);
       grasps_ns = info.source_timestamp_ns;
@@ -146,6 +157,10 @@ int run(const Options& o) {
       }
     }
     while (joint_reader.try_take(joints_in, &info)) {
+      if (!msg::valid(joints_in, &why)) {
+        refused("joint state");
+        continue;
+      }
       if (!joint_order.newer(joints_in.header.stamp.to_ns())) {
         joint_order.count_ignored();
         continue;
@@ -154,12 +169,16 @@ int run(const Options& o) {
         joint_order.accept(joints_in.header.stamp.to_ns());
         joints_ns = info.source_timestamp_ns;
         have_joints = true;
-      } else if (why != last_why) {
-        std::fprintf(stderr, "[controller] ignoring joint state: %s\n", why.c_str());
-        last_why = why;
+      } else {
+        refused("joint state");
       }
     }
-    while (gripper_reader.try_take(gripper_in, &info)) {
+    while (gripper_reader.try_take(gripper_state_in, &info)) {
+      if (!msg::valid(gripper_state_in, &why)) {
+        refused("gripper state");
+        continue;
+      }
+      std::swap(gripper_in, gripper_state_in);
       gripper_ns = info.source_timestamp_ns;
       have_gripper = true;
     }

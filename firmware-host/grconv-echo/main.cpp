@@ -1,6 +1,8 @@
 // grconv-echo TOPIC: prints the samples of one of our DDS topics as JSON lines on stdout (like
 // `ros2 topic echo`). Exits after --count samples, or when --timeout seconds pass (an error when fewer than
-// --count arrived), or on SIGINT/SIGTERM.
+// --count arrived), or on SIGINT/SIGTERM. Whatever a peer sends prints as one valid JSON line: NaN as null,
+// bytes that are not UTF-8 as U+FFFD, and a sample that a receiver would refuse (drivers/dds/received.hpp)
+// carries the reason in "_invalid".
 #include <signal.h>
 
 #include <atomic>
@@ -12,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "drivers/dds/json.hpp"
+#include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/core/error.hpp"
 
@@ -42,11 +45,12 @@ int echo(const grconv::dds::Participant& participant, const grconv::topics::Topi
     const auto slice = std::min<std::chrono::steady_clock::duration>(deadline - now, std::chrono::milliseconds(100));
     if (!reader.take(m, slice, &info)) continue;
     nlohmann::json j = m;
+    if (std::string why; !grconv::msg::valid(m, &why)) j["_invalid"] = why;
     if (args.info) {
       j["_source_timestamp_ns"] = info.source_timestamp_ns;
       j["_reception_ns"] = info.reception_ns;
     }
-    std::fputs((j.dump() + "\n").c_str(), stdout);
+    std::fputs((j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n").c_str(), stdout);
     std::fflush(stdout);
     ++received;
   }

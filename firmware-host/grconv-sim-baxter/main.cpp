@@ -15,6 +15,7 @@
 #include "calib/kinematics/forward.hpp"
 #include "calib/kinematics/joint_dynamics.hpp"
 #include "drivers/dds/messages.hpp"
+#include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/limb_joints.hpp"
 #include "model/core/error.hpp"
@@ -49,8 +50,8 @@ struct SimLimb {
   uint32_t applied_command_id = 0;
   std::vector<std::string> command_names;  // the last command's names, resolved into command_index
   std::vector<int> command_index;
-  uint64_t commands = 0, rejected = 0;
-  std::string last_rejection;
+  uint64_t commands = 0, rejected = 0, gripper_rejected = 0;
+  std::string refusal, last_rejection, last_gripper_rejection;
 
   SimLimb(const dds::Participant& p, kin::Limb l, const Options& o)
       : limb(l),
@@ -77,15 +78,24 @@ struct SimLimb {
     last_rejection = why;
   }
 
-  // Applies the newest valid command; a command naming a subset of the joints moves only those.
+  void reject_gripper(const std::string& why) {
+    ++gripper_rejected;
+    if (why != last_gripper_rejection)
+      std::fprintf(stderr, "[sim-baxter] %s: rejected gripper command: %s\n",
+                   std::string(kin::limb_name(limb)).c_str(), why.c_str());
+    last_gripper_rejection = why;
+  }
+
+  // Applies the newest valid command; a command naming a subset of the joints moves only those. Every field
+  // is checked before use (drivers/dds/received.hpp), then the joint names against this limb's.
   void take_commands() {
     while (command_reader->try_take(command)) {
-      if (command.mode != msg::JointCommand::position) {
-        reject("mode " + std::to_string(command.mode) + " (only position mode is simulated)");
+      if (!msg::valid(command, &refusal)) {
+        reject(refusal);
         continue;
       }
-      if (command.names.size() != command.command.size()) {
-        reject("names and commands differ in length");
+      if (command.mode != msg::JointCommand::position) {
+        reject("mode " + std::to_string(command.mode) + " (only position mode is simulated)");
         continue;
       }
       if (command.names != command_names) {  // resolve once per name list, not per sample
@@ -103,9 +113,6 @@ struct SimLimb {
         if (command_index[k] < 0) {
           reject("unknown joint '" + command.names[k] + "'");
           ok = false;
-        } else if (!std::isfinite(command.command[k])) {
-          reject("non-finite command for " + command.names[k]);
-          ok = false;
         } else {
           target[command_index[k]] = command.command[k];
         }
@@ -115,12 +122,19 @@ struct SimLimb {
       ++commands;
     }
     while (gripper_reader->try_take(gripper_command)) {
-      if (!std::isfinite(gripper_command.position)) continue;
+      if (!msg::valid(gripper_command, &refusal)) {
+        reject_gripper(refusal);
+        continue;
+      }
+      if (gripper_command.gripper != gripper_state.gripper) {
+        reject_gripper("addressed to '" + gripper_command.gripper + "'");
+        continue;
+      }
       switch (gripper_command.command) {
         case msg::GripperCommand::go: gripper.command(gripper_command.position); break;
         case msg::GripperCommand::stop: gripper.command(gripper.position()); break;
         case msg::GripperCommand::calibrate: gripper_state.calibrated = true; break;
-        default: continue;
+        default: continue;  // valid() admits only the three commands
       }
       gripper_state.force = gripper_command.force;
       if (gripper_command.command_id != applied_command_id) {

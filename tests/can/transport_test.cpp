@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -200,6 +204,18 @@ std::string can_test_interface() {
   return env && *env ? env : "vcan0";
 }
 
+// The interface's MTU as the kernel reports it: CANFD_MTU when it carries CAN FD frames, CAN_MTU when not;
+// -1 when it cannot be asked.
+int interface_mtu(const std::string& name) {
+  const int s = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  if (s < 0) return -1;
+  ifreq ifr{};
+  name.copy(ifr.ifr_name, IFNAMSIZ - 1);
+  const int rc = ::ioctl(s, SIOCGIFMTU, &ifr);
+  ::close(s);
+  return rc == 0 ? ifr.ifr_mtu : -1;
+}
+
 TEST(SocketCan, NoKernelSupportIsATypedError) {
   if (socketcan_supported()) GTEST_SKIP() << "this kernel has SocketCAN: the EAFNOSUPPORT path cannot be reached";
   try {
@@ -231,7 +247,9 @@ class SocketCanLive : public ::testing::Test {
     try {
       probe_ = std::make_unique<SocketCanTransport>(can_test_interface());
     } catch (const CanError& e) {
-      GTEST_SKIP() << "no usable CAN interface " << can_test_interface() << ": " << e.what();
+      // Only a missing interface means "not here"; any other failure to open it is a failure.
+      if (e.kind() != CanErrorKind::no_such_interface) throw;
+      GTEST_SKIP() << "no CAN interface " << can_test_interface() << ": " << e.what();
     }
   }
   std::unique_ptr<SocketCanTransport> probe_;
@@ -266,23 +284,22 @@ TEST_F(SocketCanLive, TwoSocketsExchangeFramesWithTimestampsAndFilters) {
 }
 
 TEST_F(SocketCanLive, CanFdWhenTheInterfaceHasIt) {
+  // Asked of the kernel first, so that any error below is a failure, not a skip.
+  const int mtu = interface_mtu(can_test_interface());
+  if (mtu == int(CAN_MTU)) GTEST_SKIP() << can_test_interface() << " has no CAN FD (MTU 16)";
+  ASSERT_EQ(mtu, int(CANFD_MTU)) << can_test_interface();
   SocketCanOptions opt;
   opt.fd_frames = true;
-  try {
-    SocketCanTransport a(can_test_interface(), opt);
-    SocketCanTransport b(can_test_interface(), opt);
-    ::canfd_frame f{};
-    f.can_id = 0x123;
-    f.len = 12;
-    f.flags = CANFD_BRS;
-    a.send_fd(f);
-    ::canfd_frame g{};
-    ASSERT_TRUE(b.receive_fd(g, 200ms));
-    EXPECT_EQ(g.len, 12);
-  } catch (const CanError& e) {
-    if (e.kind() == CanErrorKind::bad_argument) GTEST_SKIP() << e.what();  // MTU 16: no FD on this interface
-    throw;
-  }
+  SocketCanTransport a(can_test_interface(), opt);
+  SocketCanTransport b(can_test_interface(), opt);
+  ::canfd_frame f{};
+  f.can_id = 0x123;
+  f.len = 12;
+  f.flags = CANFD_BRS;
+  a.send_fd(f);
+  ::canfd_frame g{};
+  ASSERT_TRUE(b.receive_fd(g, 200ms));
+  EXPECT_EQ(g.len, 12);
 }
 
 }  // namespace

@@ -2,9 +2,15 @@
 // The allocation counter of a test binary whose global operator new is replaced by common/counting_new.hpp
 // (included in exactly one of its .cpp files); any file of that binary may read it.
 #include <atomic>
+#include <cstddef>
 
 namespace grconv::testing {
 // Every allocation from any thread since the start of the process.
 inline std::atomic<long> g_allocations{0};
 inline long allocation_count() { return g_allocations.load(); }
+// The largest single request since the last reset_largest_allocation(): proves a parser never asks for the
+// size a file merely claims.
+inline std::atomic<std::size_t> g_largest_allocation{0};
+inline std::size_t largest_allocation() { return g_largest_allocation.load(); }
+inline void reset_largest_allocation() { g_largest_allocation.store(0); }
 }  // namespace grconv::testing

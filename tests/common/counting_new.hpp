@@ -14,6 +14,9 @@
 namespace grconv::testing::counting_new_detail {
 inline void* allocate(std::size_t n, std::size_t align) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
+  for (std::size_t seen = g_largest_allocation.load(std::memory_order_relaxed);
+       n > seen && !g_largest_allocation.compare_exchange_weak(seen, n, std::memory_order_relaxed);) {
+  }
   if (align <= alignof(std::max_align_t)) return std::malloc(n ? n : 1);
   align = std::max(align, sizeof(void*));
   return std::aligned_alloc(align, (std::max<std::size_t>(n, 1) + align - 1) / align * align);

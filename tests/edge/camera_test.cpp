@@ -1,9 +1,15 @@
 // Frame sources: replay listing, pacing, looping, frame limits, intrinsics, crops, and corrupt frames
 // (unreadable image, wrong size, all-NaN depth) logged, counted and skipped.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <linux/videodev2.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -323,16 +329,29 @@ TEST(V4l2Source, MissingDeviceIsAClearError) {
   }
 }
 
+// VIDIOC_QUERYCAP: the node captures video (with streaming I/O, which V4l2Source needs).
+bool is_capture_device(const char* path) {
+  const int fd = ::open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    ADD_FAILURE() << path << " exists but cannot be opened: " << std::strerror(errno);
+    return false;
+  }
+  v4l2_capability cap{};
+  const bool queried = ::ioctl(fd, VIDIOC_QUERYCAP, &cap) == 0;
+  ::close(fd);
+  if (!queried) return false;  // not a V4L2 device at all
+  const uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+  return (caps & V4L2_CAP_VIDEO_CAPTURE) && (caps & V4L2_CAP_STREAMING);
+}
+
 TEST(V4l2Source, CapturesWhenADeviceExists) {
   if (!std::filesystem::exists("/dev/video0")) GTEST_SKIP() << "no /dev/video0 on this machine";
+  // A V4L2 node that is not a capture device (a metadata or output node) means no camera here; asked of the
+  // driver first, so that any error from the source below is a failure.
+  if (!is_capture_device("/dev/video0")) GTEST_SKIP() << "/dev/video0 is not a video capture device";
   auto o = quiet(30);
   o.max_frames = 2;
-  std::unique_ptr<camera::V4l2Source> source;
-  try {
-    source = std::make_unique<camera::V4l2Source>("/dev/video0", o);
-  } catch (const Error& e) {
-    GTEST_SKIP() << "/dev/video0 is not a usable capture device: " << e.what();
-  }
+  auto source = std::make_unique<camera::V4l2Source>("/dev/video0", o);
   camera::Frame f;
   ASSERT_TRUE(source->next(f));
   EXPECT_EQ(f.image.rgb.type(), CV_8UC3);

@@ -7,7 +7,9 @@
 
 #include "drivers/dds/json.hpp"
 #include "drivers/dds/messages.hpp"
+#include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
+#include "common/allocation_count.hpp"
 #include "edge_test_support.hpp"
 
 namespace grconv::testing {
@@ -209,16 +211,58 @@ TEST(DdsMessages, TakeTimesOutWithoutWriters) {
   EXPECT_EQ(r.matched_writers(), 0u);
 }
 
-TEST(DdsMessages, SteadyPublishingReusesBuffers) {
-  // Writing arrays of the same size again allocates no new scratch: the C view's buffer stays put.
-  using T = msg::Traits<msg::GraspArray>;
-  T::Scratch scratch;
-  T::CType c{};
-  const msg::GraspArray m = sample_grasps(1);
-  T::encode(m, c, scratch);
-  const auto* first = scratch.grasps.data();
-  for (int i = 0; i < 10; ++i) T::encode(m, c, scratch);
-  EXPECT_EQ(scratch.grasps.data(), first);
+TEST(DdsMessages, SteadyPublishingAndTakingAllocateNothing) {
+  // What the controller does every period (takes grasps, joint states and the gripper state, checks them, sends
+  // a gripper command) and the edge node every frame (writes grasps): no allocation once the buffers are sized,
+  // whether a take finds a sample or not.
+  dds_env();
+  dds::Participant p;
+  dds::Writer<msg::GraspArray> grasp_writer(p, topics::kGrasps, topics::kGraspsQos);
+  dds::Reader<msg::GraspArray> grasp_reader(p, topics::kGrasps, topics::kGraspsQos);
+  dds::Writer<msg::JointState> joint_writer(p, topics::kJointStates, topics::kStateQos);
+  dds::Reader<msg::JointState> joint_reader(p, topics::kJointStates, topics::kStateQos);
+  dds::Writer<msg::GripperState> gripper_writer(p, topics::kLeftGripperState, topics::kStateQos);
+  dds::Reader<msg::GripperState> gripper_reader(p, topics::kLeftGripperState, topics::kStateQos);
+  dds::Writer<msg::GripperCommand> command_writer(p, topics::kLeftGripperCommand, topics::kCommandQos);
+  ASSERT_TRUE(grasp_writer.wait_for_readers(1, 5000ms));
+  ASSERT_TRUE(joint_writer.wait_for_readers(1, 5000ms));
+  ASSERT_TRUE(gripper_writer.wait_for_readers(1, 5000ms));
+  const msg::GraspArray grasps = sample_grasps(1);
+  msg::JointState joints;
+  joints.name = {"left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2"};
+  joints.position.assign(joints.name.size(), 0.5);
+  msg::GripperState gripper;
+  gripper.gripper = "left_gripper";
+  gripper.position = 50;
+  msg::GripperCommand command;
+  command.gripper = "left_gripper";
+  msg::GraspArray grasps_in;
+  msg::JointState joints_in;
+  msg::GripperState gripper_in;
+  dds::SampleInfo info;
+  std::string why;
+  long takes = 0, empty_takes = 0;
+  const auto period = [&] {
+    grasp_writer.write(grasps);
+    joint_writer.write(joints);
+    gripper_writer.write(gripper);
+    // Local delivery: the samples are in the readers' caches when write returns.
+    takes += grasp_reader.try_take(grasps_in, &info) && msg::valid(grasps_in, &why);
+    takes += joint_reader.try_take(joints_in, &info) && msg::valid(joints_in, &why);
+    takes += gripper_reader.try_take(gripper_in, &info) && msg::valid(gripper_in, &why);
+    empty_takes += !grasp_reader.try_take(grasps_in, &info);
+    empty_takes += !joint_reader.try_take(joints_in, &info);
+    empty_takes += !gripper_reader.try_take(gripper_in, &info);
+    command_writer.write(command);
+  };
+  for (int warm = 0; warm < 3; ++warm) period();
+  ASSERT_EQ(takes, 9) << why;
+  const long before = allocation_count();
+  for (int i = 0; i < 200; ++i) period();
+  EXPECT_EQ(allocation_count() - before, 0) << "operator new calls in 200 periods";
+  EXPECT_EQ(takes, 9 + 600) << "every take found its sample, and every sample was valid";
+  EXPECT_EQ(empty_takes, 3 * 203) << "and the takes after them found none";
+  expect_equal(grasps, grasps_in);
 }
 
 TEST(DdsTopics, NamesAndQos) {

@@ -2,8 +2,11 @@
 // fuzz/corpus/<target>/regression_*.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include "common/counting_new.hpp"  // this binary's operator new counts (largest_allocation)
 
 #include "model/core/error.hpp"
 #include "model/io/npy.hpp"
@@ -50,7 +53,12 @@ TEST(FuzzRegressions, NpyDimensionsBeyondInt64OrOverflowingTogetherAreErrors) {
 
 // fuzz_npz: a 369-byte archive whose member claims 4 GB made read_npz allocate the claimed size up front.
 TEST(FuzzRegressions, NpzMemberClaimingGigabytesIsRefusedWithoutAllocatingThem) {
-  EXPECT_THROW(read_npz(GRCONV_SOURCE_DIR "/fuzz/corpus/npz/regression_member_claims_4gb.npz"), Error);
+  const std::string path = GRCONV_SOURCE_DIR "/fuzz/corpus/npz/regression_member_claims_4gb.npz";
+  ASSERT_LT(std::filesystem::file_size(path), 1024u);
+  testing::reset_largest_allocation();
+  EXPECT_THROW(read_npz(path), Error);
+  // Nothing near the claimed 4 GB was asked for (read_npz reserves at most 16 MiB before it has read any data).
+  EXPECT_LE(testing::largest_allocation(), size_t{1} << 24) << "bytes in one allocation";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Calibration, quantizer, int8 model file and executor on small random GR-ConvNet3s (no ../shared needed).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -119,18 +120,43 @@ TEST(Int8ModelFile, RoundTripsExactly) {
   save_int8_model(dir / "m.grcv", m);
   const QuantizedModel r = load_int8_model(dir / "m.grcv");
   EXPECT_EQ(r.arch, m.arch);
+  // Every field of every layer, bit for bit (floats compared exactly: the file stores them as they are).
   ASSERT_EQ(r.layers.size(), m.layers.size());
   for (size_t i = 0; i < m.layers.size(); ++i) {
-    EXPECT_EQ(r.layers[i].weights, m.layers[i].weights) << m.layers[i].name;
-    EXPECT_EQ(r.layers[i].bias, m.layers[i].bias);
-    EXPECT_EQ(r.layers[i].multiplier, m.layers[i].multiplier);
-    EXPECT_EQ(r.layers[i].shift, m.layers[i].shift);
-    EXPECT_EQ(r.layers[i].residual_multiplier, m.layers[i].residual_multiplier);
+    const QuantizedLayer &a = r.layers[i], &b = m.layers[i];
+    SCOPED_TRACE(b.name);
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.kind, b.kind);
+    EXPECT_EQ(a.in_channels, b.in_channels);
+    EXPECT_EQ(a.out_channels, b.out_channels);
+    EXPECT_EQ(a.kernel, b.kernel);
+    EXPECT_EQ(a.stride, b.stride);
+    EXPECT_EQ(a.padding, b.padding);
+    EXPECT_EQ(a.output_padding, b.output_padding);
+    EXPECT_EQ(a.relu, b.relu);
+    EXPECT_EQ(a.input, b.input);
+    EXPECT_EQ(a.output, b.output);
+    EXPECT_EQ(a.residual, b.residual);
+    EXPECT_EQ(a.weights, b.weights);
+    EXPECT_EQ(a.bias, b.bias);
+    EXPECT_EQ(a.multiplier, b.multiplier);
+    EXPECT_EQ(a.shift, b.shift);
+    EXPECT_EQ(a.weight_scale, b.weight_scale);
+    EXPECT_EQ(a.output_scale, b.output_scale);
+    EXPECT_EQ(a.residual_multiplier, b.residual_multiplier);
+    EXPECT_EQ(a.residual_shift, b.residual_shift);
   }
+  // The fields the comparison above is only meaningful with: the small model has them all.
+  EXPECT_TRUE(std::any_of(m.layers.begin(), m.layers.end(), [](const QuantizedLayer& l) { return l.residual_shift != 0; }));
+  EXPECT_FALSE(m.layers.back().output_scale.empty());
+  EXPECT_FALSE(m.layers.front().weight_scale.empty());
+  ASSERT_EQ(r.tensors.size(), m.tensors.size());
   for (const auto& [name, t] : m.tensors) {
+    ASSERT_EQ(r.tensors.count(name), 1u) << name;
     EXPECT_EQ(r.tensors.at(name).scale, t.scale) << name;
-    EXPECT_EQ(r.tensors.at(name).zero_point, t.zero_point);
+    EXPECT_EQ(r.tensors.at(name).zero_point, t.zero_point) << name;
   }
+  EXPECT_EQ(r.provenance, m.provenance);
   EXPECT_EQ(r.provenance.at("method"), "mse");
 }
 

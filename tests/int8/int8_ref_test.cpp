@@ -383,9 +383,16 @@ TEST(Int8Ref, GeometryHelpers) {
   EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 16, 9, 1, 4), false), 4);           // conv6 (unfused)
   EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 2, 1, 0), false), 0);            // heads (unfused)
   EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 10, 1, 4), false), 4);           // heads ∘ conv6
-  EXPECT_EQ(conv_geometry(225, 225, 16, 4, 10, 1, 4).out_h, 224);
-  EXPECT_EQ(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1).out_h, 113);
-  EXPECT_EQ(transposed_geometry(113, 113, 32, 16, 4, 2, 2, 1).out_h, 225);
+  // The library's geometry check accepts GR-ConvNet3's output sizes, written out here (not derived by this
+  // file's helpers).
+  const auto with_output = [](k8::ConvGeometry g, int out) {
+    g.out_h = g.out_w = out;
+    return g;
+  };
+  EXPECT_STREQ(k8::check_geometry(with_output(conv_geometry(225, 225, 16, 4, 10, 1, 4), 224), false), "");
+  EXPECT_STREQ(k8::check_geometry(with_output(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1), 113), true), "");
+  EXPECT_STREQ(k8::check_geometry(with_output(transposed_geometry(113, 113, 32, 16, 4, 2, 2, 1), 225), true), "");
+  EXPECT_STRNE(k8::check_geometry(with_output(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1), 114), true), "");
 
   auto g = conv_geometry(224, 224, 4, 16, 9, 1, 4);
   EXPECT_STREQ(k8::check_geometry(g, false), "");

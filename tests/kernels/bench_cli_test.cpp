@@ -56,9 +56,18 @@ TEST(GrconvBench, JsonReportHasEveryStageAndConsistentNumbers) {
   EXPECT_NEAR(model, 2.87, 0.01);
   const double executed = model - 2005.0 * 2005 * 16 * 16 * 1e-9 - 224.0 * 224 * 4 * 16 * 4 * 1e-9 +
                           224.0 * 224 * 4 * 16 * 100 * 1e-9;
-  EXPECT_NEAR(j["gmac_per_s"].get<double>() * network_s, executed, 1e-3);
   EXPECT_NEAR(j["gmac_per_frame"].get<double>(), executed, 1e-3);
-  EXPECT_GE(j["peak_gmac_per_s"].get<double>(), 0.0);
+  EXPECT_NEAR(j["model_gmac_per_frame"].get<double>(), 2.87, 0.01);
+  // The rate is the executed MACs over the median network time (not the model's count, not the total time).
+  EXPECT_NEAR(j["gmac_per_s"].get<double>() / (executed / network_s), 1.0, 1e-6);
+  // A peak is measured whenever this machine has a peak loop, and the % of peak is taken against it.
+  const double peak = j["peak_gmac_per_s"].get<double>();
+  if (j["peak_loop"].get<std::string>() == "none") {
+    EXPECT_EQ(peak, 0.0);
+  } else {
+    EXPECT_GT(peak, 0.0) << j["peak_loop"];
+    EXPECT_NEAR(j["pct_of_peak"].get<double>(), 100.0 * j["gmac_per_s"].get<double>() / peak, 1e-6);
+  }
 }
 
 TEST(GrconvBench, BadUsageFailsWithoutWritingAReport) {

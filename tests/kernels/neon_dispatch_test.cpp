@@ -86,7 +86,6 @@ TEST(NeonDispatch, NotBuiltOffArm) {
     EXPECT_FALSE(isa_built(isa)) << isa_name(isa);
     EXPECT_THROW(resolve_isa(isa_name(isa)), std::invalid_argument);
   }
-  EXPECT_FALSE(ends_with("conv_u8s8__scalar", "__neon"));
 }
 #endif
 

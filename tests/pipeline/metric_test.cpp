@@ -27,7 +27,8 @@ TEST(PyMod, IsFloorModuloNotFmod) {
   EXPECT_DOUBLE_EQ(py_mod(-1.0, std::numbers::pi), std::numbers::pi - 1.0);
   EXPECT_DOUBLE_EQ(py_mod(1.0, std::numbers::pi), 1.0);
   EXPECT_DOUBLE_EQ(py_mod(-2 * std::numbers::pi, std::numbers::pi), 0.0);
-  EXPECT_LT(std::fmod(-1.0, std::numbers::pi), 0.0);  // what C gives instead
+  EXPECT_DOUBLE_EQ(py_mod(-4.0, std::numbers::pi), 2 * std::numbers::pi - 4.0);  // where fmod gives -0.858
+  EXPECT_DOUBLE_EQ(py_mod(1.0, -std::numbers::pi), 1.0 - std::numbers::pi);  // the divisor's sign, as Python
 }
 
 TEST(Rasterise, IncludesEdgesAndVertices) {
