@@ -7,6 +7,7 @@
 #include <dds/ddsi/ddsi_serdata.h>
 #include <dds/ddsi/ddsi_sertype.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -24,7 +25,7 @@ template <class Msg>
 class WireEndpoint {
  public:
   explicit WireEndpoint(const dds::Participant& p)
-      : topic_name_(std::string("grconv_fuzz/") + msg::Traits<Msg>::descriptor()->m_typename),
+      : topic_name_(topic_for(msg::Traits<Msg>::descriptor()->m_typename)),
         writer_(p, topic_name_, dds::QosSpec{}) {
     const dds_entity_t topic =
         dds::check(dds_create_topic(p.get(), msg::Traits<Msg>::descriptor(), topic_name_.c_str(), nullptr, nullptr),
@@ -53,6 +54,11 @@ class WireEndpoint {
   const ddsi_sertype* sertype() const { return sertype_; }
 
  private:
+  static std::string topic_for(std::string type) {  // a topic name has no ':'
+    std::replace(type.begin(), type.end(), ':', '_');
+    return "grconv_fuzz/" + type;
+  }
+
   std::string topic_name_;
   dds::Writer<Msg> writer_;
   dds::Entity reader_;
