@@ -52,3 +52,10 @@ if(GRCONV_CLANG_FORMAT)
   add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format_check.sh)
   set_tests_properties(format_check PROPERTIES ENVIRONMENT "CLANG_FORMAT=${GRCONV_CLANG_FORMAT}" DISABLED TRUE)
 endif()
+
+# test_edge's peer without our IDL bounds (tests/edge/dds_bounds_test.cpp).
+if(TARGET test_edge)
+  idlc_generate(TARGET test_edge_peer_msgs FILES ${CMAKE_CURRENT_SOURCE_DIR}/edge/idl/unbounded_peer.idl
+    WARNINGS no-implicit-extensibility)
+  target_link_libraries(test_edge PRIVATE test_edge_peer_msgs)
+endif()

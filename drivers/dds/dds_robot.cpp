@@ -1,5 +1,6 @@
 #include "drivers/dds/dds_robot.hpp"
 
+#include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/base/error.hpp"
 
@@ -35,6 +36,10 @@ void DdsRobot::activate() {
 void DdsRobot::take_joint_states() {
   // Keep-last 1 queues: drain in case more than one arrived since the last period; the newest valid one wins.
   while (joint_reader_->try_take(joints_in_, &info_)) {
+    if (!msg::valid(joints_in_, &why_)) {  // a sample from another process: every field checked before use
+      refuse("joint state");
+      continue;
+    }
     const int64_t stamp = joints_in_.header.stamp.to_ns();
     if (!joint_order_.newer(stamp)) {
       joint_order_.count_ignored();
@@ -44,15 +49,24 @@ void DdsRobot::take_joint_states() {
       joint_order_.accept(stamp);
       state_.joints_ns = info_.source_timestamp_ns;
       state_.have_joints = true;
-    } else if (why_ != last_why_) {
-      events_.push_back("ignoring joint state: " + why_);
-      last_why_ = why_;
+    } else {
+      refuse("joint state");
     }
   }
 }
 
+void DdsRobot::refuse(const char* what) {
+  if (why_ == last_why_) return;  // each new reason is logged once
+  events_.push_back(std::string("ignoring ") + what + ": " + why_);
+  last_why_ = why_;
+}
+
 void DdsRobot::take_gripper_states() {
   while (gripper_reader_->try_take(gripper_in_, &info_)) {
+    if (!msg::valid(gripper_in_, &why_)) {
+      refuse("gripper state");
+      continue;
+    }
     state_.gripper_position = gripper_in_.position;
     state_.gripper_moving = gripper_in_.moving;
     state_.gripper_ns = info_.source_timestamp_ns;

@@ -4,6 +4,7 @@
 // (dds::NewerOnly: a duplicate or an older array from a second publisher is counted and dropped), and is then
 // converted for the planner. Allocates nothing per period while the arrays fit the reserved capacity.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "calib/task/grasp_plan.hpp"
@@ -23,6 +24,7 @@ class GraspInput {
   int64_t sent_ns() const { return sent_ns_; }           // the newest array's source timestamp
   const msg::GraspArray& newest() const { return newest_; }
   const std::vector<task::CameraGrasp>& grasps() const { return grasps_; }  // the newest array's, best first
+  uint64_t refused() const { return refused_; }          // arrays that failed the field checks
 
  private:
   dds::Reader<msg::GraspArray> reader_;
@@ -30,6 +32,8 @@ class GraspInput {
   msg::GraspArray newest_, in_;
   dds::SampleInfo info_;
   std::vector<task::CameraGrasp> grasps_;
+  std::string why_, last_why_;  // why the last array was refused; logged once per new reason
+  uint64_t refused_ = 0;
   uint64_t arrays_ = 0;
   int64_t sent_ns_ = 0;
 };
