@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "model/base/json_checked.hpp"
 #include "model/core/error.hpp"
 
 namespace grconv::calib {
@@ -23,13 +24,7 @@ std::string text(const json& j, const char* key) {
 // An integer member within [lo, hi] (lo ≥ 0). A float, or an integer out of range, is refused here: converting
 // it to int would be undefined behaviour.
 int integer(const json& j, const char* key, const std::string& path, int lo, int hi) {
-  const auto it = j.find(key);
-  if (it == j.end() || !it->is_number_unsigned()) throw Error(path + ": '" + key + "' must be a non-negative integer");
-  const uint64_t v = it->get<uint64_t>();
-  if (v < uint64_t(lo) || v > uint64_t(hi))
-    throw Error(path + ": '" + key + "' = " + std::to_string(v) + " outside [" + std::to_string(lo) + ", " +
-                std::to_string(hi) + "]");
-  return int(v);
+  return grconv::json::integer<int>(j, key, path, lo, hi);
 }
 
 json read_json(const std::string& path, const char* type) {

@@ -23,6 +23,16 @@ nice -n 10 cmake --build "$build" -j "$jobs" --target "${targets[@]}"
 targets=("${targets[@]/#/fuzz/}")  # the executables are in <build>/fuzz/
 built=$(date +%s)
 
+# Longest input per target (libFuzzer's default is max(4 KiB, the largest seed), too short for the size-driven
+# paths: an .npy header beyond numpy's 10000-byte cap, a pickle that copies a large container again and again,
+# an archive member that inflates beyond its header). Binary containers get 1 MiB, text files 64-256 KiB;
+# fixed-size wire formats keep the default.
+declare -A max_len=(
+  [npy]=1048576 [npz]=1048576 [model_file]=1048576 [int8_model_file]=1048576 [torch_checkpoint]=1048576
+  [pickle]=1048576 [cornell_pcd]=262144 [cornell_grasps]=262144 [jacquard_grasps]=262144
+  [calib_files]=65536 [pick_place_config]=65536 [scene_camera]=65536 [can_bus_config]=65536
+)
+
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failed=()
@@ -36,7 +46,9 @@ for t in "${targets[@]}"; do
   fi
   mkdir -p "$work/corpus/$name" "$work/artifacts/$name" "$work/tmp/$name"
   log=$work/$name.log
-  if TMPDIR=$work/tmp/$name nice -n 10 "$build/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  len_option=()
+  [[ -n "${max_len[$name]:-}" ]] && len_option=(-max_len="${max_len[$name]}")
+  if TMPDIR=$work/tmp/$name nice -n 10 "$build/$t" "${len_option[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$work/artifacts/$name/" "$work/corpus/$name" "$seeds" >"$log" 2>&1; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 || true)

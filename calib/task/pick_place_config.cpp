@@ -2,7 +2,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include "calib/calib_file.hpp"
 #include "calib/kinematics/baxter.hpp"
 #include "calib/task/demo_scene.hpp"
+#include "model/base/json_checked.hpp"
 #include "model/core/error.hpp"
 #include "model/synth/scene_camera.hpp"
 
@@ -35,13 +35,7 @@ struct Reader {
     if (has(key)) out = number(key);
   }
   void get(const char* key, int& out) const {
-    if (!has(key)) return;
-    if (!j[key].is_number_integer()) throw Error(path + ": '" + key + "' must be an integer");
-    // Range first: a 64-bit value narrowed to int would silently wrap.
-    const bool fits = j[key].is_number_unsigned() ? j[key].get<uint64_t>() <= uint64_t(INT_MAX)
-                                                  : j[key].get<int64_t>() >= INT_MIN;
-    if (!fits) throw Error(path + ": '" + key + "' is out of the integer range");
-    out = int(j[key].get<int64_t>());
+    if (has(key)) out = grconv::json::integer<int>(j, key, path);  // the ranges are checked by validate()
   }
   template <int N>
   void get(const char* key, Eigen::Matrix<double, N, 1>& out) const {

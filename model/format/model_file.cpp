@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "model/core/error.hpp"
+#include "model/core/tensor_limits.hpp"
 #include "model/format/crc32.hpp"
 
 namespace grconv {
@@ -163,11 +164,16 @@ ModelFile parse_model_file(std::span<const uint8_t> bytes, const std::string& wh
       if (dim > (uint64_t(1) << 32)) throw Error(what + ": tensor '" + name + "' has absurd dimension");
       t.shape.push_back(int64_t(dim));
     }
-    uint64_t elements = 1;  // overflow-safe: every dimension ≤ 2^32 and the product capped at 2^40
+    // The product of the non-zero dimensions, bounded before it can overflow: shape_numel multiplies every
+    // dimension in order, so (2^32, 2^32, 0) would overflow int64 before the 0 is reached.
+    uint64_t elements = 1;
     for (int64_t d : t.shape) {
-      elements = d == 0 ? 0 : (elements > (uint64_t(1) << 40) / uint64_t(d) ? (uint64_t(1) << 41) : elements * uint64_t(d));
+      if (d == 0) continue;
+      if (elements > uint64_t(kMaxTensorElements) / uint64_t(d))
+        throw Error(what + ": tensor '" + name + "' has shape " + shape_to_string(t.shape) + ", more than the " +
+                    std::to_string(kMaxTensorElements) + " elements of the largest supported GR-ConvNet3 tensor");
+      elements *= uint64_t(d);
     }
-    if (elements > (uint64_t(1) << 40)) throw Error(what + ": tensor '" + name + "' is implausibly large");
     const auto offset = r.get<uint64_t>("tensor offset");
     const auto nbytes = r.get<uint64_t>("tensor size");
     if (nbytes != uint64_t(shape_numel(t.shape)) * t.item_size())

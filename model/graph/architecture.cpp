@@ -1,12 +1,14 @@
 #include "model/graph/architecture.hpp"
 
 #include "model/core/error.hpp"
+#include "model/core/tensor_limits.hpp"
 
 namespace grconv {
 
 void validate_architecture(const Architecture& arch) {
-  if (arch.channels < 1 || arch.channels > 1024)
-    throw Error("architecture: channel size C = " + std::to_string(arch.channels) + " out of range [1, 1024]");
+  if (arch.channels < 1 || arch.channels > kMaxChannelSize)
+    throw Error("architecture: channel size C = " + std::to_string(arch.channels) + " out of range [1, " +
+                std::to_string(kMaxChannelSize) + "]");
   if (arch.input_channels != 1 && arch.input_channels != 3 && arch.input_channels != 4)
     throw Error("architecture: input channels n = " + std::to_string(arch.input_channels) + " (must be 1, 3 or 4)");
   if (arch.heads != 4) throw Error("architecture: heads = " + std::to_string(arch.heads) + " (must be 4)");

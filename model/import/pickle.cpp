@@ -115,7 +115,15 @@ class Machine {
     v.text = std::move(s);
     return make(std::move(v));
   }
+  // Every container slot written is charged here first, before the memory is asked for.
+  void charge(size_t items) {
+    if (items > limits_.max_items - items_used_)
+      fail("pickle exceeds its item budget (" + std::to_string(limits_.max_items) +
+           " container items in all, copies included)");
+    items_used_ += items;
+  }
   ValueId make_seq(Kind kind, std::vector<ValueId> items) {
+    charge(items.size());
     Value v;
     v.kind = kind;
     v.items = std::move(items);
@@ -190,16 +198,20 @@ class Machine {
     // Copies, not references: make() may grow the arena and move the values.
     const Value g = expect_global(callable, newobj ? "NEWOBJ" : "REDUCE");
     if (val(args).kind != Kind::tuple) fail("arguments of " + g.text + " are not a tuple");
+    charge(val(args).items.size());  // the copy below: a large argument tuple reduced again and again is work
     const std::vector<ValueId> arg_items = val(args).items;
+    // Copies of a source container (make_seq charges them; each is no larger than a container already within
+    // the budget), as make() may move the values.
+    auto items_of = [&](ValueId id) { return val(id).items; };
     switch (g.global_kind) {
       case GlobalKind::dict_type: {
         if (arg_items.empty()) return make(Kind::dict);
         if (arg_items.size() != 1) fail(g.text + " takes at most one argument");
-        const Value src = val(arg_items[0]);
-        if (src.kind == Kind::dict) return make_seq(Kind::dict, src.items);
-        if (src.kind != Kind::list && src.kind != Kind::tuple) fail(g.text + " argument is not a list of pairs");
+        const Kind src = val(arg_items[0]).kind;
+        if (src == Kind::dict) return make_seq(Kind::dict, items_of(arg_items[0]));
+        if (src != Kind::list && src != Kind::tuple) fail(g.text + " argument is not a list of pairs");
         std::vector<ValueId> kv;
-        for (ValueId pair : src.items) {
+        for (ValueId pair : val(arg_items[0]).items) {
           const Value& p = val(pair);
           if ((p.kind != Kind::tuple && p.kind != Kind::list) || p.items.size() != 2)
             fail(g.text + " argument is not a list of pairs");
@@ -210,10 +222,10 @@ class Machine {
       }
       case GlobalKind::set_type: {
         if (arg_items.empty()) return make(Kind::set);
-        const Value src = val(arg_items[0]);
-        if (arg_items.size() != 1 || (src.kind != Kind::list && src.kind != Kind::tuple && src.kind != Kind::set))
+        const Kind src = val(arg_items[0]).kind;
+        if (arg_items.size() != 1 || (src != Kind::list && src != Kind::tuple && src != Kind::set))
           fail(g.text + " argument is not a sequence");
-        return make_seq(Kind::set, src.items);
+        return make_seq(Kind::set, items_of(arg_items[0]));
       }
       case GlobalKind::klass: return make_seq(Kind::object, {callable, args});
       case GlobalKind::function:
@@ -228,12 +240,14 @@ class Machine {
     Value& t = val(target);
     if (t.kind != Kind::list && t.kind != Kind::set)
       fail(std::string(opname) + " on a " + kind_name(t.kind) + " (only lists are supported)");
+    charge(items.size());
     t.items.insert(t.items.end(), items.begin(), items.end());
   }
   void set_items(ValueId target, const std::vector<ValueId>& kv, const char* opname) {
     if (kv.size() % 2 != 0) fail(std::string(opname) + " with an odd number of items");
     Value& t = val(target);
     if (t.kind != Kind::dict) fail(std::string(opname) + " on a " + kind_name(t.kind) + " (only dicts are supported)");
+    charge(kv.size());
     t.items.insert(t.items.end(), kv.begin(), kv.end());
   }
 
@@ -439,6 +453,7 @@ class Machine {
   const PersistentLoad& persistent_load_;
   Limits limits_;
   Graph graph_;
+  size_t items_used_ = 0;
   std::vector<ValueId> stack_;
   std::vector<size_t> marks_;
   std::unordered_map<uint32_t, ValueId> memo_;

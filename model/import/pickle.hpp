@@ -75,6 +75,11 @@ struct Limits {
   // A GR-ConvNet module pickle has ~10k values whatever its channel count; these bound memory on hostile input.
   size_t max_values = size_t(1) << 20;  // graph nodes
   size_t max_memo = size_t(1) << 20;    // distinct memo slots
+  // Container item slots written in all, counting every copy (set(L), OrderedDict(d), APPENDS, ...): bounds
+  // both the graph's memory (4 bytes a slot) and the work, which a few bytes that copy a large memoised list
+  // again and again would otherwise make quadratic (1 MB of pickle asking for ~100 GB). A GR-ConvNet
+  // state_dict pickle writes ~30k.
+  size_t max_items = size_t(1) << 24;
 };
 
 // Called at BINPERSID with the persistent id; returns the value to push, or kNoValue to push a

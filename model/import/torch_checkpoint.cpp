@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "model/core/error.hpp"
+#include "model/core/tensor_limits.hpp"
 
 namespace grconv {
 namespace {
@@ -40,7 +41,8 @@ constexpr pickle::AllowedGlobal kAllowlist[] = {
 // LONG1 payload of torch's legacy MAGIC_NUMBER 0x1950a86a20f9469cfc6c, little-endian.
 constexpr uint8_t kLegacyMagic[10] = {0x6c, 0xfc, 0x9c, 0x46, 0xf9, 0x20, 0x6a, 0xa8, 0x50, 0x19};
 constexpr int64_t kLegacyProtocolVersion = 1001;
-constexpr uint64_t kMaxElements = uint64_t(1) << 32;  // per storage / tensor
+// Per storage and tensor: what the largest tensor of a supported GR-ConvNet3 can need (model/core/tensor.hpp).
+constexpr uint64_t kMaxElements = uint64_t(kMaxTensorElements);
 constexpr size_t kMaxEntries = 100000;                 // state_dict entries
 constexpr size_t kMaxModules = 10000;
 constexpr int kMaxModuleDepth = 32;
@@ -113,7 +115,8 @@ class Reader {
     ref.key = as_string(t.items[2], "storage key");
     const int64_t numel = as_int(t.items[4], "storage '" + ref.key + "' size");
     if (numel < 0 || uint64_t(numel) > kMaxElements)
-      fail("storage '" + ref.key + "' has implausible size " + std::to_string(numel));
+      fail("storage '" + ref.key + "' has " + std::to_string(numel) + " elements, more than the " +
+           std::to_string(kMaxElements) + " of the largest tensor a supported GR-ConvNet3 has");
     ref.info.numel = uint64_t(numel);
     ref.view_numel = ref.info.numel;
     if (legacy_ && at(t.items[5]).kind != Kind::none) {
@@ -442,7 +445,9 @@ class ZipReader {
     zip_stat_init(&st);
     if (zip_stat_index(archive_, zip_uint64_t(index), 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE))
       throw Error(what_ + ": cannot stat entry '" + name + "'");
-    if (st.size > max_size) throw Error(what_ + ": entry '" + name + "' is implausibly large");
+    if (st.size > max_size)
+      throw Error(what_ + ": entry '" + name + "' inflates to " + std::to_string(st.size) + " bytes, more than the " +
+                  std::to_string(max_size) + " it may hold");
     std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive_, zip_uint64_t(index), 0),
                                                             &zip_fclose);
     if (!file) throw Error(what_ + ": cannot open entry '" + name + "': " + zip_strerror(archive_));

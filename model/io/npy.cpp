@@ -6,9 +6,10 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
-#include <regex>
+#include <string_view>
 
 #include "model/core/error.hpp"
+#include "model/core/tensor_limits.hpp"
 
 namespace grconv {
 namespace {
@@ -32,6 +33,130 @@ std::vector<uint8_t> read_file_bytes(const std::string& path) {
   if (!in) throw Error("cannot open '" + path + "'");
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
+
+struct NpyHeader {
+  std::string descr;
+  bool fortran_order = false;
+  Shape shape;
+};
+
+// The header is a Python dict literal, e.g. {'descr': '<f4', 'fortran_order': False, 'shape': (3, 224, 224), }.
+// Parsed by a loop over its characters (no recursion, no regex: libstdc++'s regex matcher recurses per
+// character and a long header overflows the stack), accepting exactly the three keys numpy writes.
+class HeaderParser {
+ public:
+  HeaderParser(std::string_view text, const std::string& what) : s_(text), what_(what) {}
+
+  NpyHeader parse() {
+    NpyHeader h;
+    bool seen_descr = false, seen_fortran = false, seen_shape = false;
+    expect('{');
+    for (;;) {
+      skip_space();
+      if (peek() == '}') break;
+      const std::string key = string_literal();
+      expect(':');
+      bool* seen = nullptr;
+      if (key == "descr") {
+        seen = &seen_descr;
+        h.descr = string_literal();
+      } else if (key == "fortran_order") {
+        seen = &seen_fortran;
+        h.fortran_order = boolean();
+      } else if (key == "shape") {
+        seen = &seen_shape;
+        h.shape = tuple_of_ints();
+      } else {
+        fail("unexpected key '" + printable(key) + "'");
+      }
+      if (*seen) fail("key '" + key + "' given twice");
+      *seen = true;
+      skip_space();
+      if (peek() == ',') ++pos_;
+      else if (peek() != '}') fail("expected ',' or '}'");
+    }
+    ++pos_;  // '}'
+    for (; pos_ < s_.size(); ++pos_)
+      if (s_[pos_] != ' ' && s_[pos_] != '\n' && s_[pos_] != '\0') fail("unexpected text after the dict");
+    if (!seen_descr) throw Error(what_ + ": .npy header has no descr");
+    if (!seen_fortran) throw Error(what_ + ": .npy header has no fortran_order");
+    if (!seen_shape) throw Error(what_ + ": .npy header has no shape");
+    return h;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& why) const {
+    throw Error(what_ + ": bad .npy header at byte " + std::to_string(pos_) + ": " + why);
+  }
+  static std::string printable(std::string s) {
+    if (s.size() > 32) s.resize(32);
+    for (char& c : s)
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+    return s;
+  }
+  char peek() const { return pos_ < s_.size() ? s_[pos_] : '\0'; }
+  void skip_space() {
+    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n')) ++pos_;
+  }
+  void expect(char c) {
+    skip_space();
+    if (peek() != c) fail(std::string("expected '") + c + "'");
+    ++pos_;
+  }
+  std::string string_literal() {
+    skip_space();
+    const char quote = peek();
+    if (quote != '\'' && quote != '"') fail("expected a quoted string");
+    const size_t start = ++pos_;
+    while (pos_ < s_.size() && s_[pos_] != quote) ++pos_;
+    if (pos_ >= s_.size()) fail("unterminated string");
+    return std::string(s_.substr(start, pos_++ - start));
+  }
+  bool boolean() {
+    skip_space();
+    for (const std::string_view word : {std::string_view("True"), std::string_view("False")}) {
+      if (s_.substr(pos_, word.size()) == word) {
+        pos_ += word.size();
+        return word == "True";
+      }
+    }
+    fail("expected True or False");
+  }
+  // (), (n,), (a, b, c) with an optional trailing comma; Python 2's long suffix (3L) is accepted.
+  Shape tuple_of_ints() {
+    Shape shape;
+    expect('(');
+    for (;;) {
+      skip_space();
+      if (peek() == ')') break;
+      if (peek() == '-') fail("negative .npy dimension");
+      if (peek() < '0' || peek() > '9') fail("expected a dimension");
+      int64_t d = 0;
+      const size_t start = pos_;
+      while (peek() >= '0' && peek() <= '9') {
+        // Beyond 2^40 per dimension is absurd for any array this project reads; stop before int64 overflows.
+        if (d > (int64_t(1) << 40)) fail("absurd .npy dimension " + printable(std::string(s_.substr(start, 24))));
+        d = d * 10 + (peek() - '0');
+        ++pos_;
+      }
+      if (d > (int64_t(1) << 40)) fail("absurd .npy dimension " + std::to_string(d));
+      if (peek() == 'L') ++pos_;
+      if (shape.size() >= 32) fail("more than 32 dimensions");  // numpy's limit
+      shape.push_back(d);
+      skip_space();
+      if (peek() == ',') ++pos_;
+      else if (peek() != ')') fail("expected ',' or ')' in the shape");
+    }
+    ++pos_;  // ')'
+    return shape;
+  }
+
+  std::string_view s_;
+  size_t pos_ = 0;
+  const std::string& what_;
+};
+
+NpyHeader parse_header(std::string_view text, const std::string& what) { return HeaderParser(text, what).parse(); }
 
 }  // namespace
 
@@ -71,7 +196,15 @@ Tensor NpyArray::to_float() const {
   return t;
 }
 
-NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
+namespace {
+
+// What the preamble and header say: the array without its data, where the data starts and how long it is.
+struct NpyLayout {
+  NpyArray array;
+  size_t offset = 0, nbytes = 0;
+};
+
+NpyLayout describe_npy(std::span<const uint8_t> data, const std::string& what) {
   static const uint8_t kMagic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
   if (data.size() < 10 || std::memcmp(data.data(), kMagic, 6) != 0)
     throw Error(what + ": not a .npy file (bad magic)");
@@ -87,38 +220,26 @@ NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
   } else {
     throw Error(what + ": unsupported .npy version " + std::to_string(major));
   }
+  if (header_len > kMaxNpyHeaderBytes)
+    throw Error(what + ": .npy header of " + std::to_string(header_len) + " bytes (numpy writes at most " +
+                std::to_string(kMaxNpyHeaderBytes) + ")");
   if (preamble + header_len > data.size()) throw Error(what + ": truncated .npy header");
-  const std::string header(reinterpret_cast<const char*>(data.data() + preamble), header_len);
-
-  std::smatch m;
-  static const std::regex descr_re(R"('descr'\s*:\s*'([^']*)')");
-  static const std::regex fortran_re(R"('fortran_order'\s*:\s*(True|False))");
-  static const std::regex shape_re(R"('shape'\s*:\s*\(([^)]*)\))");
-  if (!std::regex_search(header, m, descr_re)) throw Error(what + ": .npy header has no descr");
-  const std::string descr = m[1];
+  const std::string_view header(reinterpret_cast<const char*>(data.data() + preamble), header_len);
+  const NpyHeader h = parse_header(header, what);
   NpyArray array;
   bool known = false;
   for (const auto& d : kDtypes) {
     std::string alt = d.descr;
     if (alt[0] == '|') alt[0] = '<';
-    if (descr == d.descr || descr == alt) {
+    if (h.descr == d.descr || h.descr == alt) {
       array.dtype = d.dtype;
       known = true;
     }
   }
-  if (!known) throw Error(what + ": unsupported dtype '" + descr + "' (big-endian or non-numeric)");
-  if (!std::regex_search(header, m, fortran_re)) throw Error(what + ": .npy header has no fortran_order");
-  if (m[1] == "True") throw Error(what + ": Fortran-order arrays are not supported");
-  if (!std::regex_search(header, m, shape_re)) throw Error(what + ": .npy header has no shape");
-  const std::string dims = m[1];
-  if (dims.find('-') != std::string::npos) throw Error(what + ": negative .npy dimension");
-  static const std::regex int_re(R"(\d+)");
-  for (auto it = std::sregex_iterator(dims.begin(), dims.end(), int_re); it != std::sregex_iterator(); ++it) {
-    // More than 13 digits is beyond the limit below (and beyond what std::stoll can hold).
-    if (it->length() > 13 || std::stoll(it->str()) > (int64_t(1) << 40))
-      throw Error(what + ": absurd .npy dimension " + it->str());
-    array.shape.push_back(std::stoll(it->str()));
-  }
+  if (!known) throw Error(what + ": unsupported dtype '" + h.descr + "' (big-endian or non-numeric)");
+  if (h.fortran_order) throw Error(what + ": Fortran-order arrays are not supported");
+  array.shape = h.shape;
+  const std::string dims = shape_to_string(array.shape);
   const size_t offset = preamble + header_len;
   // The element count, checked per factor so that no product of the dimensions overflows (Tensor and
   // shape_numel multiply them all, in order, even when one is 0); the size check below then reports a
@@ -131,15 +252,25 @@ NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
       empty = true;
       continue;
     }
-    if (numel > limit / size_t(d)) throw Error(what + ": absurd .npy shape (" + dims + ")");
+    if (numel > limit / size_t(d)) throw Error(what + ": absurd .npy shape " + dims);
     numel *= size_t(d);
   }
+  if (!empty && numel > uint64_t(kMaxTensorElements))
+    throw Error(what + ": .npy shape " + dims + " has " + std::to_string(numel) + " elements, more than any " +
+                "supported GR-ConvNet3 tensor or camera frame needs (" + std::to_string(kMaxTensorElements) + ")");
   const size_t nbytes = (empty ? 0 : numel) * array.item_size();
-  if (data.size() - offset < nbytes)
-    throw Error(what + ": truncated .npy data (" + std::to_string(data.size() - offset) + " of " +
-                std::to_string(nbytes) + " bytes)");
-  array.bytes.assign(data.begin() + long(offset), data.begin() + long(offset + nbytes));
-  return array;
+  return {std::move(array), offset, nbytes};
+}
+
+}  // namespace
+
+NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what) {
+  NpyLayout l = describe_npy(data, what);
+  if (data.size() - l.offset < l.nbytes)
+    throw Error(what + ": truncated .npy data (" + std::to_string(data.size() - l.offset) + " of " +
+                std::to_string(l.nbytes) + " bytes)");
+  l.array.bytes.assign(data.begin() + long(l.offset), data.begin() + long(l.offset + l.nbytes));
+  return std::move(l.array);
 }
 
 std::vector<uint8_t> serialize_npy(const NpyArray& array) {
@@ -197,7 +328,12 @@ std::map<std::string, NpyArray> read_npz(const std::string& path) {
     zip_stat_t st;
     if (zip_stat_index(archive.get(), zip_uint64_t(i), 0, &st) != 0) throw Error(path + ": unreadable zip entry");
     std::string name = st.name;
-    if (st.size > (zip_uint64_t(1) << 34)) throw Error(path + ": member '" + name + "' too large");
+    // What a member may inflate to: the largest .npy a supported GR-ConvNet3 can need (a bomb is refused before
+    // one byte is inflated); below that, the member's own header says exactly how long it must be.
+    constexpr zip_uint64_t kMaxMember = 12 + kMaxNpyHeaderBytes + kMaxTensorBytes;
+    if (st.size > kMaxMember)
+      throw Error(path + ": member '" + name + "' inflates to " + std::to_string(st.size) + " bytes, more than the " +
+                  std::to_string(kMaxMember) + " of the largest array a supported GR-ConvNet3 needs");
     std::unique_ptr<zip_file_t, decltype(&zip_fclose)> file(zip_fopen_index(archive.get(), zip_uint64_t(i), 0),
                                                             &zip_fclose);
     if (!file) throw Error(path + ": cannot read member '" + name + "'");
@@ -205,12 +341,20 @@ std::map<std::string, NpyArray> read_npz(const std::string& path) {
     // data actually read, in chunks.
     std::vector<uint8_t> bytes, chunk(size_t(1) << 16);
     bytes.reserve(size_t(std::min<zip_uint64_t>(st.size, zip_uint64_t(1) << 24)));
+    bool sized = false;
     for (;;) {
       const zip_int64_t got = zip_fread(file.get(), chunk.data(), chunk.size());
       if (got < 0) throw Error(path + ": cannot read member '" + name + "'");
       if (got == 0) break;
       if (bytes.size() + size_t(got) > st.size) throw Error(path + ": member '" + name + "' longer than its header says");
       bytes.insert(bytes.end(), chunk.begin(), chunk.begin() + got);
+      if (!sized && bytes.size() >= std::min<zip_uint64_t>(st.size, 12 + kMaxNpyHeaderBytes)) {
+        sized = true;
+        const NpyLayout l = describe_npy(bytes, path + ":" + name);
+        if (st.size > l.offset + l.nbytes)
+          throw Error(path + ": member '" + name + "' inflates to " + std::to_string(st.size) +
+                      " bytes, but its .npy header describes " + std::to_string(l.offset + l.nbytes));
+      }
     }
     if (bytes.size() != st.size) throw Error(path + ": truncated member '" + name + "'");
     if (name.size() > 4 && name.ends_with(".npy")) name.resize(name.size() - 4);

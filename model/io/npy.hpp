@@ -23,6 +23,9 @@ struct NpyArray {
 
 size_t npy_item_size(NpyDtype dtype);
 
+// The longest .npy header accepted (numpy's own default max_header_size).
+inline constexpr size_t kMaxNpyHeaderBytes = 10000;
+
 // Parse a complete .npy byte image; throws grconv::Error naming the problem (`what` names the source).
 NpyArray parse_npy(std::span<const uint8_t> data, const std::string& what);
 std::vector<uint8_t> serialize_npy(const NpyArray& array);

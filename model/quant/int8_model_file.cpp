@@ -3,6 +3,7 @@
 #include <cstring>
 #include <set>
 
+#include "model/base/json_checked.hpp"
 #include "model/core/error.hpp"
 
 namespace grconv::quant {
@@ -46,11 +47,8 @@ const nlohmann::json& member(const nlohmann::json& j, const char* key, const std
 }
 
 int32_t integer(const nlohmann::json& j, const char* key, const std::string& where) {
-  const auto& v = member(j, key, where);
-  if (!v.is_number_integer()) throw Error("int8 model: metadata " + where + "." + key + " is not an integer");
-  const auto x = v.get<int64_t>();
-  if (x < INT32_MIN || x > INT32_MAX) throw Error("int8 model: metadata " + where + "." + key + " out of range");
-  return int32_t(x);
+  member(j, key, where);  // a missing member reads "lacks", as for the other members
+  return json::integer<int32_t>(j, key, "int8 model: metadata " + where);
 }
 
 }  // namespace

@@ -6,7 +6,9 @@
 
 #include <Eigen/Geometry>
 
+#include "model/base/json_checked.hpp"
 #include "model/core/error.hpp"
+#include "model/core/tensor_limits.hpp"
 
 namespace grconv::synth {
 namespace {
@@ -54,7 +56,7 @@ Eigen::Vector3d SceneCamera::deproject(double u, double v, double z) const {
 }
 
 void validate_scene_camera(const SceneCamera& c) {
-  if (c.width < 32 || c.width > 8192 || c.height < 32 || c.height > 8192)
+  if (c.width < 32 || c.width > kMaxCameraSide || c.height < 32 || c.height > kMaxCameraSide)
     throw Error("camera: image size " + std::to_string(c.width) + "x" + std::to_string(c.height) + " out of range");
   if (!(c.fx > 0) || !(c.fy > 0)) throw Error("camera: focal lengths must be positive");
   if (!(c.cx >= 0 && c.cx < c.width && c.cy >= 0 && c.cy < c.height))
@@ -90,8 +92,8 @@ nlohmann::json scene_camera_to_json(const SceneCamera& c) {
 SceneCamera scene_camera_from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw Error("camera.json: not a JSON object");
   SceneCamera c;
-  c.width = int(number(j, "width"));
-  c.height = int(number(j, "height"));
+  c.width = json::integer<int>(j, "width", "camera.json", 32, kMaxCameraSide);  // as validate_scene_camera
+  c.height = json::integer<int>(j, "height", "camera.json", 32, kMaxCameraSide);
   c.fx = number(j, "fx");
   c.fy = number(j, "fy");
   c.cx = number(j, "cx");

@@ -1,9 +1,11 @@
 // The pick-and-place state machine against the simulated arm's dynamics, in-process (no DDS): the full
 // cycle, the grasp pose reached, refusals, and the watchdog.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <numbers>
 
 #include "calib/frames.hpp"
@@ -12,6 +14,7 @@
 #include "calib/kinematics/joint_dynamics.hpp"
 #include "calib/task/pick_place.hpp"
 #include "common/shared_data.hpp"
+#include "model/core/error.hpp"
 
 namespace grconv::task {
 namespace {
@@ -268,6 +271,29 @@ TEST(PickPlaceConfig, ReadsOverridesAndRejectsMistakes) {
   EXPECT_THROW(read_pick_place_config(write(R"({"place_position_m": [0.6, 0.5, -0.5]})")), std::exception);
   EXPECT_THROW(read_pick_place_config(write("[1, 2]")), std::exception);
   EXPECT_THROW(read_pick_place_config(dir / "none.json"), std::exception);
+}
+
+// Integers go through the shared checked getter: no float, and nothing outside int (an unsigned value above
+// INT64_MAX must not wrap to a negative one).
+TEST(PickPlaceConfig, RefusesIntegersThatAreFloatsOrOutOfRange) {
+  testing::TempDir dir;
+  auto error_for = [&](const std::string& text) -> std::string {
+    std::ofstream(dir / "c.json") << text;
+    try {
+      read_pick_place_config(dir / "c.json");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_THAT(error_for(R"({"cycles": 1e53})"), ::testing::HasSubstr("'cycles' must be an integer"));
+  EXPECT_THAT(error_for(R"({"cycles": 2.5})"), ::testing::HasSubstr("not a float (2.5)"));
+  EXPECT_THAT(error_for(R"({"max_candidates": 18446744073709551615})"),
+              ::testing::HasSubstr("'max_candidates' = 18446744073709551615 is outside [-2147483648, 2147483647]"));
+  EXPECT_THAT(error_for(R"({"ik_random_seeds": -9223372036854775808})"),
+              ::testing::HasSubstr("'ik_random_seeds' = -9223372036854775808 is outside"));
+  EXPECT_THAT(error_for(R"({"cycles": true})"), ::testing::HasSubstr("not a boolean"));
+  EXPECT_EQ(error_for(R"({"cycles": 2})"), "accepted");
 }
 
 }  // namespace

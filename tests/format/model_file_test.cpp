@@ -247,6 +247,33 @@ TEST(ModelFile, BadTensorTableEntriesAreNamed) {
   EXPECT_THAT(parse_error(bytes), HasSubstr("bad section offsets"));
 }
 
+// Each dimension within its limit, the product of the non-zero ones far beyond any tensor: shape_numel would
+// multiply 2^32 by 2^32 (int64 overflow, undefined) before it reached the 0.
+TEST(ModelFile, DimensionsWhoseProductOverflowsAreRefusedEvenWithAZero) {
+  ModelFile f;
+  NpyArray a;
+  a.shape = {1, 1, 0};
+  f.tensors["a"] = a;
+  const auto good = serialize_model_file(f);
+  EXPECT_EQ(parse_model_file(good, "m.grcv").tensors.at("a").shape, (Shape{1, 1, 0}));
+  const FirstEntry e = first_entry(good);
+  ASSERT_EQ(good[e.rank], 3);
+  auto bytes = good;
+  patch<uint64_t>(bytes, e.dim0, uint64_t(1) << 32);
+  patch<uint64_t>(bytes, e.dim0 + 8, uint64_t(1) << 32);
+  fix_crc(bytes);
+  EXPECT_THAT(parse_error(bytes), HasSubstr("tensor 'a' has shape [4294967296, 4294967296, 0], more than the "
+                                            "536870912 elements of the largest supported GR-ConvNet3 tensor"));
+  bytes = good;  // one dimension of 2^30 and a 0: empty, but no GR-ConvNet3 tensor has such a dimension either
+  patch<uint64_t>(bytes, e.dim0, uint64_t(1) << 30);
+  fix_crc(bytes);
+  EXPECT_THAT(parse_error(bytes), HasSubstr("more than the 536870912 elements"));
+  bytes = good;
+  patch<uint64_t>(bytes, e.dim0, uint64_t(1) << 29);
+  fix_crc(bytes);
+  EXPECT_EQ(parse_model_file(bytes, "m.grcv").tensors.at("a").shape, (Shape{int64_t(1) << 29, 1, 0}));
+}
+
 TEST(ModelFile, BadMetadataIsNamed) {
   auto bytes = float_file();
   const std::string text(bytes.begin(), bytes.end());

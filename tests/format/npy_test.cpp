@@ -5,7 +5,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <zip.h>
+
 #include <cstring>
+#include <filesystem>
 
 #include "common/shared_data.hpp"
 #include "model/core/error.hpp"
@@ -140,6 +143,91 @@ TEST(Npy, MalformedFilesNameTheProblem) {
         << descr;
   EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999999,), }", {})),
               HasSubstr("absurd .npy dimension"));
+}
+
+// The header length comes from the file (up to 4 GiB in format 2 and 3): it is capped as numpy caps it, before
+// the header is copied, and parsed without recursion (a regex over a long header overflowed the stack).
+TEST(Npy, HeaderLongerThanNumpyWritesIsRefusedBeforeItIsRead) {
+  std::vector<uint8_t> v2 = {0x93, 'N', 'U', 'M', 'P', 'Y', 2, 0, 0xff, 0xff, 0xff, 0xff};
+  EXPECT_THAT(npy_error(v2), HasSubstr(".npy header of 4294967295 bytes (numpy writes at most 10000)"));
+  const std::string dict = "{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }";
+  for (const int major : {1, 2, 3}) {
+    // Padded to exactly 10000 bytes (the largest accepted), then one more.
+    const size_t preamble = major == 1 ? 10 : 12;
+    std::string header = dict + std::string(kMaxNpyHeaderBytes - dict.size() - 1, ' ') + "\n";
+    for (const size_t len : {kMaxNpyHeaderBytes, kMaxNpyHeaderBytes + 1}) {
+      if (len > kMaxNpyHeaderBytes) header.insert(header.begin() + long(dict.size()), ' ');
+      std::vector<uint8_t> f = {0x93, 'N', 'U', 'M', 'P', 'Y', uint8_t(major), 0};
+      for (size_t b = 0; b < preamble - 8; ++b) f.push_back(uint8_t(len >> (8 * b)));
+      f.insert(f.end(), header.begin(), header.end());
+      const auto data = raw<float>({1, 2});
+      f.insert(f.end(), data.begin(), data.end());
+      if (len == kMaxNpyHeaderBytes) EXPECT_EQ(parse_npy(f, "x.npy").shape, Shape{2}) << major;
+      else EXPECT_THAT(npy_error(f), HasSubstr("bytes (numpy writes at most 10000)")) << major;
+    }
+  }
+  // What once recursed per character: a long run inside the shape's parentheses, and one long string.
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::string(9000, '(') + "), }", {})),
+              HasSubstr("expected a dimension"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '" + std::string(9000, 'x') + "', 'fortran_order': False, 'shape': (), }", {})),
+              HasSubstr("unsupported dtype"));
+}
+
+TEST(Npy, HeaderDictIsParsedStrictly) {
+  const auto data = raw<float>({1, 2, 3, 4, 5, 6});
+  // numpy's own spellings: double quotes, no trailing comma, Python 2's long suffix.
+  EXPECT_EQ(parse_npy(numpy_file(R"({"descr": "<f4", "fortran_order": False, "shape": (2L, 3L)})", data), "x").shape,
+            (Shape{2, 3}));
+  EXPECT_EQ(parse_npy(numpy_file("{'shape': (6,), 'fortran_order': False, 'descr': '<f4'}", data), "x").shape, Shape{6});
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (6,), 'x': 1, }", data)),
+              HasSubstr("unexpected key 'x'"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'descr': '<f4', 'fortran_order': False, 'shape': (6,), }", data)),
+              HasSubstr("key 'descr' given twice"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (6,), } junk", data)),
+              HasSubstr("unexpected text after the dict"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': Maybe, 'shape': (6,), }", data)),
+              HasSubstr("expected True or False"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (2, -3), }", data)),
+              HasSubstr("negative .npy dimension"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4, 'fortran_order': False, 'shape': (6,), }", data)),
+              HasSubstr("bad .npy header"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (6,)", data)),
+              HasSubstr("expected ',' or '}'"));
+}
+
+// A shape beyond the largest tensor or camera frame a supported GR-ConvNet3 needs (2^29 elements) is refused
+// from the header alone; within it, a file without the data is truncated, never a large allocation.
+TEST(Npy, ShapeBeyondWhatTheNetworkNeedsIsRefusedFromTheHeader) {
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (536870913,), }", {})),
+              HasSubstr("has 536870913 elements, more than any supported GR-ConvNet3 tensor or camera frame needs"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f8', 'fortran_order': False, 'shape': (8192, 8192, 9), }", {})),
+              HasSubstr("more than any supported"));
+  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (8192, 8192, 4), }", {})),
+              HasSubstr("truncated .npy data (0 of 1073741824 bytes)"));
+}
+
+// An .npz member that inflates far beyond what its .npy header describes (a deflate bomb: 256 MiB of zeros
+// compress to ~250 KB) is refused after the first chunk, with both sizes in the message.
+TEST(Npy, NpzMemberInflatingBeyondItsHeaderIsRefusedEarly) {
+  TempDir tmp;
+  std::vector<uint8_t> member = numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", raw<float>({1, 2}));
+  const size_t described = member.size();
+  member.resize(size_t(256) << 20, 0);
+  const std::string path = tmp / "bomb.npz";
+  int err = 0;
+  zip_t* z = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
+  ASSERT_NE(z, nullptr);
+  zip_source_t* src = zip_source_buffer(z, member.data(), member.size(), 0);
+  ASSERT_GE(zip_file_add(z, "x.npy", src, ZIP_FL_OVERWRITE), 0);
+  ASSERT_EQ(zip_close(z), 0);
+  ASSERT_LT(std::filesystem::file_size(path), size_t(1) << 20);
+  try {
+    read_npz(path);
+    ADD_FAILURE() << "the bomb was read";
+  } catch (const Error& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("member 'x.npy' inflates to 268435456 bytes, but its .npy header "
+                                                 "describes " + std::to_string(described)));
+  }
 }
 
 TEST(Npy, FilesAndNpzRoundTrip) {

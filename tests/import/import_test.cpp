@@ -376,6 +376,30 @@ TEST_F(ImportSynthetic, RandomByteFlipsNeverCrash) {
   }
 }
 
+// A zip checkpoint whose one tensor 'w' views storage '0' of `numel` float32 elements; data/0 holds 16 bytes.
+std::vector<uint8_t> checkpoint_with_storage_of(int64_t numel, const TempDir& tmp) {
+  testing::PickleWriter p;
+  p.proto(2).ordered_dict().str("w").global("torch._utils", "_rebuild_tensor_v2").mark();
+  p.mark().str("storage").global("torch", "FloatStorage").str("0").str("cpu").integer(numel).tuple().persid();
+  p.integer(0).mark().integer(4).tuple().mark().integer(1).tuple().boolean(false).ordered_dict().tuple().reduce();
+  p.op('s').stop();
+  return testing::TorchSaver::zip_bytes(
+      {{"archive/data.pkl", p.bytes}, {"archive/data/0", std::vector<uint8_t>(16, 0)}}, tmp);
+}
+
+// A storage may not claim more elements than the largest tensor of a supported GR-ConvNet3 (2^29, twice
+// 144 C^2 at C = 1024 or a 4-channel 8192^2 frame); one within the bound is read in chunks, so a short entry
+// costs only its own bytes.
+TEST(ImportLimits, StorageClaimingMoreThanAnyTensorNeedsIsRefusedBeforeReading) {
+  TempDir tmp;
+  EXPECT_THAT(import_error(checkpoint_with_storage_of(int64_t(1) << 32, tmp)),
+              HasSubstr("storage '0' has 4294967296 elements, more than the 536870912 of the largest tensor"));
+  EXPECT_THAT(import_error(checkpoint_with_storage_of((int64_t(1) << 29) + 1, tmp)),
+              HasSubstr("has 536870913 elements, more than the 536870912"));
+  EXPECT_THAT(import_error(checkpoint_with_storage_of(int64_t(1) << 28, tmp)),
+              HasSubstr("storage '0' has 16 bytes, expected 1073741824"));
+}
+
 TEST(Sha256, KnownAnswers) {
   const std::string abc = "abc", empty, two_blocks = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq";
   auto hex = [](const std::string& s) { return sha256_hex({reinterpret_cast<const uint8_t*>(s.data()), s.size()}); };

@@ -207,6 +207,44 @@ TEST(Pickle, ValueLimitIsEnforced) {
   EXPECT_THROW(unpickle(p.bytes, pos, torch_checkpoint_allowlist(), "big", {}, limits), Error);
 }
 
+// About 1 MB of pickle that copies one memoised 250k-item list into a new set 70k times would ask for 1.75e10
+// item slots (70 GB): the item budget stops it after a few dozen copies, naming the budget.
+TEST(Pickle, CopiesOfALargeContainerExhaustTheItemBudget) {
+  PickleWriter p;
+  p.proto(2).global("builtins", "set");  // memo 0
+  p.empty_list().put();                  // memo 1
+  p.none().put().op('0');                // memo 2, popped
+  p.mark();
+  for (int i = 0; i < 250000; ++i) p.get(2);
+  p.appends().op('0');
+  for (int i = 0; i < 70000; ++i) p.get(0).get(1).op(0x85).reduce().op('0');  // set((L,)) discarded
+  p.none().stop();
+  ASSERT_LT(p.bytes.size(), size_t(1) << 20);
+  EXPECT_THAT(load_error(p.bytes), HasSubstr("exceeds its item budget (16777216 container items in all"));
+}
+
+TEST(Pickle, ItemBudgetCountsOrderedDictCopiesAndAppends) {
+  PickleWriter p;
+  p.proto(2).empty_dict().put().mark();  // d = {0: None, ..., 49: None}, memo 0
+  for (int i = 0; i < 50; ++i) p.integer(i).none();
+  p.setitems().op('0');
+  p.global("collections", "OrderedDict").get(0).op(0x85).reduce();  // OrderedDict(d): 100 more slots
+  p.stop();
+  Limits limits;
+  limits.max_items = 250;
+  size_t pos = 0;
+  const Graph g = unpickle(p.bytes, pos, torch_checkpoint_allowlist(), "fits", {}, limits);
+  EXPECT_EQ(g.at(g.root).items.size(), 100u);
+  limits.max_items = 200;  // 100 (SETITEMS) + 1 (the argument tuple) + 1 (its copy) + 100 (the dict's copy)
+  pos = 0;
+  try {
+    unpickle(p.bytes, pos, torch_checkpoint_allowlist(), "over", {}, limits);
+    ADD_FAILURE() << "the copy beyond the budget was accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("exceeds its item budget (200 container items"));
+  }
+}
+
 TEST(Pickle, RandomMutationsNeverCrash) {
   // A miniature fuzz run: each mutated stream must either parse or throw grconv::Error.
   PickleWriter p;

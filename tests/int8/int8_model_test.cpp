@@ -188,6 +188,12 @@ TEST(Int8ModelFile, RejectsTruncatedAndInconsistentFiles) {
   f = good;
   f.metadata["int8"]["version"] = 9;
   expect_error(f, "unsupported int8 format version 9");
+  f = good;  // above INT64_MAX: read as int64_t it would wrap to −1, a valid zero point
+  f.metadata["int8"]["tensors"]["input"]["zero_point"] = std::numeric_limits<uint64_t>::max();
+  expect_error(f, "'zero_point' = 18446744073709551615 is outside [-2147483648, 2147483647]");
+  f = good;
+  f.metadata["int8"]["tensors"]["input"]["zero_point"] = 3.5;
+  expect_error(f, "'zero_point' must be an integer");
   f = good;
   f.tensors.at("conv5.weight_q").bytes[3] = 0x80;  // −128
   expect_error(f, "weight −128");

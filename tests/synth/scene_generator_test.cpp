@@ -1,10 +1,12 @@
 // The synthetic scene generator: determinism, geometry of the ground-truth grasps, depth and colour realism,
 // and the Cornell-layout files it writes.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -104,6 +106,28 @@ TEST(SceneCamera, RejectsBadFiles) {
   j = scene_camera_to_json(SceneCamera{});
   j["fx"] = -5.0;
   EXPECT_THROW(scene_camera_from_json(j), Error);
+}
+
+// The image size is read as a checked integer: a double as large as 1e53 converted to int is undefined
+// behaviour, and a fractional or out-of-range size is a mistake, not something to round.
+TEST(SceneCamera, RefusesImageSizesThatAreNotIntegersInRange) {
+  auto error_for = [](const char* key, const nlohmann::json& value) -> std::string {
+    nlohmann::json j = scene_camera_to_json(SceneCamera{});
+    j[key] = value;
+    try {
+      scene_camera_from_json(j);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_THAT(error_for("width", 1e53), ::testing::HasSubstr("'width' must be an integer in [32, 8192], not a float"));
+  EXPECT_THAT(error_for("height", 224.5), ::testing::HasSubstr("'height' must be an integer"));
+  EXPECT_THAT(error_for("width", std::numeric_limits<uint64_t>::max()),
+              ::testing::HasSubstr("'width' = 18446744073709551615 is outside [32, 8192]"));
+  EXPECT_THAT(error_for("height", -224), ::testing::HasSubstr("'height' = -224 is outside"));
+  EXPECT_THAT(error_for("width", "224"), ::testing::HasSubstr("'width' must be an integer in [32, 8192], not a string"));
+  EXPECT_EQ(error_for("width", 320), "accepted");
 }
 
 TEST(SceneGenerator, SameSeedSameScenesInAnyOrder) {
