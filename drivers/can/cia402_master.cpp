@@ -426,6 +426,7 @@ void Cia402Master::set_targets(std::span<const double> positions) {
 void Cia402Master::snapshot(MasterSnapshot& out) const {
   std::lock_guard lk(mu_);
   out.mode = mode_;
+  out.realtime = realtime_;
   out.stop_kind = stop_kind_;
   out.stop_reason = stop_reason_;
   out.stats = stats_;
@@ -575,7 +576,12 @@ void Cia402Master::cycle_loop() {
   // Best effort: a real-time priority keeps SYNC on time under load (needs CAP_SYS_NICE; ignored without).
   sched_param sp{};
   sp.sched_priority = 50;
-  (void)pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  {
+    std::lock_guard lk(mu_);
+    realtime_ = rc == 0;
+    if (rc != 0) event("cycle thread at normal priority (SCHED_FIFO refused): SYNC timing is best effort");
+  }
 
   const auto period = std::chrono::duration_cast<Clock::duration>(config_.sync_period);
   auto next = Clock::now() + period;

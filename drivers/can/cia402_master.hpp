@@ -66,6 +66,9 @@ struct MasterStats {
 
 struct MasterSnapshot {
   MasterMode mode = MasterMode::idle;
+  // The cycle thread got SCHED_FIFO. Without it (no CAP_SYS_NICE or rtprio limit) it competes with every other
+  // thread of the machine and SYNC timing is best effort only: a few ms of load delay it by tens of ms.
+  bool realtime = false;
   CanErrorKind stop_kind = CanErrorKind::io;  // valid in stopped
   std::string stop_reason;                    // empty unless stopped
   std::vector<NodeStatus> nodes;              // config order
@@ -176,6 +179,7 @@ class Cia402Master {
 
   std::thread thread_;
   std::atomic<bool> running_{false};
+  bool realtime_ = false;  // under mu_
 };
 
 }  // namespace grconv::can
