@@ -4,7 +4,10 @@
 #include <atomic>
 
 namespace grconv::testing {
-// Every allocation from any thread since the start of the process.
+// Every allocation from any thread since the start of the process: operator new in every form, and OpenCV's
+// cv::fastMalloc (cv::Mat buffers, the C API's work images), which is counted in both.
 inline std::atomic<long> g_allocations{0};
+inline std::atomic<long> g_opencv_allocations{0};
 inline long allocation_count() { return g_allocations.load(); }
+inline long opencv_allocation_count() { return g_opencv_allocations.load(); }
 }  // namespace grconv::testing

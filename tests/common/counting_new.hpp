@@ -49,3 +49,20 @@ void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { std::free(p); }
+
+// OpenCV keeps its buffers off operator new: cv::Mat data (StdMatAllocator), the C API's cvCreateMat/cvAlloc
+// (cv::inpaint's work images) and most internal scratch come from cv::fastMalloc. libopencv_core calls it, and
+// cv::fastFree, through its PLT, so these definitions in the executable replace both for the whole process
+// (the dynamic linker binds the library's calls to the executable's exported symbols; a binary that does not
+// link OpenCV just carries two unused functions). 64-byte aligned as OpenCV's own; fastFree(nullptr) is a
+// no-op. Each binary that relies on it has a test that a cv::Mat and a cvCreateMat are counted.
+namespace cv {
+void* fastMalloc(std::size_t size) {
+  grconv::testing::g_allocations.fetch_add(1, std::memory_order_relaxed);
+  grconv::testing::g_opencv_allocations.fetch_add(1, std::memory_order_relaxed);
+  void* p = nullptr;
+  if (posix_memalign(&p, 64, size ? size : 1) != 0) throw std::bad_alloc();
+  return p;
+}
+void fastFree(void* p) { std::free(p); }
+}  // namespace cv

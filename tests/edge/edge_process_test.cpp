@@ -30,9 +30,10 @@ class EdgeProcess : public ::testing::Test {
     dds_env();
     for (const char* p : {"grconv-edge", "grconv-echo", "grconv"})
       ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
-    model = write_random_model(dir / "random_c2.grcv", 2, 21);
+    model = write_test_model(dir.str(), model_kind());
     std::filesystem::create_directories(frames);
   }
+  virtual ModelKind model_kind() const { return ModelKind::float32; }
 
   void add_frames(int count, uint32_t seed0 = 100) {
     for (int i = 0; i < count; ++i) {
@@ -114,7 +115,15 @@ class EdgeProcess : public ::testing::Test {
   }
 };
 
-TEST_F(EdgeProcess, GraspsMatchGrconvInferAndAnEarlySubscriberMissesNothing) {
+// The tests where the model's arithmetic matters, over both the float and the int8 path of grconv-edge.
+class EdgeProcessOnModel : public EdgeProcess, public ::testing::WithParamInterface<ModelKind> {
+ protected:
+  ModelKind model_kind() const override { return GetParam(); }
+};
+INSTANTIATE_TEST_SUITE_P(Models, EdgeProcessOnModel, ::testing::Values(ModelKind::float32, ModelKind::int8),
+                         model_kind_name);
+
+TEST_P(EdgeProcessOnModel, GraspsMatchGrconvInferAndAnEarlySubscriberMissesNothing) {
   add_frames(4);
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
   std::this_thread::sleep_for(1s);  // the subscriber is up before the publisher
@@ -162,6 +171,32 @@ TEST_F(EdgeProcess, ReferenceCheckpointOnCornellSamplesMatchesGrconvInfer) {
   ASSERT_GE(arrays.size(), 1u) << edge->err();
   for (const json& a : arrays) EXPECT_EQ(a["grasps"].size(), 1u) << "the trained network finds a grasp";
   expect_matches_infer(arrays, ch16, 1, cornell, "r.png", "d.tiff");
+}
+
+// The bundled int8 model end to end over real processes: grconv-edge on the sample scenes publishes over DDS,
+// a separate subscriber receives every array, and each equals what `grconv infer` computes with that model.
+TEST_F(EdgeProcess, BundledInt8ModelOnTheSampleScenesMatchesGrconvInfer) {
+  const std::string bundled = std::string(GRCONV_SOURCE_DIR) + "/models/default_int8.grcv";
+  const std::string scenes = std::string(GRCONV_SOURCE_DIR) + "/scenes";
+  auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "2", "--timeout", "120"});
+  std::this_thread::sleep_for(1s);
+  // The dataset crop (around the ground truth in the cpos files) is what `grconv infer` picks beside them.
+  auto edge = start("grconv-edge", {"--source", "cornell:" + scenes, "--model", bundled, "--rate", "2", "--frames", "2",
+                                    "--once", "--crop", "dataset", "--grasps", "2"});
+  ASSERT_EQ(edge->wait(120s), 0) << edge->err();
+  const Counts c = final_counts(*edge);
+  ASSERT_EQ(c.captured, 2u) << edge->err();
+  if (c.published < 2) echo->signal(SIGTERM);  // a loaded machine dropped a frame: fewer to wait for
+  ASSERT_EQ(echo->wait(30s), 0) << echo->err();
+  const auto arrays = json_lines(echo->out());
+  ASSERT_EQ(arrays.size(), c.published);
+  ASSERT_GE(arrays.size(), 1u);
+  EXPECT_NE(edge->err().find("int8"), std::string::npos) << "the node says it runs the int8 model: " << edge->err();
+  for (const json& a : arrays) {
+    ASSERT_GE(a["grasps"].size(), 1u) << "the trained model finds a grasp on " << a["source_frame"];
+    EXPECT_TRUE(a["grasps"][0]["depth_valid"].get<bool>()) << a["source_frame"];
+  }
+  expect_matches_infer(arrays, bundled, 2, scenes, "r.png", "d.tiff");
 }
 
 TEST_F(EdgeProcess, RestartedSubscriberLosesOnlyTheFramesInBetween) {
@@ -213,7 +248,7 @@ TEST_F(EdgeProcess, RestartedSubscriberLosesOnlyTheFramesInBetween) {
   EXPECT_GT(after.front(), before.back()) << "frames published while it was gone are the only ones missing";
 }
 
-TEST_F(EdgeProcess, CorruptFramesAreSkippedAndCountedInStatus) {
+TEST_P(EdgeProcessOnModel, CorruptFramesAreSkippedAndCountedInStatus) {
   add_frames(1, 200);  // frame10_
   std::ofstream(frames + "/frame11_r.png") << "not an image";
   {

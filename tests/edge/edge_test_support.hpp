@@ -9,10 +9,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -148,6 +150,69 @@ inline void write_frame(const std::string& dir, const std::string& stem, const c
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   ASSERT_TRUE(cv::imwrite(dir + "/" + stem + "r.png", bgr));
   ASSERT_TRUE(cv::imwrite(dir + "/" + stem + "d.tiff", depth));
+}
+
+// The models the process tests run: the small random one as float, and the same quantized to int8 by the
+// project's quantizer (`grconv quantize`), so both paths through grconv-edge are exercised natively.
+enum class ModelKind { float32, int8 };
+inline const char* to_string(ModelKind kind) { return kind == ModelKind::float32 ? "float" : "int8"; }
+inline std::string model_kind_name(const ::testing::TestParamInfo<ModelKind>& info) { return to_string(info.param); }
+
+// A float32 [n, h, w] tensor as a .npy file (the calibration input format of `grconv quantize`).
+inline void write_npy_f32(const std::string& path, const std::vector<float>& data, int n, int h, int w) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(n) + ", " +
+                       std::to_string(h) + ", " + std::to_string(w) + "), }";
+  const size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::ofstream f(path, std::ios::binary);
+  const uint16_t len = uint16_t(header.size());
+  f.write("\x93NUMPY\x01\x00", 8);
+  f.write(reinterpret_cast<const char*>(&len), 2);
+  f << header;
+  f.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size() * sizeof(float)));
+}
+
+// The network input the edge node makes of a make_scene frame (centre 224 crop: depth − its mean clipped to
+// ±1, holes at the mean; colour /255 − its mean), close enough to calibrate on.
+inline std::vector<float> scene_network_input(uint32_t seed) {
+  cv::Mat rgb, depth;
+  make_scene(seed, rgb, depth);
+  const cv::Rect crop(208, 128, 224, 224);
+  const cv::Mat d = depth(crop), c = rgb(crop);
+  std::vector<float> x(size_t(4 * 224 * 224));
+  double dsum = 0, csum = 0;
+  int valid = 0;
+  for (int r = 0; r < 224; ++r)
+    for (int k = 0; k < 224; ++k) {
+      const float v = d.at<float>(r, k);
+      if (v > 0) dsum += v, ++valid;
+      for (int ch = 0; ch < 3; ++ch) csum += c.at<cv::Vec3b>(r, k)[ch] / 255.0;
+    }
+  const double dmean = dsum / std::max(1, valid), cmean = csum / (3.0 * 224 * 224);
+  for (int r = 0; r < 224; ++r)
+    for (int k = 0; k < 224; ++k) {
+      const float v = d.at<float>(r, k);
+      x[size_t(r * 224 + k)] = v > 0 ? std::clamp(float(v - dmean), -1.f, 1.f) : 0.f;
+      for (int ch = 0; ch < 3; ++ch)
+        x[size_t((1 + ch) * 224 * 224 + r * 224 + k)] = float(c.at<cv::Vec3b>(r, k)[ch] / 255.0 - cmean);
+    }
+  return x;
+}
+
+// The random C = 2 model (write_random_model) in `dir`, as float or as int8. The int8 one is calibrated on
+// three scenes by `grconv quantize`; a failure to quantize fails the calling test.
+inline std::string write_test_model(const std::string& dir, ModelKind kind, uint32_t seed = 21) {
+  const std::string float_path = write_random_model(dir + "/random_c2.grcv", 2, seed);
+  if (kind == ModelKind::float32) return float_path;
+  const std::string calib = dir + "/calib", int8_path = dir + "/random_c2_int8.grcv";
+  std::filesystem::create_directories(calib);
+  for (uint32_t i = 0; i < 3; ++i) write_npy_f32(calib + "/x" + std::to_string(i) + ".npy", scene_network_input(900 + i), 4, 224, 224);
+  std::string log;
+  const int code = run_program({program("grconv"), "quantize", "--model", float_path, "--calib", calib, "--out", int8_path},
+                               dir, &log);
+  EXPECT_EQ(code, 0) << "grconv quantize: " << log;
+  return int8_path;
 }
 
 }  // namespace grconv::testing

@@ -1,7 +1,15 @@
 // The per-frame path of the edge node (preprocess → network → decode → deproject → encode the DDS sample)
-// allocates nothing once warm. The network here is a stand-in that writes fixed maps, so the count covers
+// allocates nothing once warm, counted through operator new and OpenCV's cv::fastMalloc, on frames with depth
+// holes so that inpainting runs. The network here is a stand-in that writes fixed maps, so the count covers
 // exactly the edge node's own code and the pipeline stages it calls (the executors have their own tests).
+// The one exception is cv::inpaint itself, which creates its work images on every call: the test requires
+// exactly its own count per frame and nothing else.
 #include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/photo.hpp>
+
+#include <cstdio>
 
 #include "common/counting_new.hpp"
 #include "drivers/dds/messages.hpp"
@@ -45,7 +53,9 @@ TEST(PipelineAllocations, NoneOnceWarm) {
   edge::GraspPipeline pipeline(network, options);
   camera::Frame frame;
   make_scene(3, frame.image.rgb, frame.image.depth);
-  frame.image.depth.setTo(0.7f, frame.image.depth == 0);  // no holes: inpainting (OpenCV's own buffers) stays out
+  // Holes inside the crop, as a depth sensor gives (zeros from make_scene, and NaN): inpainting runs every frame.
+  for (int i = 0; i < 20; ++i) frame.image.depth.at<float>(150 + 7 * i, 230 + 9 * i) = std::nanf("");
+  ASSERT_GT(cv::countNonZero(frame.image.depth(cv::Rect(208, 128, 224, 224)) == 0), 0) << "zeros inside the crop";
   frame.intrinsics.width = 640;
   frame.intrinsics.height = 480;
   frame.intrinsics.fx = frame.intrinsics.fy = 525;
@@ -64,14 +74,45 @@ TEST(PipelineAllocations, NoneOnceWarm) {
   }
   ASSERT_EQ(out.grasps.size(), 2u);
 
-  const long before = allocation_count();
+  // What cv::inpaint allocates inside itself for this crop (its C implementation creates its work images and
+  // queues on every call; there is no way to hand it buffers), measured on the crop the pipeline inpaints.
+  cv::Mat padded, mask, inpainted(226, 226, CV_32FC1);
+  cv::copyMakeBorder(frame.image.depth(cv::Rect(frame.crop.left, frame.crop.top, 224, 224)), padded, 1, 1, 1, 1,
+                     cv::BORDER_REFLECT_101);
+  padded.setTo(0.f, padded != padded);
+  mask = padded == 0;
+  long inpaint_own = allocation_count();
+  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);
+  inpaint_own = allocation_count() - inpaint_own;
+  ASSERT_GT(inpaint_own, 0);
+
+  const long before = allocation_count(), opencv_before = opencv_allocation_count();
   for (int i = 0; i < 10; ++i) {
     frame.sequence = uint64_t(i);
     pipeline.run(frame, out);
     T::encode(out, c, scratch);
   }
-  EXPECT_EQ(allocation_count() - before, 0) << "allocations in 10 warm frames";
+  const long allocated = allocation_count() - before;
+  std::printf("  10 warm frames: %ld allocations (%ld by OpenCV); cv::inpaint alone makes %ld per call\n", allocated,
+              opencv_allocation_count() - opencv_before, inpaint_own);
+  // Nothing of the pipeline's own; what remains is cv::inpaint's internals, once per frame (docs/safety.md).
+  EXPECT_EQ(allocated, 10 * inpaint_own) << "allocations in 10 warm frames beyond cv::inpaint's own";
   EXPECT_EQ(out.grasps.size(), 2u);
+}
+
+// The counter sees OpenCV's own allocator too (cv::Mat data, the C API inpainting uses): without this the
+// test above could pass while OpenCV allocated on every frame.
+TEST(PipelineAllocations, CounterSeesOpenCvBuffers) {
+  long before = opencv_allocation_count();
+  { cv::Mat m(64, 64, CV_32FC1); }
+  EXPECT_GE(opencv_allocation_count() - before, 1) << "cv::Mat data (cv::fastMalloc)";
+  cv::Mat depth(32, 32, CV_32FC1, cv::Scalar(0.7)), mask = cv::Mat::zeros(32, 32, CV_8UC1), out;
+  depth.at<float>(10, 10) = 0.f;
+  mask.at<uint8_t>(10, 10) = 1;
+  out.create(32, 32, CV_32FC1);
+  before = opencv_allocation_count();
+  cv::inpaint(depth, mask, out, 1, cv::INPAINT_NS);
+  EXPECT_GE(opencv_allocation_count() - before, 1) << "cv::inpaint's work images (cvCreateMat)";
 }
 
 }  // namespace

@@ -3,7 +3,8 @@
 // keeps publishing its status during the stall (captured/published counters frozen, nothing new published —
 // no old grasps re-sent), counts the corrupt frame in the status topic when the camera comes back, and the
 // next array it publishes is from a frame captured after the stall.
-// (Corrupt frames in a replay folder without a stall: EdgeProcess.CorruptFramesAreSkippedAndCountedInStatus.)
+// (Corrupt frames in a replay folder without a stall: EdgeProcessOnModel.CorruptFramesAreSkippedAndCountedInStatus.)
+// Run with the float and the int8 model: the int8 path of the node must behave the same.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -28,13 +29,16 @@ struct StatusSeen {
   msg::EdgeStatus status;
 };
 
-TEST(CameraFaults, StalledThenCorruptCameraKeepsTheNodeUpCountedAndNothingStalePublished) {
+class CameraFaults : public ::testing::TestWithParam<ModelKind> {};
+INSTANTIATE_TEST_SUITE_P(Models, CameraFaults, ::testing::Values(ModelKind::float32, ModelKind::int8), model_kind_name);
+
+TEST_P(CameraFaults, StalledThenCorruptCameraKeepsTheNodeUpCountedAndNothingStalePublished) {
   dds_env();
   ASSERT_TRUE(std::filesystem::exists(program("grconv-edge")));
   TempDir dir;
   const std::string frames = dir / "frames";
   std::filesystem::create_directories(frames);
-  const std::string model = write_random_model(dir / "random_c2.grcv", 2, 21);
+  const std::string model = write_test_model(dir.str(), GetParam());
   for (int i : {10, 11, 12, 13, 14, 15}) {
     cv::Mat rgb, depth;
     make_scene(300 + uint32_t(i), rgb, depth);
