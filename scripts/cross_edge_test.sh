@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The aarch64 edge node end to end (issue 10): builds the whole project for arm64 against Debian's arm64
+# The aarch64 edge node end to end: builds the whole project for arm64 against Debian's arm64
 # libraries (scripts/arm64_sysroot.sh; the cross-edge preset), builds and smoke-tests the arm64 .deb with
 # its programs run under qemu-user, then runs Arm64Edge.* from the native test_edge: the arm64 grconv-edge
 # under qemu publishes over loopback DDS to x86-64 subscribers, and its grasps equal the x86-64 node's.

@@ -10,8 +10,8 @@ constexpr double kHalfPi = 1.57079632679;  // as written in the URDF
 // Joint origins and axes: RethinkRobotics/baxter_common release 1.2.0,
 // baxter_description/urdf/baxter_base/baxter_base.urdf.xacro (identical in baxter.urdf), joints
 // <limb>_s0 … <limb>_w2. Both limbs share these values; only the arm mount differs.
-// Position limits: DESIGN.md §7 (the URDF's, rounded inwards: s0 ±1.70168 → ±1.7016, e0 ±3.05418 → ±3.0541).
-// Speed limits: DESIGN.md §7, 2.0 rad/s for shoulder and elbow, 4.0 rad/s for the wrist.
+// Position limits: docs/contract.md, "Robot" (the URDF's, rounded inwards: s0 ±1.70168 → ±1.7016, e0 ±3.05418 → ±3.0541).
+// Speed limits: docs/contract.md, "Robot", 2.0 rad/s for shoulder and elbow, 4.0 rad/s for the wrist.
 struct JointRow {
   const char* name;
   double x, y, z, roll, pitch, yaw;

@@ -1,5 +1,5 @@
 #pragma once
-// Rethink Baxter's arms (both limbs) from the published URDF, and the DESIGN.md §7 limits.
+// Rethink Baxter's arms (both limbs) from the published URDF, and the docs/contract.md, "Robot" limits.
 #include "calib/kinematics/arm_model.hpp"
 
 namespace grconv::kin {

@@ -1,7 +1,7 @@
 #pragma once
 // The pick-and-place task as an explicit state machine, free of any transport: the caller feeds it the
 // newest joint state, grasp array and gripper state with their ages once per control period, and sends
-// what it returns. Stages follow the paper's loop (REFERENCE.md §7):
+// what it returns. Stages follow the paper's loop (docs/contract.md, "The reference implementation"):
 //   waiting → home → wait_for_grasp → pregrasp → descend → close → lift → place → open → retreat → (home) …
 // Every motion is a JointTrajectory within the joint position and speed limits, started from the measured
 // joints. Safety: nothing is commanded before a fresh joint state arrives; when the joint states or the

@@ -1,5 +1,5 @@
 #pragma once
-// The topics of DESIGN.md §6 and the QoS each one uses. Both sides of a topic take its QoS from here:
+// The topics of docs/contract.md, "DDS" and the QoS each one uses. Both sides of a topic take its QoS from here:
 // DDS only matches a reader with a writer whose offer satisfies it (a reliable reader never matches a
 // best-effort writer).
 #include <span>

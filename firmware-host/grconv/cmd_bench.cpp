@@ -1,6 +1,6 @@
 // grconv bench: times the three stages of a frame (preprocess a 640×480 RGB-D frame, the network, grasp
 // decoding) over many frames and reports medians and p99 against the 20 ms budget, the network's GMAC/s and
-// the measured int8 peak of this machine for the same thread count (DESIGN.md §5):
+// the measured int8 peak of this machine for the same thread count (docs/contract.md, "Programs"):
 //   grconv bench [--model MODEL | --channels C] [--threads N] [--isa ISA] [--frames N] [--json OUT]
 //   grconv bench --list-isas
 #include <algorithm>

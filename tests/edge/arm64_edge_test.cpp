@@ -1,4 +1,4 @@
-// Acceptance (issue 10): the aarch64 grconv-edge, running under qemu-user, publishes over loopback DDS to
+// Acceptance: the aarch64 grconv-edge, running under qemu-user, publishes over loopback DDS to
 // subscribers on this x86-64 machine, and its grasps equal what the x86-64 node computes for the same frames
 // (the int8 kernels are bit-exact across ISAs; only the float pre/post-processing may differ in the last bits).
 // scripts/cross_edge_test.sh builds the arm64 node (the cross-edge preset) and runs this test with

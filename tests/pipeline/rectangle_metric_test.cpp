@@ -32,7 +32,7 @@ TEST(PyMod, IsFloorModuloNotFmod) {
 }
 
 TEST(Rasterise, IncludesEdgesAndVertices) {
-  // Corners (0,0),(0,4),(4,4),(4,0) → 5×5 = 25 pixels (REFERENCE §3.3).
+  // Corners (0,0),(0,4),(4,4),(4,0) → 5×5 = 25 pixels (docs/pipeline.md).
   std::vector<PixelRun> runs;
   rasterise_quad(rect({{0, 0}, {0, 4}, {4, 4}, {4, 0}}).points, -1, -1, runs);
   EXPECT_EQ(pixel_count(runs), 25);

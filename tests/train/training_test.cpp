@@ -41,7 +41,7 @@ TEST(GrConvNet, ParameterNamesAndCountMatchTheArchitecture) {
     const ModelWeights w = net->export_weights();  // validates names and shapes
     EXPECT_EQ(w.tensors.size(), expected_tensor_shapes(arch).size());
   }
-  // The reference's published parameter counts (REFERENCE.md §1).
+  // The reference's published parameter counts (docs/contract.md, "The network").
   int64_t n16 = 0;
   for (const auto& p : GrConvNet(Architecture{16, 4, 4}, 0.0)->parameters()) n16 += p.numel();
   EXPECT_EQ(n16, 479156);

@@ -1,5 +1,5 @@
 # CANopen CiA 402 bus for a Baxter-style right limb (its own bus, e.g. can1): one drive per joint plus the gripper.
-# Joint limits and speed limits are Baxter's (DESIGN.md §7). Encoders: 17-bit (131072 counts/rev) on the motor,
+# Joint limits and speed limits are Baxter's (docs/contract.md, "Robot"). Encoders: 17-bit (131072 counts/rev) on the motor,
 # behind a 100:1 (shoulder, elbow) or 50:1 (wrist) gear; the gripper is a linear axis in micrometres.
 # Keys: docs/can.md.
 bus:

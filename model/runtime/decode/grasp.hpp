@@ -1,5 +1,5 @@
 #pragma once
-// A grasp in image pixels and its rotated-rectangle form (REFERENCE.md §3). Points are [row, col]; the image
+// A grasp in image pixels and its rotated-rectangle form (docs/pipeline.md). Points are [row, col]; the image
 // y axis points down; a positive angle turns anticlockwise on screen from the horizontal.
 #include <array>
 

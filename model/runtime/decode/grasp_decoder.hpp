@@ -1,5 +1,5 @@
 #pragma once
-// Network maps → grasps (REFERENCE.md §2): angle = ½·atan2(sin, cos), width × 150, Gaussian blur (σ 2 on Q and
+// Network maps → grasps (docs/pipeline.md): angle = ½·atan2(sin, cos), width × 150, Gaussian blur (σ 2 on Q and
 // angle, σ 1 on width; truncate 4σ, replicated border, rows then columns, double accumulation stored float32),
 // peaks = 41×41 local maxima (zero outside), Q > 0.2 strictly, outside the 20-px border, best first, Chebyshev
 // spacing ≥ 20 px. All buffers are sized at construction: decode() allocates nothing once the caller's output

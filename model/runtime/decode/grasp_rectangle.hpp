@@ -1,5 +1,5 @@
 #pragma once
-// Ground-truth and predicted grasp rectangles as the reference's GraspRectangle (REFERENCE.md §3.2): four
+// Ground-truth and predicted grasp rectangles as the reference's GraspRectangle (docs/pipeline.md): four
 // [row, col] corners, p0→p1 the closing axis. Properties and transforms reproduce the reference's arithmetic,
 // including where it truncates points to integers (rotate, zoom) and its floor-modulo angle.
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// GR-ConvNet3 (DESIGN.md §2): the layer table for channel size C and n input channels, and the
+// GR-ConvNet3 (docs/contract.md, "The network"): the layer table for channel size C and n input channels, and the
 // state_dict tensor names and shapes that a set of weights must have (PyTorch's names, our names).
 #include <map>
 #include <string>

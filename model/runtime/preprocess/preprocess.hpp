@@ -1,5 +1,5 @@
 #pragma once
-// Camera frame → network input [n, S, S] (DESIGN.md §3, REFERENCE.md §4):
+// Camera frame → network input [n, S, S] (docs/contract.md, "Numeric contract", docs/pipeline.md):
 //   depth: crop → inpaint missing (Navier-Stokes, only when the crop has holes) → normalise → resize to S;
 //   rgb:   crop → resize to S (uint8, truncating as skimage's astype) → uint8/255 − one scalar mean.
 // Channel order [depth, r, g, b] (rgbd), [depth] (depth), [r, g, b] (rgb).

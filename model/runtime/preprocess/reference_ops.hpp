@@ -1,6 +1,6 @@
 #pragma once
 // Numeric building blocks of the reference pre-processing, each reproducing one numpy/scipy/skimage/OpenCV call
-// in its arithmetic (REFERENCE.md §4.1). Internal to the preprocessing, exposed for tests.
+// in its arithmetic (docs/pipeline.md). Internal to the preprocessing, exposed for tests.
 #include <cstddef>
 #include <vector>
 

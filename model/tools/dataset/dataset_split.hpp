@@ -1,5 +1,5 @@
 #pragma once
-// Train/test splits, reproducible from a seed (REFERENCE.md §4.2).
+// Train/test splits, reproducible from a seed (docs/pipeline.md).
 //  image-wise: the reference's --ds-shuffle split: indices 0..N−1 shuffled with numpy's legacy
 //    RandomState(seed).shuffle (MT19937, Fisher-Yates from the end, masked rejection), test = the tail after
 //    floor(train_fraction·N). With folds > 1, test = fold `fold` of `folds` contiguous chunks of that order.

@@ -1,5 +1,5 @@
 #pragma once
-// Cornell and Jacquard datasets as the reference evaluates them (REFERENCE.md §4.2, rotation 0, zoom 1):
+// Cornell and Jacquard datasets as the reference evaluates them (docs/pipeline.md, rotation 0, zoom 1):
 // file listing, one example = full-size frame + the window the network sees + ground truth in network-input
 // pixels. Image-wise and object-wise splits live in dataset_split.hpp.
 #include <optional>

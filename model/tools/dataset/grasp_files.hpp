@@ -1,5 +1,5 @@
 #pragma once
-// Ground-truth and depth file readers for Cornell and Jacquard (REFERENCE.md §3.5, §4.1). Malformed content is
+// Ground-truth and depth file readers for Cornell and Jacquard (docs/pipeline.md). Malformed content is
 // reported as a GraspFileProblem naming the file and line; the readers never crash on bad input.
 #include <string>
 #include <vector>

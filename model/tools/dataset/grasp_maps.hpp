@@ -1,5 +1,5 @@
 #pragma once
-// Training maps from ground-truth rectangles (GraspRectangles.draw, REFERENCE.md §3.6) and the network targets
+// Training maps from ground-truth rectangles (GraspRectangles.draw, docs/pipeline.md) and the network targets
 // built from them (§4.2). Each rectangle paints the middle third of its closing axis (compact polygon, around its
 // truncated integer centre); later rectangles overwrite earlier ones (file order).
 #include "model/base/tensor.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// The rectangle metric (REFERENCE.md §3.3–3.4): pixel-raster IoU of two rotated rectangles, zero when their angles
+// The rectangle metric (docs/pipeline.md): pixel-raster IoU of two rotated rectangles, zero when their angles
 // differ by more than 30° modulo π; a detection succeeds when some detected grasp has IoU > 0.25 with some
 // ground-truth rectangle.
 #include <vector>

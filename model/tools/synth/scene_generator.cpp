@@ -83,7 +83,7 @@ bool project_grasp(const GraspCandidate& g, const SceneConfig& config, const Sce
   out.width = out.length / 2;
   out.depth = pc.z();
   out.object = g.object;
-  // Grasp.as_gr (REFERENCE.md §3.1), written as (x = column, y = row).
+  // Grasp.as_gr (docs/pipeline.md), written as (x = column, y = row).
   const double xo = std::cos(out.angle), yo = std::sin(out.angle), hl = out.length / 2, hw = out.width / 2;
   const double y1 = out.v + hl * yo, x1 = out.u - hl * xo, y2 = out.v - hl * yo, x2 = out.u + hl * xo;
   out.corners = {Eigen::Vector2d(x1 - hw * yo, y1 - hw * xo), Eigen::Vector2d(x2 - hw * yo, y2 - hw * xo),

@@ -1,10 +1,10 @@
 #pragma once
-// Synthetic RGB-D tabletop scenes with ground-truth grasp rectangles (issue 6): 1–3 objects from the
+// Synthetic RGB-D tabletop scenes with ground-truth grasp rectangles: 1–3 objects from the
 // catalogue (objects.hpp) on a table plane, seen by a pinhole camera ~0.7 m above it (scene_camera.hpp),
 // ray-cast to depth (camera z in metres, with axial and lateral noise, 1 mm quantisation, projector shadows,
 // edge and random dropouts as 0 = missing) and shaded to RGB (Lambert + specular, cast shadows, table texture,
 // sensor noise and blur). Grasps are the antipodal top-down candidates of grasp_planner.hpp that are
-// visible and lie inside the image, projected to rectangles in the reference convention (REFERENCE.md §3).
+// visible and lie inside the image, projected to rectangles in the reference convention (docs/pipeline.md).
 // Everything is a pure function of (seed, index): any frame can be regenerated alone, in any order.
 #include <array>
 #include <cstdint>

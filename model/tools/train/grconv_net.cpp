@@ -48,7 +48,7 @@ ResidualBlockImpl::ResidualBlockImpl(int channels) {
 
 torch::Tensor ResidualBlockImpl::forward(const torch::Tensor& x) {
   const torch::Tensor y = torch::relu(bn1(conv1(x)));
-  return bn2(conv2(y)) + x;  // no ReLU after the addition (REFERENCE.md §1)
+  return bn2(conv2(y)) + x;  // no ReLU after the addition (docs/contract.md, "The network")
 }
 
 GrConvNetImpl::GrConvNetImpl(const Architecture& arch, double dropout_prob) : arch_(arch), dropout_prob_(dropout_prob) {

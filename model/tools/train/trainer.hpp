@@ -1,5 +1,5 @@
 #pragma once
-// GR-ConvNet3 training as in the paper and the reference's train_network.py (REFERENCE.md §5): Adam
+// GR-ConvNet3 training as in the paper and the reference's train_network.py (docs/training.md): Adam
 // (lr 1e-3, betas 0.9/0.999), batch 8, the sum of four smooth-L1 losses (β = 1, mean) on pos, cos 2θ,
 // sin 2θ and width/112 (S/2 at 224), random rotation {0, 90, 180, 270}° and zoom U(0.5, 1), an epoch = one pass over
 // the training images capped at steps_per_epoch batches, validation after every epoch with the rectangle

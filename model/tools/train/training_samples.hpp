@@ -1,5 +1,5 @@
 #pragma once
-// One training example as the reference's GraspDatasetBase.__getitem__ builds it (REFERENCE.md §4.2):
+// One training example as the reference's GraspDatasetBase.__getitem__ builds it (docs/pipeline.md):
 // rotation by a multiple of 90° about the ground truth's centre (Cornell) or the image centre (Jacquard),
 // zoom into the centre by a factor in [0.5, 1], then the network input ([depth, r, g, b], as at inference)
 // and the four target maps drawn from the transformed rectangles.
