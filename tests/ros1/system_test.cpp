@@ -5,6 +5,7 @@
 //  - pick-and-place completes, with the gripper id read from the gripper's state;
 //  - an e-stop mid-motion: no command reaches the robot later than 0.5 s after it, the controller exits 3;
 //  - joint states that stop: the controller's watchdog holds and the arm stays still;
+//  - a master that goes away: the controller stops with a fault;
 //  - the simulated robot ignores commands while disabled and gripper commands with another id.
 #include <gtest/gtest.h>
 
@@ -265,6 +266,20 @@ TEST_F(Ros1System, JointStatesThatStopMakeTheArmHold) {
   for (auto it = from; it != rec.end(); ++it) moved = std::max(moved, max_joint_change(from->q, it->q));
   std::printf("[ ros1 ] arm motion over the last 1.5 s with joint states stopped: %.2e rad\n", moved);
   EXPECT_LT(moved, 1e-3);
+}
+
+TEST_F(Ros1System, ALostMasterStopsTheController) {
+  auto sim = start_sim();
+  auto controller = start_controller();  // no grasps: it waits, streaming hold commands
+  ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
+  master.reset();  // roscore and its children gone; the nodes' own connections would carry on without it
+  const int code = controller->wait(10s);
+  sim->signal(SIGTERM);
+  sim->wait(10s);
+  EXPECT_EQ(code, 3) << controller->err();
+  const json summary = summary_of(*controller);
+  EXPECT_EQ(summary["result"], "fault");
+  EXPECT_NE(summary["fault"].get<std::string>().find("lost the ROS master"), std::string::npos) << summary.dump();
 }
 
 TEST_F(Ros1System, SimulatedRobotIgnoresCommandsWhileDisabledAndWrongGripperIds) {
