@@ -15,7 +15,7 @@ namespace {
 
 constexpr Isa kNeonIsas[] = {Isa::neon, Isa::neon_dotprod, Isa::neon_i8mm};
 
-bool ends_with(const char* s, const std::string& tail) {
+[[maybe_unused]] bool ends_with(const char* s, const std::string& tail) {
   const std::string v = s ? s : "";
   return v.size() >= tail.size() && v.compare(v.size() - tail.size(), tail.size(), tail) == 0;
 }
