@@ -81,6 +81,7 @@ TEST(PipelineAllocations, NoneOnceWarm) {
                      cv::BORDER_REFLECT_101);
   padded.setTo(0.f, padded != padded);
   mask = padded == 0;
+  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);  // OpenCV's one-time set-up is not per frame
   long inpaint_own = allocation_count();
   cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);
   inpaint_own = allocation_count() - inpaint_own;

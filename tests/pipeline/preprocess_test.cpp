@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include <opencv2/photo.hpp>
+
 #include "common/allocation_count.hpp"
 #include "kernels/threading/thread_pool.hpp"
 #include "model/decode/grasp_decoder.hpp"
@@ -225,7 +227,20 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   cv::Mat rgb(480, 640, CV_8UC3, cv::Scalar(30, 60, 90));
   cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(0.7));
   for (int y = 0; y < 480; ++y) depth.at<float>(y, y % 640) = 0.75f;
+  // Holes in the crop (zeros and NaN, as a sensor gives), so inpainting runs on every frame.
+  for (int i = 0; i < 12; ++i) depth.at<float>(140 + 15 * i, 220 + 16 * i) = i % 2 ? 0.f : std::nanf("");
   const RgbdFrame frame{rgb, depth};
+  // cv::inpaint creates its work images on every call (its C implementation takes no buffers): measured here
+  // on the crop, then allowed once per frame and nothing else (docs/safety.md).
+  cv::Mat padded, inpainted(226, 226, CV_32FC1);
+  cv::copyMakeBorder(depth(cv::Rect(208, 128, 224, 224)), padded, 1, 1, 1, 1, cv::BORDER_REFLECT_101);
+  padded.setTo(0.f, padded != padded);
+  const cv::Mat mask = padded == 0;
+  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);  // OpenCV's one-time set-up is not per frame
+  long inpaint_own = testing::allocation_count();
+  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);
+  inpaint_own = testing::allocation_count() - inpaint_own;
+  ASSERT_GT(inpaint_own, 0) << "cv::fastMalloc is counted";
   Preprocessor pre;
   Tensor x;
   const CropWindow crop = centre_crop(480, 640);
@@ -248,7 +263,7 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
     pre.run(frame, crop, x, &pool);
     decoder.decode(o, grasps, &pool);
   }
-  EXPECT_EQ(testing::allocation_count() - before, 0);
+  EXPECT_EQ(testing::allocation_count() - before, 6 * inpaint_own) << "6 frames: beyond cv::inpaint's own, per frame";
   EXPECT_EQ(grasps.size(), 1u);
 }
 
