@@ -31,6 +31,7 @@ declare -A max_len=(
   [npy]=1048576 [npz]=1048576 [model_file]=1048576 [int8_model_file]=1048576 [torch_checkpoint]=1048576
   [pickle]=1048576 [cornell_pcd]=262144 [cornell_grasps]=262144 [jacquard_grasps]=262144
   [calib_files]=65536 [pick_place_config]=65536 [scene_camera]=65536 [can_bus_config]=65536
+  [dds_wire]=8192  # the largest valid sample is about 6 KB
 )
 
 work=$(mktemp -d)
