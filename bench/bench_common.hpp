@@ -61,8 +61,7 @@ inline std::map<int, std::vector<double>>& peak_samples() {
 
 inline MachinePeak machine_int8_peak(int threads) {
   MachinePeak peak;
-  for (PeakLoop loop :
-       {PeakLoop::vnni_zmm, PeakLoop::vnni_ymm, PeakLoop::maddubs_ymm}) {
+  for (PeakLoop loop : {PeakLoop::vnni_zmm, PeakLoop::vnni_ymm, PeakLoop::maddubs_ymm}) {
     if (!peak_loop_available(loop)) continue;
     kernels::ThreadPool pool(threads);
     peak.loop = peak_loop_info(loop).name;

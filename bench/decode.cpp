@@ -1,5 +1,5 @@
-// Decode time for one 224×224 frame (blur ×3, peaks, rectangles) on one core; target ≤ 1 ms (docs/contract.md, "Programs").
-// Maps from ../shared golden_0 when present (a realistic Q landscape), else a synthetic blob scene.
+// Decode time for one 224×224 frame (blur ×3, peaks, rectangles) on one core; target ≤ 1 ms (docs/contract.md,
+// "Programs"). Maps from ../shared golden_0 when present (a realistic Q landscape), else a synthetic blob scene.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -64,7 +64,8 @@ std::unique_ptr<grconv::Network> bench_network(std::string& label) {
     label = fs::path(path).filename().string() + " (" + net->description() + ")";
     return net;
   }
-  auto net = std::make_unique<grconv::quant::Int8Network>(grconv::bench::random_int8_model(16), grconv::NetworkOptions{});
+  auto net = std::make_unique<grconv::quant::Int8Network>(grconv::bench::random_int8_model(16),
+                                                          grconv::NetworkOptions{});
   label = "random int8 C=16 (" + net->description() + ")";
   return net;
 }

@@ -58,7 +58,8 @@ struct Activation {
     const size_t body = size_t(view.row_stride) * size_t(h + 2 * halo);
     buffer = std::make_unique<AlignedBuffer>(body + 2 * k8::kActivationGuardBytes);
     std::memset(buffer->get() + k8::kActivationGuardBytes, zp, body);
-    view.data = buffer->get() + k8::kActivationGuardBytes + int64_t(halo) * view.row_stride + int64_t(halo) * view.pixel_stride;
+    view.data = buffer->get() + k8::kActivationGuardBytes + int64_t(halo) * view.row_stride +
+                int64_t(halo) * view.pixel_stride;
     std::uniform_int_distribution<int> d(0, 255);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
@@ -223,8 +224,9 @@ void print_peer_summary(const std::vector<int>& channel_sizes, kernels::Isa ours
     std::printf("\nC = %d: XNNPACK QS8 (same run) vs ours (%s): median ms / GMAC/s / our speed-up\n", c,
                 kernels::isa_name(ours));
     std::printf("%-11s", "layer");
-    for (int t : {1, 2}) std::printf(" %14s %14s %8s", ("xnnpack " + std::to_string(t) + "T").c_str(),
-                                     ("ours " + std::to_string(t) + "T").c_str(), "x");
+    for (int t : {1, 2})
+      std::printf(" %14s %14s %8s", ("xnnpack " + std::to_string(t) + "T").c_str(),
+                  ("ours " + std::to_string(t) + "T").c_str(), "x");
     std::printf("\n");
     double peer_total[3] = {0, 0, 0}, our_total[3] = {0, 0, 0};
     bool complete[3] = {true, true, true};
@@ -272,11 +274,14 @@ void print_peer_summary(const std::vector<int>& channel_sizes, kernels::Isa ours
 void print_summary(const std::vector<int>& channel_sizes, const std::vector<kernels::Isa>& isas) {
   for (int c : channel_sizes) {
     const auto layers = bench::grconv_layers(c);
-    std::printf("\nC = %d: median ms / GMAC/s / %% of the vpdpbusd zmm peak measured alongside (1T %.0f, 2T %.0f GMAC/s) "
-                "/ × scalar\n", c, bench::median_peak(1), bench::median_peak(2));
+    std::printf(
+        "\nC = %d: median ms / GMAC/s / %% of the vpdpbusd zmm peak measured alongside (1T %.0f, 2T %.0f GMAC/s) "
+        "/ × scalar\n",
+        c, bench::median_peak(1), bench::median_peak(2));
     std::printf("%-11s", "layer");
     for (kernels::Isa isa : isas)
-      for (int t : {1, 2}) std::printf(" %30s", (std::string(kernels::isa_name(isa)) + " " + std::to_string(t) + "T").c_str());
+      for (int t : {1, 2})
+        std::printf(" %30s", (std::string(kernels::isa_name(isa)) + " " + std::to_string(t) + "T").c_str());
     std::printf("\n");
     std::map<std::pair<kernels::Isa, int>, double> total;
     std::map<std::pair<kernels::Isa, int>, bool> complete;
@@ -337,7 +342,8 @@ int main(int argc, char** argv) {
     if (std::strncmp(argv[i], "--channels=", 11) == 0) channel_sizes = {std::atoi(argv[i] + 11)};
     else if (std::strcmp(argv[i], "--no_scalar") == 0) with_scalar = false;
     else if (std::strcmp(argv[i], "--no_xnnpack") == 0) with_xnnpack = false;
-    else if (std::strncmp(argv[i], "--tasks_per_thread=", 19) == 0) kTasksPerThread = std::max(1, std::atoi(argv[i] + 19));
+    else if (std::strncmp(argv[i], "--tasks_per_thread=", 19) == 0)
+      kTasksPerThread = std::max(1, std::atoi(argv[i] + 19));
     else rest.push_back(argv[i]);
   }
   std::vector<kernels::Isa> isas;  // the dispatch table's rows this CPU runs, slowest first
@@ -360,14 +366,18 @@ int main(int argc, char** argv) {
 #ifdef GRCONV_HAVE_XNNPACK
       if (with_xnnpack)
         for (int threads : {1, 2}) {
-          const std::string name = "xnnpack/C" + std::to_string(c) + "/" + l.name + "/threads:" + std::to_string(threads);
-          benchmark::RegisterBenchmark(name.c_str(), bm_xnnpack, l, c, threads)->UseRealTime()->Unit(benchmark::kMillisecond);
+          const std::string name = "xnnpack/C" + std::to_string(c) + "/" + l.name +
+                                   "/threads:" + std::to_string(threads);
+          benchmark::RegisterBenchmark(name.c_str(), bm_xnnpack, l, c, threads)
+              ->UseRealTime()
+              ->Unit(benchmark::kMillisecond);
         }
 #endif
     }
   }
 #ifndef GRCONV_HAVE_XNNPACK
-  if (with_xnnpack) std::fprintf(stderr, "bench_kernels: built without XNNPACK (libxnnpack-dev + libpthreadpool-dev): no peer\n");
+  if (with_xnnpack)
+    std::fprintf(stderr, "bench_kernels: built without XNNPACK (libxnnpack-dev + libpthreadpool-dev): no peer\n");
 #endif
   benchmark::AddCustomContext("cpu_features", kernels::describe_cpu_features());
   int n = int(rest.size());

@@ -213,7 +213,8 @@ void bm_layers(benchmark::State& state, int channels, kernels::Isa isa, int thre
   LayerChain chain(bench::random_int8_model(channels), *table, threads);
   const size_t n = chain.layers().size();
   for (size_t i = 0; i < n; ++i) chain.run_layer(i, pool);  // warm-up
-  const std::string key = "C" + std::to_string(channels) + "/" + kernels::isa_name(isa) + "/threads:" + std::to_string(threads);
+  const std::string key = "C" + std::to_string(channels) + "/" + kernels::isa_name(isa) +
+                          "/threads:" + std::to_string(threads);
   LayerTimes& times = layer_times()[key];
   if (times.names.empty()) {
     for (const auto& l : chain.layers()) times.names.push_back(l.name), times.macs.push_back(l.macs);
@@ -308,14 +309,17 @@ void bm_decode(benchmark::State& state) {
 using bench::median;
 
 void print_network_table(const std::vector<int>& channel_sizes) {
-  std::printf("\nwhole network through the executor: median ms / executed GMAC/s / %% of the vpdpbusd zmm peak measured "
-              "alongside (1T %.0f, 2T %.0f GMAC/s) / × scalar\n", bench::median_peak(1), bench::median_peak(2));
+  std::printf(
+      "\nwhole network through the executor: median ms / executed GMAC/s / %% of the vpdpbusd zmm peak measured "
+      "alongside (1T %.0f, 2T %.0f GMAC/s) / × scalar\n",
+      bench::median_peak(1), bench::median_peak(2));
   std::printf("%-6s %-11s %30s %30s\n", "C", "isa", "1 thread", "2 threads");
   for (int c : channel_sizes)
     for (kernels::Isa isa : kernels::available_isas()) {
       std::printf("%-6d %-11s", c, kernels::isa_name(isa));
       for (int t : {1, 2}) {
-        auto it = network_seconds().find("C" + std::to_string(c) + "/" + kernels::isa_name(isa) + "/" + std::to_string(t));
+        auto it = network_seconds().find("C" + std::to_string(c) + "/" + kernels::isa_name(isa) + "/" +
+                                         std::to_string(t));
         auto sc = network_seconds().find("C" + std::to_string(c) + "/scalar/" + std::to_string(t));
         if (it == network_seconds().end()) {
           std::printf(" %30s", "-");
@@ -349,8 +353,9 @@ void print_layer_tables() {
     }
     const double g = double(total_macs) * 1e-9 / total;
     std::printf("%-12s %9.3f %9.1f %8.1f\n", "sum", total * 1e3, g, peak > 0 ? 100 * g / peak : 0.0);
-    std::printf("(executed %.2f GMAC per frame; the model as specified is %.2f GMAC, which the network lines divide by)\n",
-                double(total_macs) * 1e-9, double(bench::network_macs(std::atoi(key.c_str() + 1))) * 1e-9);
+    std::printf(
+        "(executed %.2f GMAC per frame; the model as specified is %.2f GMAC, which the network lines divide by)\n",
+        double(total_macs) * 1e-9, double(bench::network_macs(std::atoi(key.c_str() + 1))) * 1e-9);
   }
 }
 
@@ -365,13 +370,24 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--no_scalar") == 0) with_scalar = false;
     else rest.push_back(argv[i]);
   }
-  benchmark::RegisterBenchmark("stage/preprocess", bm_preprocess)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("stage/decode", bm_decode)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("stage/preprocess", bm_preprocess)
+      ->ArgName("threads")
+      ->Arg(1)
+      ->Arg(2)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("stage/decode", bm_decode)
+      ->ArgName("threads")
+      ->Arg(1)
+      ->Arg(2)
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
   for (int c : channel_sizes)
     for (kernels::Isa isa : kernels::available_isas()) {
       if (isa == kernels::Isa::scalar && !with_scalar) continue;
       for (int threads : {1, 2}) {
-        const std::string suffix = "C" + std::to_string(c) + "/" + kernels::isa_name(isa) + "/threads:" + std::to_string(threads);
+        const std::string suffix = "C" + std::to_string(c) + "/" + kernels::isa_name(isa) +
+                                   "/threads:" + std::to_string(threads);
         auto* net = benchmark::RegisterBenchmark(("network/" + suffix).c_str(), bm_network, c, isa, threads)
                         ->UseRealTime()
                         ->Unit(benchmark::kMillisecond);

@@ -23,7 +23,7 @@ void bm_peak(benchmark::State& state, PeakLoop loop, int threads) {
   }
   ThreadPool pool(threads);
   constexpr uint64_t kBlocks = uint64_t{1} << 18;  // ≈ 0.5 ms per thread and iteration
-  run_peak_loop(loop, kBlocks);                     // warm the vector units up to their full clock
+  run_peak_loop(loop, kBlocks);                    // warm the vector units up to their full clock
   double ops = 0;
   for (auto _ : state) {
     std::atomic<uint64_t> done{0};
@@ -32,8 +32,7 @@ void bm_peak(benchmark::State& state, PeakLoop loop, int threads) {
   }
   const std::string unit = std::string("G") + info.unit + "/s";
   state.counters[unit] = benchmark::Counter(ops * 1e-9, benchmark::Counter::kIsRate);
-  state.counters[unit + "/thread"] =
-      benchmark::Counter(ops * 1e-9 / threads, benchmark::Counter::kIsRate);
+  state.counters[unit + "/thread"] = benchmark::Counter(ops * 1e-9 / threads, benchmark::Counter::kIsRate);
 }
 
 }  // namespace

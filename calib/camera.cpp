@@ -33,8 +33,8 @@ Eigen::Vector3d deproject(const CameraIntrinsics& k, double u, double v, double 
     const std::vector<cv::Point2d> in{{u, v}};
     std::vector<cv::Point2d> out;
     const cv::Matx<double, 1, 5> dist(k.distortion.data());
-    cv::undistortPoints(in, out, cam, dist, cv::noArray(),
-                        cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-12));
+    cv::undistortPoints(in, out, cam, dist, cv::noArray(), cv::noArray(),
+                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-12));
     x = out[0].x;
     y = out[0].y;
   }

@@ -8,9 +8,9 @@
 namespace grconv::calib {
 
 struct CameraIntrinsics {
-  int width = 0, height = 0;             // px
+  int width = 0, height = 0;              // px
   double fx = 0, fy = 0, cx = 0, cy = 0;  // px
-  std::array<double, 5> distortion{};    // k1 k2 p1 p2 k3 (OpenCV order)
+  std::array<double, 5> distortion{};     // k1 k2 p1 p2 k3 (OpenCV order)
 
   bool has_distortion() const;
   // Throws grconv::Error when the size or focal lengths are not positive or a value is not finite.

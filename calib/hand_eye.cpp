@@ -54,7 +54,8 @@ HandEyeResult solve_with(const std::vector<HandEyeStation>& stations, HandEyeMet
   } catch (const cv::Exception& e) {
     throw Error("hand-eye (" + method_name(method) + "): " + e.err);
   }
-  if (!cv::checkRange(r_out) || !cv::checkRange(t_out)) throw Error("hand-eye (" + method_name(method) + "): no finite solution");
+  if (!cv::checkRange(r_out) || !cv::checkRange(t_out))
+    throw Error("hand-eye (" + method_name(method) + "): no finite solution");
   HandEyeResult result;
   Eigen::Matrix3d r;
   Eigen::Vector3d t;
@@ -127,8 +128,7 @@ void hand_eye_residual(const std::vector<HandEyeStation>& stations, HandEyeResul
 }
 
 HandEyeResult calibrate_eye_to_hand(const std::vector<HandEyeStation>& stations, HandEyeMethod method) {
-  if (stations.size() < 3)
-    throw Error("hand-eye: need at least 3 stations, got " + std::to_string(stations.size()));
+  if (stations.size() < 3) throw Error("hand-eye: need at least 3 stations, got " + std::to_string(stations.size()));
   for (size_t i = 0; i < stations.size(); ++i) {
     if (!stations[i].base_T_gripper.matrix().allFinite() || !stations[i].camera_T_board.matrix().allFinite())
       throw Error("hand-eye: station " + std::to_string(i) + " has a non-finite pose");

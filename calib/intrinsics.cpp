@@ -30,12 +30,9 @@ std::optional<std::vector<cv::Point2f>> detect_chessboard(const cv::Mat& image, 
   if (image.empty()) throw Error("chessboard detection: empty image");
   if (image.depth() != CV_8U) throw Error("chessboard detection: image must be 8-bit");
   cv::Mat grey;
-  if (image.channels() == 3)
-    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  else if (image.channels() == 1)
-    grey = image;
-  else
-    throw Error("chessboard detection: image must have 1 or 3 channels");
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else if (image.channels() == 1) grey = image;
+  else throw Error("chessboard detection: image must have 1 or 3 channels");
   std::vector<cv::Point2f> corners;
   const cv::Size pattern(board.cols, board.rows);
   if (!cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))

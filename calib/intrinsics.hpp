@@ -24,14 +24,14 @@ std::optional<std::vector<cv::Point2f>> detect_chessboard(const cv::Mat& image, 
 
 struct IntrinsicsOptions {
   bool fix_aspect_ratio = false;
-  bool zero_tangential = true;   // D4xx-style cameras: tangential terms are noise
-  bool fix_k3 = true;            // k3 over-fits with few views
+  bool zero_tangential = true;  // D4xx-style cameras: tangential terms are noise
+  bool fix_k3 = true;           // k3 over-fits with few views
 };
 
 struct IntrinsicsResult {
   CameraIntrinsics camera;
-  double rms_px = 0;                  // RMS reprojection error over all corners
-  std::vector<double> view_rms_px;    // per view
+  double rms_px = 0;                // RMS reprojection error over all corners
+  std::vector<double> view_rms_px;  // per view
   int views = 0;
 };
 

@@ -25,11 +25,10 @@ template <class Msg>
 class WireEndpoint {
  public:
   explicit WireEndpoint(const dds::Participant& p)
-      : topic_name_(topic_for(msg::Traits<Msg>::descriptor()->m_typename)),
-        writer_(p, topic_name_, dds::QosSpec{}) {
-    const dds_entity_t topic =
-        dds::check(dds_create_topic(p.get(), msg::Traits<Msg>::descriptor(), topic_name_.c_str(), nullptr, nullptr),
-                   "dds_create_topic(" + topic_name_ + ")");
+      : topic_name_(topic_for(msg::Traits<Msg>::descriptor()->m_typename)), writer_(p, topic_name_, dds::QosSpec{}) {
+    const dds_entity_t topic = dds::check(dds_create_topic(p.get(), msg::Traits<Msg>::descriptor(), topic_name_.c_str(),
+                                                           nullptr, nullptr),
+                                          "dds_create_topic(" + topic_name_ + ")");
     reader_ = dds::Entity(dds::check(dds_create_reader(p.get(), topic, nullptr, nullptr), "dds_create_reader"));
     if (!writer_.wait_for_readers(1, std::chrono::seconds(10))) throw Error(topic_name_ + ": reader never matched");
     const std::vector<uint8_t> first = serialize(Msg{});  // also yields the sertype

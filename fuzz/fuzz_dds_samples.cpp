@@ -36,8 +36,8 @@ std::string dds_string(FuzzedDataProvider& in) {
   return s;
 }
 
-const char* const kNames[] = {"left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2",
-                              "right_s0", "head_pan", "torso_t0"};
+const char* const kNames[] = {"left_s0", "left_s1", "left_e0",  "left_e1",  "left_w0",
+                              "left_w1", "left_w2", "right_s0", "head_pan", "torso_t0"};
 
 void joint_state(FuzzedDataProvider& in, robot::LimbJoints& limb, dds::NewerOnly& order) {
   msg::JointState s;
@@ -108,10 +108,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FuzzedDataProvider in(data, size);
   try {
     while (in.remaining_bytes() > 0) {
-      if (in.ConsumeBool())
-        joint_state(in, limb, order);
-      else
-        grasp_array(in, planner);
+      if (in.ConsumeBool()) joint_state(in, limb, order);
+      else grasp_array(in, planner);
     }
   } catch (const Error&) {
   }

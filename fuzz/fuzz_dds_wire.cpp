@@ -65,10 +65,8 @@ void accepted(const msg::JointState& m) {
   static robot::LimbJoints limb(kin::Limb::left);  // kept across inputs: exercises its name-index cache
   kin::JointVector q = kin::JointVector::Constant(7.0);
   std::string why;
-  if (limb.extract(m, q, &why))
-    require(q.allFinite());
-  else
-    require(!why.empty());
+  if (limb.extract(m, q, &why)) require(q.allFinite());
+  else require(!why.empty());
 }
 
 void accepted(const msg::GripperState& m) {
@@ -124,10 +122,8 @@ void receive(fuzz::WireEndpoint<Msg>& endpoint, const uint8_t* data, size_t size
     Traits::decode(c, again);
     require(json_line(again) == line);
     std::string why;
-    if (msg::valid(m, &why))
-      accepted(m);
-    else
-      require(!why.empty());
+    if (msg::valid(m, &why)) accepted(m);
+    else require(!why.empty());
   }
   ddsi_sertype_free_sample(type, sample, DDS_FREE_ALL);
 }

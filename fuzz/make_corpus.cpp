@@ -105,9 +105,13 @@ void torch_seeds() {
   // Hand-written pickles: protocol 2 empty dict; a list of mixed values; a refused global.
   put("pickle", "empty_dict.pkl", std::string("\x80\x02}.", 4));
   put("pickle", "list.pkl",  // [1, 1.0, "a"] with a memo entry
-      std::vector<uint8_t>{0x80, 2, ']', 'q', 0, '(', 'K', 1, 'G', 0x3f, 0xf0, 0, 0, 0, 0, 0, 0, 'X', 1, 0, 0, 0, 'a',
-                           'e', '.'});
-  put("pickle", "refused_global.pkl", std::string("\x80\x02" "cos\nsystem\n" "X\x02\x00\x00\x00ls\x85R.", 23));
+      std::vector<uint8_t>{0x80, 2, ']', 'q', 0,   '(', 'K', 1, 'G', 0x3f, 0xf0, 0,  0,
+                           0,    0, 0,   0,   'X', 1,   0,   0, 0,   'a',  'e',  '.'});
+  put("pickle", "refused_global.pkl",
+      std::string("\x80\x02"
+                  "cos\nsystem\n"
+                  "X\x02\x00\x00\x00ls\x85R.",
+                  23));
 }
 
 void dataset_seeds() {

@@ -45,12 +45,11 @@ if(TARGET test_bench)
   target_link_libraries(test_bench PRIVATE grconv::bench_peak)
 endif()
 
-# The C++ files follow .clang-format (scripts/format_check.sh). Disabled until the tree has been formatted
-# once; then remove DISABLED and it runs with the rest of the quick suite.
+# The C++ files follow .clang-format (scripts/format_check.sh), checked with the rest of the quick suite.
 find_program(GRCONV_CLANG_FORMAT clang-format)
 if(GRCONV_CLANG_FORMAT)
   add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format_check.sh)
-  set_tests_properties(format_check PROPERTIES ENVIRONMENT "CLANG_FORMAT=${GRCONV_CLANG_FORMAT}" DISABLED TRUE)
+  set_tests_properties(format_check PROPERTIES ENVIRONMENT "CLANG_FORMAT=${GRCONV_CLANG_FORMAT}")
 endif()
 
 # test_edge's peer without our IDL bounds (tests/edge/dds_bounds_test.cpp).

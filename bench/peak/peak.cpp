@@ -80,7 +80,8 @@ double measure_peak(PeakLoop loop, kernels::ThreadPool& pool, double seconds, in
   for (int r = 0; r < rounds; ++r) {
     std::atomic<uint64_t> ops{0};
     const auto t0 = clock::now();
-    pool.parallel_for(threads, [&](int, int) { ops.fetch_add(run_peak_loop(loop, blocks), std::memory_order_relaxed); });
+    pool.parallel_for(threads,
+                      [&](int, int) { ops.fetch_add(run_peak_loop(loop, blocks), std::memory_order_relaxed); });
     const double dt = std::chrono::duration<double>(clock::now() - t0).count();
     best = std::max(best, static_cast<double>(ops.load()) / dt * 1e-9);
   }

@@ -27,12 +27,12 @@ float hsum(__m512 v) {
 }  // namespace
 
 // Two asm statements of 8 chains each per block (an asm takes at most 30 operands; "+v" counts twice).
-#define GRCONV_PEAK_8(op, c0, c1, c2, c3, c4, c5, c6, c7)                                                  \
-  __asm__ volatile(op " %[b], %[a], %[x0]\n\t" op " %[b], %[a], %[x1]\n\t" op " %[b], %[a], %[x2]\n\t" op   \
-                      " %[b], %[a], %[x3]\n\t" op " %[b], %[a], %[x4]\n\t" op " %[b], %[a], %[x5]\n\t" op \
-                      " %[b], %[a], %[x6]\n\t" op " %[b], %[a], %[x7]\n\t"                              \
-                   : [x0] "+v"(c0), [x1] "+v"(c1), [x2] "+v"(c2), [x3] "+v"(c3), [x4] "+v"(c4),           \
-                     [x5] "+v"(c5), [x6] "+v"(c6), [x7] "+v"(c7)                                          \
+#define GRCONV_PEAK_8(op, c0, c1, c2, c3, c4, c5, c6, c7)                                                      \
+  __asm__ volatile(op " %[b], %[a], %[x0]\n\t" op " %[b], %[a], %[x1]\n\t" op " %[b], %[a], %[x2]\n\t" op      \
+                      " %[b], %[a], %[x3]\n\t" op " %[b], %[a], %[x4]\n\t" op " %[b], %[a], %[x5]\n\t" op      \
+                      " %[b], %[a], %[x6]\n\t" op " %[b], %[a], %[x7]\n\t"                                     \
+                   : [x0] "+v"(c0), [x1] "+v"(c1), [x2] "+v"(c2), [x3] "+v"(c3), [x4] "+v"(c4), [x5] "+v"(c5), \
+                     [x6] "+v"(c6), [x7] "+v"(c7)                                                              \
                    : [a] "v"(a), [b] "v"(b))
 
 uint64_t peak_vnni_zmm(uint64_t blocks) {
@@ -40,8 +40,7 @@ uint64_t peak_vnni_zmm(uint64_t blocks) {
   const __m512i b = _mm512_set1_epi8(static_cast<char>(g_seed + 1));
   __m512i c0 = a, c1 = a, c2 = a, c3 = a, c4 = a, c5 = a, c6 = a, c7 = a;
   __m512i c8 = b, c9 = b, c10 = b, c11 = b, c12 = b, c13 = b, c14 = b, c15 = b;
-  for (uint64_t i = 0; i < blocks; ++i)
-  {
+  for (uint64_t i = 0; i < blocks; ++i) {
     GRCONV_PEAK_8("vpdpbusd", c0, c1, c2, c3, c4, c5, c6, c7);
     GRCONV_PEAK_8("vpdpbusd", c8, c9, c10, c11, c12, c13, c14, c15);
   }
@@ -58,8 +57,7 @@ uint64_t peak_fma_zmm(uint64_t blocks) {
   const __m512 b = _mm512_set1_ps(1e-7f);
   __m512 c0 = a, c1 = a, c2 = a, c3 = a, c4 = a, c5 = a, c6 = a, c7 = a;
   __m512 c8 = b, c9 = b, c10 = b, c11 = b, c12 = b, c13 = b, c14 = b, c15 = b;
-  for (uint64_t i = 0; i < blocks; ++i)
-  {
+  for (uint64_t i = 0; i < blocks; ++i) {
     GRCONV_PEAK_8("vfmadd231ps", c0, c1, c2, c3, c4, c5, c6, c7);
     GRCONV_PEAK_8("vfmadd231ps", c8, c9, c10, c11, c12, c13, c14, c15);
   }

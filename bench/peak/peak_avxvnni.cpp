@@ -22,8 +22,8 @@ uint64_t peak_vnni_ymm(uint64_t blocks) {
         "%{vex%} vpdpbusd %[b], %[a], %[c6]\n\t%{vex%} vpdpbusd %[b], %[a], %[c7]\n\t"
         "%{vex%} vpdpbusd %[b], %[a], %[c8]\n\t%{vex%} vpdpbusd %[b], %[a], %[c9]\n\t"
         "%{vex%} vpdpbusd %[b], %[a], %[c10]\n\t%{vex%} vpdpbusd %[b], %[a], %[c11]\n\t"
-        : [c0] "+x"(c0), [c1] "+x"(c1), [c2] "+x"(c2), [c3] "+x"(c3), [c4] "+x"(c4), [c5] "+x"(c5),
-          [c6] "+x"(c6), [c7] "+x"(c7), [c8] "+x"(c8), [c9] "+x"(c9), [c10] "+x"(c10), [c11] "+x"(c11)
+        : [c0] "+x"(c0), [c1] "+x"(c1), [c2] "+x"(c2), [c3] "+x"(c3), [c4] "+x"(c4), [c5] "+x"(c5), [c6] "+x"(c6),
+          [c7] "+x"(c7), [c8] "+x"(c8), [c9] "+x"(c9), [c10] "+x"(c10), [c11] "+x"(c11)
         : [a] "x"(a), [b] "x"(b));
   __m256i s = _mm256_add_epi32(_mm256_add_epi32(_mm256_add_epi32(c0, c1), _mm256_add_epi32(c2, c3)),
                                _mm256_add_epi32(_mm256_add_epi32(c4, c5), _mm256_add_epi32(c6, c7)));

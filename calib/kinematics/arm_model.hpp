@@ -14,8 +14,8 @@ using JointVector = Eigen::Matrix<double, kArmDof, 1>;
 using Jacobian = Eigen::Matrix<double, 6, kArmDof>;
 
 enum class Limb { left, right };
-std::string_view limb_name(Limb limb);            // "left" / "right"
-Limb parse_limb(std::string_view name);           // throws grconv::Error on anything else
+std::string_view limb_name(Limb limb);   // "left" / "right"
+Limb parse_limb(std::string_view name);  // throws grconv::Error on anything else
 
 // One revolute joint: the URDF <origin> from the parent link to the joint frame, then rotation about `axis`.
 struct RevoluteJoint {

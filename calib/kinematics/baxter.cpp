@@ -10,8 +10,8 @@ constexpr double kHalfPi = 1.57079632679;  // as written in the URDF
 // Joint origins and axes: RethinkRobotics/baxter_common release 1.2.0,
 // baxter_description/urdf/baxter_base/baxter_base.urdf.xacro (identical in baxter.urdf), joints
 // <limb>_s0 … <limb>_w2. Both limbs share these values; only the arm mount differs.
-// Position limits: docs/contract.md, "Robot" (the URDF's, rounded inwards: s0 ±1.70168 → ±1.7016, e0 ±3.05418 → ±3.0541).
-// Speed limits: docs/contract.md, "Robot", 2.0 rad/s for shoulder and elbow, 4.0 rad/s for the wrist.
+// Position limits: docs/contract.md, "Robot" (the URDF's, rounded inwards: s0 ±1.70168 → ±1.7016, e0 ±3.05418 →
+// ±3.0541). Speed limits: docs/contract.md, "Robot", 2.0 rad/s for shoulder and elbow, 4.0 rad/s for the wrist.
 struct JointRow {
   const char* name;
   double x, y, z, roll, pitch, yaw;
@@ -44,8 +44,8 @@ ArmModel baxter_arm(Limb limb, double hand_to_tip) {
   arm.base_to_mount = urdf_origin({kMountX, side * kMountY, kMountZ}, {0.0, 0.0, side * kMountYaw});
   for (int i = 0; i < kArmDof; ++i) {
     const JointRow& r = kJoints[i];
-    arm.joints[i] = RevoluteJoint{r.name, {r.x, r.y, r.z}, {r.roll, r.pitch, r.yaw}, Eigen::Vector3d::UnitZ(),
-                                  r.lower, r.upper, r.speed};
+    arm.joints[i] = RevoluteJoint{r.name,  {r.x, r.y, r.z}, {r.roll, r.pitch, r.yaw}, Eigen::Vector3d::UnitZ(), r.lower,
+                                  r.upper, r.speed};
     arm.origins[i] = urdf_origin(arm.joints[i].xyz, arm.joints[i].rpy);
   }
   arm.flange_to_tool = Eigen::Isometry3d::Identity();

@@ -15,9 +15,9 @@ struct IkOptions {
   int max_iterations = 200;             // per seed
   int random_seeds = 12;                // after the caller's seed and the neutral pose
   std::uint64_t rng_seed = 0x9e3779b97f4a7c15ull;
-  double rotation_weight = 0.3;         // m per rad: how orientation error trades against position error
-  double nullspace_gain = 0.05;         // pull towards the seed in the null space (keeps solutions close)
-  int solutions_to_compare = 3;         // converged solutions gathered before picking the one nearest the seed
+  double rotation_weight = 0.3;  // m per rad: how orientation error trades against position error
+  double nullspace_gain = 0.05;  // pull towards the seed in the null space (keeps solutions close)
+  int solutions_to_compare = 3;  // converged solutions gathered before picking the one nearest the seed
 };
 
 struct IkResult {
@@ -27,7 +27,7 @@ struct IkResult {
   double orientation_error = 0;         // rad, at q
   int iterations = 0;                   // summed over all seeds tried
   int seeds_tried = 0;
-  std::string reason;                   // why it failed (empty when ok)
+  std::string reason;  // why it failed (empty when ok)
 };
 
 // Maximum distance from the shoulder (s0 joint origin) to the tool point: no pose farther away is reachable.

@@ -151,8 +151,8 @@ std::optional<GraspPlan> GraspPlanner::plan_one(const CameraGrasp& g, int index,
     const kin::IkResult pre = kin::solve_ik(arm_, p.pregrasp, current, config_.ik);
     p.ik_iterations += pre.iterations;
     if (!pre.ok) {
-      reasons += std::string(reasons.empty() ? "" : "; ") + label + "pre-grasp " +
-                 vec3(p.pregrasp.translation()) + ": " + pre.reason;
+      reasons += std::string(reasons.empty() ? "" : "; ") + label + "pre-grasp " + vec3(p.pregrasp.translation()) +
+                 ": " + pre.reason;
       continue;
     }
     auto approach = straight_line(p.pregrasp, pre.q, p.grasp, step_why, &p.ik_iterations);

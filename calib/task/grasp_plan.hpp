@@ -13,22 +13,22 @@
 namespace grconv::task {
 
 struct CameraGrasp {
-  double u = 0, v = 0;      // px
-  double angle = 0;         // rad, image angle (anticlockwise on screen)
+  double u = 0, v = 0;  // px
+  double angle = 0;     // rad, image angle (anticlockwise on screen)
   double quality = 0;
   Eigen::Vector3d p_camera = Eigen::Vector3d::Zero();  // surface point at the grasp centre, camera frame (m)
   bool depth_valid = false;
 };
 
 struct GraspPlan {
-  int index = -1;                       // which candidate
-  Eigen::Vector3d surface_base;         // the observed surface point in the base frame
-  Eigen::Isometry3d grasp, pregrasp;    // TCP poses, base frame
+  int index = -1;                     // which candidate
+  Eigen::Vector3d surface_base;       // the observed surface point in the base frame
+  Eigen::Isometry3d grasp, pregrasp;  // TCP poses, base frame
   Eigen::Isometry3d place, place_hover;
-  double yaw = 0;                       // closing axis about base z (rad)
-  std::vector<kin::JointVector> approach;  // pre-grasp … grasp (the lift runs it backwards)
+  double yaw = 0;                            // closing axis about base z (rad)
+  std::vector<kin::JointVector> approach;    // pre-grasp … grasp (the lift runs it backwards)
   std::vector<kin::JointVector> place_path;  // place hover … place
-  int ik_iterations = 0;                // summed over every solve of this plan
+  int ik_iterations = 0;                     // summed over every solve of this plan
 };
 
 struct Refusal {

@@ -127,7 +127,10 @@ void PickPlaceMachine::begin_stage(Stage s, const ControlInputs& in) {
 
 void PickPlaceMachine::advance(const ControlInputs& in) {
   switch (stage_) {
-    case Stage::home: enter(Stage::wait_for_grasp, in); event(in, "at home: waiting for a grasp"); break;
+    case Stage::home:
+      enter(Stage::wait_for_grasp, in);
+      event(in, "at home: waiting for a grasp");
+      break;
     case Stage::pregrasp: begin_stage(Stage::descend, in); break;
     case Stage::descend: {
       const Eigen::Isometry3d tool = kin::forward_kinematics(planner_.arm(), in.q);
@@ -172,8 +175,8 @@ void PickPlaceMachine::try_plan(const ControlInputs& in) {
   stats_.last_plan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   for (const Refusal& f : r.refused) {
     ++stats_.grasps_refused;
-    event(in, "frame " + std::to_string(in.grasp_frame) + ": refused grasp " + std::to_string(f.index) + ": " +
-                  f.reason);
+    event(in,
+          "frame " + std::to_string(in.grasp_frame) + ": refused grasp " + std::to_string(f.index) + ": " + f.reason);
   }
   if (!r.plan) {
     ++stats_.frames_without_grasp;
@@ -247,7 +250,8 @@ const ControlOutputs& PickPlaceMachine::step(const ControlInputs& in) {
           // Re-plan from where the arm is through the waypoints it had not reached yet.
           std::vector<kin::JointVector> rest;
           const size_t next = trajectory_.next_waypoint(hold_elapsed_);
-          for (size_t i = std::max<size_t>(next, 1); i < stage_waypoints_.size(); ++i) rest.push_back(stage_waypoints_[i]);
+          for (size_t i = std::max<size_t>(next, 1); i < stage_waypoints_.size(); ++i)
+            rest.push_back(stage_waypoints_[i]);
           if (rest.empty()) rest.push_back(stage_waypoints_.back());
           start_motion(held_stage_, std::move(rest), in);
         } else if (held_stage_ == Stage::close || held_stage_ == Stage::open) {
@@ -257,11 +261,8 @@ const ControlOutputs& PickPlaceMachine::step(const ControlInputs& in) {
         }
       }
       break;
-    case Stage::wait_for_grasp:
-      try_plan(in);
-      break;
-    default:
-      break;
+    case Stage::wait_for_grasp: try_plan(in); break;
+    default: break;
   }
 
   if (is_motion(stage_)) {

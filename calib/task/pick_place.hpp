@@ -20,8 +20,21 @@
 
 namespace grconv::task {
 
-enum class Stage { waiting, home, wait_for_grasp, pregrasp, descend, close, lift, place, open, retreat, done, hold,
-                   fault };
+enum class Stage {
+  waiting,
+  home,
+  wait_for_grasp,
+  pregrasp,
+  descend,
+  close,
+  lift,
+  place,
+  open,
+  retreat,
+  done,
+  hold,
+  fault
+};
 const char* stage_name(Stage s);
 
 struct ControlInputs {
@@ -31,8 +44,8 @@ struct ControlInputs {
   double joints_age_s = 1e9;
   bool have_grasps = false;
   double grasps_age_s = 1e9;
-  uint64_t grasp_frame = 0;                            // a new number means a new array
-  const std::vector<CameraGrasp>* grasps = nullptr;    // best first
+  uint64_t grasp_frame = 0;                          // a new number means a new array
+  const std::vector<CameraGrasp>* grasps = nullptr;  // best first
   bool have_gripper = false;
   double gripper_position = 0;  // 0 closed … 100 open
   bool gripper_moving = false;
@@ -59,8 +72,8 @@ struct ControlStats {
   int grasps_refused = 0;
   int frames_without_grasp = 0;
   int holds = 0;
-  double last_plan_ms = 0;   // grasp selection + IK of the last plan
-  double last_cycle_s = 0;   // pre-grasp start → retreat done
+  double last_plan_ms = 0;    // grasp selection + IK of the last plan
+  double last_cycle_s = 0;    // pre-grasp start → retreat done
   double grasp_error_mm = 0;  // measured TCP vs the planned grasp pose when the gripper starts closing
   double grasp_error_deg = 0;
 };
@@ -99,8 +112,8 @@ class PickPlaceMachine {
   Stage stage_ = Stage::waiting;
   Stage held_stage_ = Stage::waiting;  // the stage a hold interrupted
   double stage_t0_ = 0;
-  double hold_elapsed_ = 0;           // how far into its trajectory the held stage was
-  double fresh_since_ = -1;           // while holding: since when both inputs are fresh
+  double hold_elapsed_ = 0;  // how far into its trajectory the held stage was
+  double fresh_since_ = -1;  // while holding: since when both inputs are fresh
   kin::JointTrajectory trajectory_;
   std::vector<kin::JointVector> stage_waypoints_;  // the current motion's waypoints, for re-planning
   double gripper_target_ = 100;

@@ -55,13 +55,39 @@ struct Reader {
   }
 };
 
-const char* const kKeys[] = {
-    "limb", "hand_to_tip_m", "hand_eye_file", "scene_camera_file", "place_position_m", "hover_m", "grasp_depth_m",
-    "table_z_m", "table_clearance_m", "workspace_min_m", "workspace_max_m", "min_quality", "max_candidates",
-    "straightness_m", "rate_hz", "speed_scale", "max_accel_rad_s2", "settle_rad", "settle_timeout_s", "home_rad",
-    "gripper_open", "gripper_closed", "gripper_force", "gripper_tolerance", "gripper_timeout_s", "grasp_timeout_s",
-    "joint_state_timeout_s", "resume_after_s", "cycles", "ik_position_tolerance_m", "ik_orientation_tolerance_rad",
-    "ik_random_seeds", "comment"};
+const char* const kKeys[] = {"limb",
+                             "hand_to_tip_m",
+                             "hand_eye_file",
+                             "scene_camera_file",
+                             "place_position_m",
+                             "hover_m",
+                             "grasp_depth_m",
+                             "table_z_m",
+                             "table_clearance_m",
+                             "workspace_min_m",
+                             "workspace_max_m",
+                             "min_quality",
+                             "max_candidates",
+                             "straightness_m",
+                             "rate_hz",
+                             "speed_scale",
+                             "max_accel_rad_s2",
+                             "settle_rad",
+                             "settle_timeout_s",
+                             "home_rad",
+                             "gripper_open",
+                             "gripper_closed",
+                             "gripper_force",
+                             "gripper_tolerance",
+                             "gripper_timeout_s",
+                             "grasp_timeout_s",
+                             "joint_state_timeout_s",
+                             "resume_after_s",
+                             "cycles",
+                             "ik_position_tolerance_m",
+                             "ik_orientation_tolerance_rad",
+                             "ik_random_seeds",
+                             "comment"};
 
 }  // namespace
 

@@ -56,7 +56,8 @@ std::vector<ReplayItem> list_frame_pairs(const std::string& folder) {
     }
   }
   if (ec) throw Error("replay folder " + folder + ": " + ec.message());
-  std::sort(items.begin(), items.end(), [](const ReplayItem& a, const ReplayItem& b) { return a.rgb_path < b.rgb_path; });
+  std::sort(items.begin(), items.end(),
+            [](const ReplayItem& a, const ReplayItem& b) { return a.rgb_path < b.rgb_path; });
   if (items.empty())
     throw Error("replay folder " + folder +
                 ": no RGB + depth pairs (expected <stem>r.png + <stem>d.tiff, <stem>_RGB.png + "
@@ -91,8 +92,8 @@ FileReplaySource::FileReplaySource(ReplayKind kind, const std::string& folder, c
   if (kind == ReplayKind::files) {
     items_ = list_frame_pairs(folder);
   } else {
-    dataset_ = std::make_unique<GraspDataset>(kind == ReplayKind::cornell ? DatasetKind::cornell : DatasetKind::jacquard,
-                                              folder, options.crop_size);
+    dataset_ = std::make_unique<GraspDataset>(
+        kind == ReplayKind::cornell ? DatasetKind::cornell : DatasetKind::jacquard, folder, options.crop_size);
     for (const DatasetItem& item : dataset_->items()) items_.push_back({item.id, item.rgb_path, item.depth_path});
   }
   const NominalCamera nominal = kind == ReplayKind::cornell    ? NominalCamera::kinect

@@ -98,7 +98,9 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
   const std::string arg = colon == std::string::npos ? "" : spec.substr(colon + 1);
   if (kind == "cornell" || kind == "jacquard" || kind == "replay") {
     if (arg.empty()) throw Error("source '" + spec + "': needs a folder (" + kind + ":DIR)");
-    const ReplayKind rk = kind == "cornell" ? ReplayKind::cornell : kind == "jacquard" ? ReplayKind::jacquard : ReplayKind::files;
+    const ReplayKind rk = kind == "cornell"    ? ReplayKind::cornell
+                          : kind == "jacquard" ? ReplayKind::jacquard
+                                               : ReplayKind::files;
     return std::make_unique<FileReplaySource>(rk, arg, options);
   }
   if (kind == "synthetic") {
@@ -115,7 +117,8 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
     return make_synthetic_source(seed, options);
   }
   if (kind == "v4l2") return std::make_unique<V4l2Source>(arg.empty() ? "/dev/video0" : arg, options);
-  throw Error("source '" + spec + "': expected cornell:DIR, jacquard:DIR, replay:DIR, synthetic[:SEED] or v4l2[:DEVICE]");
+  throw Error("source '" + spec +
+              "': expected cornell:DIR, jacquard:DIR, replay:DIR, synthetic[:SEED] or v4l2[:DEVICE]");
 }
 
 }  // namespace grconv::camera

@@ -78,7 +78,8 @@ class FrameSource {
 // Why the frame cannot be used ("" when it is fine): empty or mistyped images, rgb and depth of different
 // sizes, a size other than the expected one (when given), no finite positive depth pixel at all (when
 // depth is required), a frame smaller than the crop.
-std::string frame_problem(const RgbdFrame& frame, int expected_width, int expected_height, bool need_depth, int crop_size);
+std::string frame_problem(const RgbdFrame& frame, int expected_width, int expected_height, bool need_depth,
+                          int crop_size);
 
 // The crop for a frame of this size under the mode (dataset mode falls back to centre when there is no
 // dataset window). Throws grconv::Error when the frame cannot hold it.

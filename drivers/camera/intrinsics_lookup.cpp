@@ -52,7 +52,9 @@ IntrinsicsChoice find_intrinsics(const std::string& explicit_path, const std::st
   }
   switch (nominal) {
     case NominalCamera::kinect: choice.origin = "nominal Kinect v1 intrinsics (fx = fy = 525 px at 640x480)"; break;
-    case NominalCamera::jacquard: choice.origin = "nominal Jacquard intrinsics (60 degree horizontal field of view)"; break;
+    case NominalCamera::jacquard:
+      choice.origin = "nominal Jacquard intrinsics (60 degree horizontal field of view)";
+      break;
     case NominalCamera::generic: choice.origin = "nominal intrinsics (fx = fy = 525 px scaled to 640 px width)"; break;
   }
   return choice;

@@ -10,9 +10,9 @@
 namespace grconv::camera {
 
 enum class NominalCamera {
-  kinect,   // Cornell (Kinect v1 colour camera): the usual ROS/openni defaults fx = fy = 525 px at 640×480
-  jacquard, // Jacquard renders: 60° horizontal field of view
-  generic,  // anything else: Kinect-like, scaled to the image width
+  kinect,    // Cornell (Kinect v1 colour camera): the usual ROS/openni defaults fx = fy = 525 px at 640×480
+  jacquard,  // Jacquard renders: 60° horizontal field of view
+  generic,   // anything else: Kinect-like, scaled to the image width
 };
 
 struct IntrinsicsChoice {

@@ -5,7 +5,8 @@
 namespace grconv::camera {
 
 Pacer::Pacer(double rate_hz) : rate_hz_(rate_hz) {
-  if (!(rate_hz_ >= 0) || rate_hz_ > 10000) throw Error("frame rate " + std::to_string(rate_hz) + " Hz: expected 0 .. 10000");
+  if (!(rate_hz_ >= 0) || rate_hz_ > 10000)
+    throw Error("frame rate " + std::to_string(rate_hz) + " Hz: expected 0 .. 10000");
   if (rate_hz_ > 0)
     period_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_hz_));
 }

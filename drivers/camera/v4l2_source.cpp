@@ -112,11 +112,12 @@ V4l2Source::V4l2Source(const std::string& spec, const SourceOptions& options) : 
     throw;
   }
   const IntrinsicsChoice choice = find_intrinsics(options_.intrinsics_path, "", NominalCamera::generic);
-  intrinsics_ = choice.known ? *choice.known : nominal_intrinsics(NominalCamera::generic, format_.width, format_.height);
+  intrinsics_ = choice.known ? *choice.known
+                             : nominal_intrinsics(NominalCamera::generic, format_.width, format_.height);
   if (intrinsics_.width != format_.width || intrinsics_.height != format_.height)
     throw Error("v4l2 " + device_ + ": intrinsics are for " + std::to_string(intrinsics_.width) + "x" +
-                std::to_string(intrinsics_.height) + " but the device delivers " + std::to_string(format_.width) +
-                "x" + std::to_string(format_.height));
+                std::to_string(intrinsics_.height) + " but the device delivers " + std::to_string(format_.width) + "x" +
+                std::to_string(format_.height));
   intrinsics_origin_ = choice.origin;
   options_.log(describe() + ": intrinsics from " + intrinsics_origin_);
 }
@@ -157,10 +158,8 @@ bool V4l2Source::convert(const Buffer& buffer, size_t bytes, cv::Mat& rgb, std::
       const size_t stride = bytes_per_line_ ? bytes_per_line_ : size_t(w) * 3;
       if (bytes < stride * size_t(h)) break;
       const cv::Mat view(h, w, CV_8UC3, data, stride);
-      if (pixel_format_ == V4L2_PIX_FMT_RGB24)
-        view.copyTo(rgb);
-      else
-        cv::cvtColor(view, rgb, cv::COLOR_BGR2RGB);
+      if (pixel_format_ == V4L2_PIX_FMT_RGB24) view.copyTo(rgb);
+      else cv::cvtColor(view, rgb, cv::COLOR_BGR2RGB);
       return true;
     }
     case V4L2_PIX_FMT_MJPEG: {
@@ -195,10 +194,8 @@ bool V4l2Source::next(Frame& frame) {
     }
     std::string why;
     bool ok = false;
-    if (buf.flags & V4L2_BUF_FLAG_ERROR)
-      why = "the driver flagged the frame as damaged";
-    else
-      ok = convert(buffers_.at(buf.index), buf.bytesused, frame.image.rgb, why);
+    if (buf.flags & V4L2_BUF_FLAG_ERROR) why = "the driver flagged the frame as damaged";
+    else ok = convert(buffers_.at(buf.index), buf.bytesused, frame.image.rgb, why);
     const bool monotonic = (buf.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
     const int64_t stamp_mono = int64_t(buf.timestamp.tv_sec) * 1'000'000'000 + int64_t(buf.timestamp.tv_usec) * 1000;
     if (xioctl(fd_, VIDIOC_QBUF, &buf) < 0) throw Error("v4l2 " + device_ + ": VIDIOC_QBUF: " + std::strerror(errno));

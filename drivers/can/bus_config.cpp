@@ -147,7 +147,8 @@ BusConfig parse_bus_config(const std::string& yaml_text, const std::string& sour
     node.min = get<double>(n, "min", where, source);
     node.max = get<double>(n, "max", where, source);
     node.max_velocity = get<double>(n, "max_velocity", where, source);
-    node.following_error_window = get_or<double>(n, "following_error_window", 0.2 * (node.max - node.min), where, source);
+    node.following_error_window = get_or<double>(n, "following_error_window", 0.2 * (node.max - node.min), where,
+                                                 source);
     cfg.nodes.push_back(std::move(node));
   }
   cfg.validate(source);

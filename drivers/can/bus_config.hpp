@@ -15,9 +15,9 @@ struct NodeConfig {
   std::string unit = "rad";    // "rad" (revolute joint) or "m" (linear axis, e.g. the gripper)
   double counts_per_unit = 0;  // encoder counts per rad (or per m), sign included (direction)
   std::int32_t zero_offset_counts = 0;  // encoder reading at position 0
-  double min = 0, max = 0;     // position limits (SI)
-  double max_velocity = 0;     // SI per second: the master never steps a target faster than this
-  double following_error_window = 0;  // SI: the drive faults when actual lags target by more (0x6065)
+  double min = 0, max = 0;              // position limits (SI)
+  double max_velocity = 0;              // SI per second: the master never steps a target faster than this
+  double following_error_window = 0;    // SI: the drive faults when actual lags target by more (0x6065)
 
   // SI → counts (rounded to nearest); throws CanError(bad_argument) outside the int32 range or non-finite.
   std::int32_t to_counts(double position) const;
@@ -28,12 +28,12 @@ struct NodeConfig {
 };
 
 struct BusConfig {
-  std::chrono::microseconds sync_period{10'000};             // 100 Hz
-  std::chrono::milliseconds heartbeat_period{20};            // producer time written to every drive (0x1017)
-  std::chrono::milliseconds heartbeat_timeout{100};          // consumer: a drive silent this long is lost
-  std::chrono::milliseconds boot_timeout{3'000};             // NMT reset → all boot-up messages
-  std::chrono::milliseconds sdo_timeout{200};                // one expedited SDO round trip
-  std::chrono::milliseconds enable_timeout{2'000};           // all drives to operation enabled
+  std::chrono::microseconds sync_period{10'000};     // 100 Hz
+  std::chrono::milliseconds heartbeat_period{20};    // producer time written to every drive (0x1017)
+  std::chrono::milliseconds heartbeat_timeout{100};  // consumer: a drive silent this long is lost
+  std::chrono::milliseconds boot_timeout{3'000};     // NMT reset → all boot-up messages
+  std::chrono::milliseconds sdo_timeout{200};        // one expedited SDO round trip
+  std::chrono::milliseconds enable_timeout{2'000};   // all drives to operation enabled
   std::vector<NodeConfig> nodes;
 
   // Index of the node named `name`, or -1.

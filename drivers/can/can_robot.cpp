@@ -56,7 +56,8 @@ void CanRobot::activate() {
     throw CanError(CanErrorKind::timeout, "can arm: drives enabled but not every one reported its position");
   // Hold every node where it is until told otherwise; targets inside the limits (a drive may sit a count out).
   const BusConfig& cfg = master_->config();
-  for (std::size_t i = 0; i < targets_.size(); ++i) targets_[i] = std::clamp(targets_[i], cfg.nodes[i].min, cfg.nodes[i].max);
+  for (std::size_t i = 0; i < targets_.size(); ++i)
+    targets_[i] = std::clamp(targets_[i], cfg.nodes[i].min, cfg.nodes[i].max);
   if (gripper_index_ >= 0) gripper_goal_ = gripper_percent(targets_[static_cast<std::size_t>(gripper_index_)]);
   fault_.clear();
   active_ = true;
@@ -77,7 +78,8 @@ bool CanRobot::read(int64_t now_ns, robot::ArmState& state) {
     return false;
   }
   if (master_->read_positions(positions_)) {  // every drive has reported at least once
-    for (int j = 0; j < kin::kArmDof; ++j) state.q[j] = positions_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])];
+    for (int j = 0; j < kin::kArmDof; ++j)
+      state.q[j] = positions_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])];
     state.joints_ns = now_ns;
     state.have_joints = true;
   }
@@ -112,7 +114,8 @@ void CanRobot::write(const robot::ArmCommand& command, int64_t /*now_ns*/) {
   try {
     master_->set_targets(targets_);  // checks limits and the master's state; throws in safe stop
   } catch (const CanError&) {
-    for (int j = 0; j < kin::kArmDof; ++j) targets_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])] = kept[j];
+    for (int j = 0; j < kin::kArmDof; ++j)
+      targets_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])] = kept[j];
     if (command.send_gripper) targets_[gripper] = kept[kin::kArmDof];
     throw;
   }
@@ -127,14 +130,17 @@ void CanRobot::deactivate() {
 }
 
 std::unique_ptr<CanRobot> make_can_robot(const std::string& where, const std::string& config_path, kin::Limb limb) {
-  const std::string path = config_path.empty() ? default_bus_config_path(std::string(kin::limb_name(limb))) : config_path;
+  const std::string path = config_path.empty() ? default_bus_config_path(std::string(kin::limb_name(limb)))
+                                               : config_path;
   BusConfig config = load_bus_config(path);
-  if (where.empty()) throw CanError(CanErrorKind::bad_argument, "--joint-sink can:WHERE needs an interface, 'sim' or 'unix:ADDR'");
+  if (where.empty())
+    throw CanError(CanErrorKind::bad_argument, "--joint-sink can:WHERE needs an interface, 'sim' or 'unix:ADDR'");
   if (where == "sim") {
     auto sim = std::make_unique<DriveSimProcess>(DriveSimProcess::Options{{}, path, {}});
     return std::make_unique<CanRobot>(nullptr, std::move(config), std::move(sim));
   }
-  if (where.starts_with("unix:")) return std::make_unique<CanRobot>(SeqpacketTransport::connect(where.substr(5)), std::move(config));
+  if (where.starts_with("unix:"))
+    return std::make_unique<CanRobot>(SeqpacketTransport::connect(where.substr(5)), std::move(config));
   return std::make_unique<CanRobot>(std::make_unique<SocketCanTransport>(where), std::move(config));
 }
 

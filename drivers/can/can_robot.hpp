@@ -52,14 +52,14 @@ class CanRobot final : public robot::RobotInterface {
  private:
   double gripper_percent(double position) const;
 
-  std::unique_ptr<DriveSimProcess> sim_;       // destroyed last
+  std::unique_ptr<DriveSimProcess> sim_;  // destroyed last
   std::unique_ptr<CanTransport> transport_;
   std::unique_ptr<Cia402Master> master_;
-  std::vector<int> node_of_joint_;             // joint (s0 … w2) → bus node index
-  std::vector<double> targets_;                // one per bus node, SI
-  std::vector<double> positions_;              // one per bus node, SI: read()'s scratch
+  std::vector<int> node_of_joint_;  // joint (s0 … w2) → bus node index
+  std::vector<double> targets_;     // one per bus node, SI
+  std::vector<double> positions_;   // one per bus node, SI: read()'s scratch
   int gripper_index_ = -1;
-  double gripper_goal_ = 100;                  // last commanded, 0 … 100
+  double gripper_goal_ = 100;  // last commanded, 0 … 100
   std::string fault_;
   bool configured_ = false, active_ = false;
 };

@@ -17,13 +17,13 @@ inline constexpr std::uint8_t kMaxNodeId = 127;
 
 namespace cob {
 inline constexpr canid_t nmt = 0x000;
-inline constexpr canid_t sync = 0x080;   // node 0 of the 0x080 block
-inline constexpr canid_t emcy = 0x080;   // + node
+inline constexpr canid_t sync = 0x080;  // node 0 of the 0x080 block
+inline constexpr canid_t emcy = 0x080;  // + node
 inline constexpr canid_t time = 0x100;
-inline constexpr canid_t tpdo1 = 0x180;  // drive → master
-inline constexpr canid_t rpdo1 = 0x200;  // master → drive
-inline constexpr canid_t sdo_tx = 0x580; // server (drive) → client (master)
-inline constexpr canid_t sdo_rx = 0x600; // client → server
+inline constexpr canid_t tpdo1 = 0x180;   // drive → master
+inline constexpr canid_t rpdo1 = 0x200;   // master → drive
+inline constexpr canid_t sdo_tx = 0x580;  // server (drive) → client (master)
+inline constexpr canid_t sdo_rx = 0x600;  // client → server
 inline constexpr canid_t heartbeat = 0x700;
 }  // namespace cob
 
@@ -50,10 +50,10 @@ namespace od {
 inline constexpr std::uint16_t producer_heartbeat_time = 0x1017;  // u16 ms
 inline constexpr std::uint16_t controlword = 0x6040;
 inline constexpr std::uint16_t statusword = 0x6041;
-inline constexpr std::uint16_t modes_of_operation = 0x6060;       // i8: 8 = cyclic synchronous position
+inline constexpr std::uint16_t modes_of_operation = 0x6060;  // i8: 8 = cyclic synchronous position
 inline constexpr std::uint16_t modes_of_operation_display = 0x6061;
 inline constexpr std::uint16_t position_actual_value = 0x6064;
-inline constexpr std::uint16_t following_error_window = 0x6065;   // u32 counts
+inline constexpr std::uint16_t following_error_window = 0x6065;  // u32 counts
 inline constexpr std::uint16_t target_position = 0x607A;
 inline constexpr std::uint16_t device_type = 0x1000;
 inline constexpr std::int8_t mode_cyclic_sync_position = 8;
@@ -69,8 +69,8 @@ struct SyncMessage {
 };
 struct EmcyMessage {
   std::uint8_t node;
-  std::uint16_t error_code;      // 0x0000 = error reset / no error
-  std::uint8_t error_register;   // object 0x1001
+  std::uint16_t error_code;     // 0x0000 = error reset / no error
+  std::uint8_t error_register;  // object 0x1001
   std::array<std::uint8_t, 5> manufacturer{};
 };
 struct RpdoMessage {

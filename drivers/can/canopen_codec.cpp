@@ -31,13 +31,13 @@ void check_node(std::uint8_t node, bool allow_broadcast) {
   return f;
 }
 
-bool known_nmt_command(std::uint8_t c) {
-  return c == 0x01 || c == 0x02 || c == 0x80 || c == 0x81 || c == 0x82;
-}
+bool known_nmt_command(std::uint8_t c) { return c == 0x01 || c == 0x02 || c == 0x80 || c == 0x81 || c == 0x82; }
 bool known_nmt_state(std::uint8_t s) { return s == 0x00 || s == 0x04 || s == 0x05 || s == 0x7F; }
 
 // Expedited transfer: command byte says how many of the 4 data bytes are unused (n) when the size bit is set.
-std::uint8_t expedited_size(std::uint8_t command) { return (command & 0x01) ? static_cast<std::uint8_t>(4 - ((command >> 2) & 0x03)) : 4; }
+std::uint8_t expedited_size(std::uint8_t command) {
+  return (command & 0x01) ? static_cast<std::uint8_t>(4 - ((command >> 2) & 0x03)) : 4;
+}
 
 DecodeResult bad(const char* reason) { return {DecodeStatus::malformed, reason}; }
 DecodeResult unknown(const char* reason) { return {DecodeStatus::unknown_cob_id, reason}; }
@@ -76,7 +76,8 @@ const char* to_string(NmtState s) {
 }
 
 ::can_frame encode(const SyncMessage& m) {
-  if (m.counter > 240) throw CanError(CanErrorKind::bad_argument, "SYNC counter " + std::to_string(m.counter) + " > 240");
+  if (m.counter > 240)
+    throw CanError(CanErrorKind::bad_argument, "SYNC counter " + std::to_string(m.counter) + " > 240");
   ::can_frame f = frame(cob::sync, m.counter ? 1 : 0);
   f.data[0] = m.counter;
   return f;
@@ -251,8 +252,7 @@ DecodeResult try_decode(const ::can_frame& f, Message& out) {
       }
       return bad("SDO server command specifier not supported (segment or block transfer)");
     }
-    default:
-      break;
+    default: break;
   }
   if (function >= 0x280 && function <= 0x500) return unknown("PDO2..PDO4 are not mapped by this master");
   return unknown("COB-ID outside the CiA 402 subset (NMT, SYNC, EMCY, PDO1, SDO, heartbeat)");

@@ -51,11 +51,11 @@ std::uint16_t statusword_for(State state) {
 
 Command decode_controlword(std::uint16_t c, std::uint16_t previous) {
   if ((c & cw::fault_reset) && !(previous & cw::fault_reset)) return Command::fault_reset;
-  if (!(c & 0x0002)) return Command::disable_voltage;              // xxxx xx0x
-  if ((c & 0x0006) == 0x0002) return Command::quick_stop;          // xxxx x01x
-  if ((c & 0x0007) == 0x0006) return Command::shutdown;            // xxxx x110
-  if ((c & 0x000F) == 0x0007) return Command::switch_on;           // xxxx 0111
-  if ((c & 0x000F) == 0x000F) return Command::enable_operation;    // xxxx 1111
+  if (!(c & 0x0002)) return Command::disable_voltage;            // xxxx xx0x
+  if ((c & 0x0006) == 0x0002) return Command::quick_stop;        // xxxx x01x
+  if ((c & 0x0007) == 0x0006) return Command::shutdown;          // xxxx x110
+  if ((c & 0x000F) == 0x0007) return Command::switch_on;         // xxxx 0111
+  if ((c & 0x000F) == 0x000F) return Command::enable_operation;  // xxxx 1111
   return Command::none;
 }
 
@@ -64,27 +64,24 @@ State transition(State s, Command c) {
   switch (s) {
     case State::not_ready_to_switch_on:
     case State::fault_reaction_active:
-    case State::unknown:
-      return s;  // automatic transitions only
-    case State::fault:
-      return c == Command::fault_reset ? State::switch_on_disabled : s;  // transition 15
-    case State::switch_on_disabled:
-      return c == Command::shutdown ? State::ready_to_switch_on : s;  // 2
+    case State::unknown: return s;                                                        // automatic transitions only
+    case State::fault: return c == Command::fault_reset ? State::switch_on_disabled : s;  // transition 15
+    case State::switch_on_disabled: return c == Command::shutdown ? State::ready_to_switch_on : s;  // 2
     case State::ready_to_switch_on:
-      if (c == Command::switch_on) return State::switched_on;              // 3
-      if (c == Command::enable_operation) return State::operation_enabled; // 3 + 4
+      if (c == Command::switch_on) return State::switched_on;                                           // 3
+      if (c == Command::enable_operation) return State::operation_enabled;                              // 3 + 4
       if (c == Command::disable_voltage || c == Command::quick_stop) return State::switch_on_disabled;  // 7
       return s;
     case State::switched_on:
-      if (c == Command::enable_operation) return State::operation_enabled;  // 4
-      if (c == Command::shutdown) return State::ready_to_switch_on;         // 6
+      if (c == Command::enable_operation) return State::operation_enabled;                              // 4
+      if (c == Command::shutdown) return State::ready_to_switch_on;                                     // 6
       if (c == Command::disable_voltage || c == Command::quick_stop) return State::switch_on_disabled;  // 10
       return s;
     case State::operation_enabled:
-      if (c == Command::switch_on) return State::switched_on;          // 5
-      if (c == Command::shutdown) return State::ready_to_switch_on;    // 8
+      if (c == Command::switch_on) return State::switched_on;               // 5
+      if (c == Command::shutdown) return State::ready_to_switch_on;         // 8
       if (c == Command::disable_voltage) return State::switch_on_disabled;  // 9
-      if (c == Command::quick_stop) return State::quick_stop_active;   // 11
+      if (c == Command::quick_stop) return State::quick_stop_active;        // 11
       return s;
     case State::quick_stop_active:
       if (c == Command::disable_voltage) return State::switch_on_disabled;  // 12

@@ -33,7 +33,8 @@ inline constexpr std::uint16_t internal_limit_active = 1u << 11;
 inline constexpr std::uint16_t following_error = 1u << 13;  // CSP: bit 13
 }  // namespace sw
 
-namespace cw {  // control word 0x6040 commands (bits 0 switch on, 1 enable voltage, 2 quick stop (low), 3 enable op, 7 fault reset)
+namespace cw {  // control word 0x6040 commands (bits 0 switch on, 1 enable voltage, 2 quick stop (low), 3 enable op, 7
+                // fault reset)
 inline constexpr std::uint16_t disable_voltage = 0x0000;
 inline constexpr std::uint16_t quick_stop = 0x0002;
 inline constexpr std::uint16_t shutdown = 0x0006;

@@ -98,10 +98,8 @@ void Cia402Master::handle_frame(const ::can_frame& frame, Clock::time_point arri
   canopen::Message msg;
   const canopen::DecodeResult r = canopen::try_decode(frame, msg);
   if (r.status != canopen::DecodeStatus::ok) {
-    if (r.status == canopen::DecodeStatus::malformed)
-      ++stats_.malformed_frames;
-    else
-      ++stats_.unknown_frames;
+    if (r.status == canopen::DecodeStatus::malformed) ++stats_.malformed_frames;
+    else ++stats_.unknown_frames;
     return;
   }
   std::visit(
@@ -132,8 +130,8 @@ void Cia402Master::handle_frame(const ::can_frame& frame, Clock::time_point arri
             } else if (n.status.state != State::operation_enabled) {
               std::string why = describe_node(n) + " left operation enabled: now " + cia402::to_string(n.status.state);
               if (n.status.emcy_count > 0)
-                why += "; last EMCY " + canopen::describe(canopen::EmcyMessage{n.cfg.node_id, n.status.last_emcy_code,
-                                                                              n.status.last_emcy_register, {}});
+                why += "; last EMCY " + canopen::describe(canopen::EmcyMessage{
+                                            n.cfg.node_id, n.status.last_emcy_code, n.status.last_emcy_register, {}});
               safe_stop(CanErrorKind::drive_fault, why);
             }
           } else if constexpr (std::is_same_v<T, canopen::HeartbeatMessage>) {
@@ -247,8 +245,9 @@ std::uint32_t Cia402Master::sdo(std::uint8_t node, canopen::SdoKind kind, std::u
   if (w.aborted) {
     char code[16];
     std::snprintf(code, sizeof code, "0x%08X", w.abort_code);
-    throw CanError(CanErrorKind::sdo_abort, describe_node(n) + " refused " + (kind == canopen::SdoKind::download ? "writing " : "reading ") +
-                                                obj + ": " + code + " " + canopen::sdo_abort_text(w.abort_code));
+    throw CanError(CanErrorKind::sdo_abort, describe_node(n) + " refused " +
+                                                (kind == canopen::SdoKind::download ? "writing " : "reading ") + obj +
+                                                ": " + code + " " + canopen::sdo_abort_text(w.abort_code));
   }
   return w.value;
 }
@@ -276,8 +275,8 @@ void Cia402Master::configure() {
     std::string missing;
     for (const Node& n : nodes_)
       if (!n.boot_seen) missing += (missing.empty() ? "" : ", ") + describe_node(n);
-    throw CanError(CanErrorKind::timeout, "no boot-up within " + std::to_string(config_.boot_timeout.count()) +
-                                              " ms from " + missing);
+    throw CanError(CanErrorKind::timeout,
+                   "no boot-up within " + std::to_string(config_.boot_timeout.count()) + " ms from " + missing);
   }
   // 2. Check each is a CiA 402 drive and set it up: cyclic synchronous position, following-error window,
   //    heartbeat producer time.
@@ -309,8 +308,8 @@ void Cia402Master::configure() {
     for (const Node& n : nodes_)
       if (!(n.status.heartbeat_alive && n.status.nmt == NmtState::operational))
         missing += (missing.empty() ? "" : ", ") + describe_node(n) + " (" + canopen::to_string(n.status.nmt) + ")";
-    throw CanError(CanErrorKind::timeout, "no operational heartbeat within " + std::to_string(wait.count()) +
-                                              " ms from " + missing);
+    throw CanError(CanErrorKind::timeout,
+                   "no operational heartbeat within " + std::to_string(wait.count()) + " ms from " + missing);
   }
   {
     std::lock_guard lk(mu_);
@@ -331,8 +330,8 @@ void Cia402Master::wait_for_mode_change(MasterMode from, std::chrono::millisecon
     std::string stuck;
     for (const Node& n : nodes_)
       stuck += (stuck.empty() ? "" : ", ") + describe_node(n) + ": " + cia402::to_string(n.status.state);
-    const std::string msg = std::string(what) + " did not finish within " + std::to_string(timeout.count()) +
-                            " ms (" + stuck + ")";
+    const std::string msg = std::string(what) + " did not finish within " + std::to_string(timeout.count()) + " ms (" +
+                            stuck + ")";
     safe_stop(CanErrorKind::timeout, msg);
     throw CanError(CanErrorKind::timeout, msg);
   }
@@ -543,7 +542,8 @@ void Cia402Master::run_cycle(Clock::time_point now) {
         case MasterMode::enabling: n.controlword = cia402::controlword_toward_enabled(s, n.controlword); break;
         case MasterMode::running: {
           n.controlword = cia402::cw::enable_operation;
-          const std::int32_t step = std::clamp(n.desired_counts - n.target_counts, -n.max_step_counts, n.max_step_counts);
+          const std::int32_t step = std::clamp(n.desired_counts - n.target_counts, -n.max_step_counts,
+                                               n.max_step_counts);
           n.target_counts += step;
           break;
         }

@@ -43,8 +43,8 @@ struct NodeStatus {
   bool heartbeat_alive = false;
   std::uint16_t statusword = 0;
   std::int32_t actual_counts = 0;
-  double position = 0;      // SI, from the last TPDO
-  double target = 0;        // SI, last target sent
+  double position = 0;  // SI, from the last TPDO
+  double target = 0;    // SI, last target sent
   bool have_feedback = false;
   std::uint16_t last_emcy_code = 0;
   std::uint8_t last_emcy_register = 0;
@@ -55,8 +55,8 @@ struct NodeStatus {
 
 struct MasterStats {
   unsigned long syncs_sent = 0;
-  unsigned long overruns = 0;           // cycles that started more than one period late (then re-anchored)
-  std::int64_t max_lateness_ns = 0;     // SYNC send time − its deadline, worst case
+  unsigned long overruns = 0;        // cycles that started more than one period late (then re-anchored)
+  std::int64_t max_lateness_ns = 0;  // SYNC send time − its deadline, worst case
   std::int64_t total_lateness_ns = 0;
   unsigned long malformed_frames = 0;
   unsigned long unknown_frames = 0;
@@ -121,9 +121,9 @@ class Cia402Master {
     NodeConfig cfg;
     NodeStatus status;
     Clock::time_point last_heartbeat{};
-    std::int32_t desired_counts = 0;  // where the user wants it
-    std::int32_t target_counts = 0;   // what was last sent (rate-limited toward desired)
-    std::int32_t max_step_counts = 1; // per SYNC period
+    std::int32_t desired_counts = 0;   // where the user wants it
+    std::int32_t target_counts = 0;    // what was last sent (rate-limited toward desired)
+    std::int32_t max_step_counts = 1;  // per SYNC period
     std::uint16_t controlword = 0;
     bool tpdo_since_sync = false;
     bool lost = false;
@@ -154,10 +154,10 @@ class Cia402Master {
   void start_cycle_thread();
   void stop_cycle_thread();
   void cycle_loop();
-  void run_cycle(Clock::time_point now);  // builds and sends RPDOs + SYNC
-  void check_liveness(Clock::time_point now);  // caller holds mu_
+  void run_cycle(Clock::time_point now);                         // builds and sends RPDOs + SYNC
+  void check_liveness(Clock::time_point now);                    // caller holds mu_
   void safe_stop(CanErrorKind kind, const std::string& reason);  // caller holds mu_
-  void event(std::string text);  // caller holds mu_
+  void event(std::string text);                                  // caller holds mu_
   void wait_for_mode_change(MasterMode from, std::chrono::milliseconds timeout, const char* what);
   std::string describe_node(const Node& n) const;
 

@@ -141,8 +141,10 @@ std::string DriveSimProcess::query(const std::string& line, std::chrono::millise
       reply_buffer_.erase(0, nl + 1);
       return reply;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) throw CanError(CanErrorKind::timeout, "no answer from the simulated drives to '" + line + "'");
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline -
+                                                                            std::chrono::steady_clock::now());
+    if (left.count() <= 0)
+      throw CanError(CanErrorKind::timeout, "no answer from the simulated drives to '" + line + "'");
     pollfd p{reply_fd_, POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(left.count()));
     if (r < 0 && errno != EINTR) throw_errno(CanErrorKind::io, "poll", errno);

@@ -21,9 +21,9 @@ std::string find_drive_sim_program();
 class DriveSimProcess {
  public:
   struct Options {
-    std::string program;             // empty: find_drive_sim_program()
-    std::string config_path;         // bus configuration the drives are built from
-    std::vector<std::string> args;   // more arguments (e.g. "--nodes", "1,2")
+    std::string program;            // empty: find_drive_sim_program()
+    std::string config_path;        // bus configuration the drives are built from
+    std::vector<std::string> args;  // more arguments (e.g. "--nodes", "1,2")
   };
   explicit DriveSimProcess(const Options& options);  // throws CanError(io) if it cannot start
   ~DriveSimProcess();

@@ -48,7 +48,7 @@ const char* emcy_code_text(std::uint16_t code) {
 }
 
 std::string error_register_text(std::uint8_t reg) {
-  static const char* const names[8] = {"generic", "current", "voltage", "temperature",
+  static const char* const names[8] = {"generic",       "current",        "voltage",  "temperature",
                                        "communication", "device profile", "reserved", "manufacturer"};
   std::string s;
   for (int bit = 0; bit < 8; ++bit) {

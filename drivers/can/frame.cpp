@@ -7,9 +7,11 @@
 namespace grconv::can {
 
 ::can_frame make_frame(canid_t id, std::initializer_list<std::uint8_t> data) {
-  if (id > CAN_SFF_MASK) throw CanError(CanErrorKind::bad_argument, "standard CAN ID above 0x7FF: " + std::to_string(id));
+  if (id > CAN_SFF_MASK)
+    throw CanError(CanErrorKind::bad_argument, "standard CAN ID above 0x7FF: " + std::to_string(id));
   if (data.size() > CAN_MAX_DLEN)
-    throw CanError(CanErrorKind::bad_argument, "classic CAN payload of " + std::to_string(data.size()) + " bytes (max 8)");
+    throw CanError(CanErrorKind::bad_argument,
+                   "classic CAN payload of " + std::to_string(data.size()) + " bytes (max 8)");
   ::can_frame f{};
   f.can_id = id;
   f.len = static_cast<std::uint8_t>(data.size());

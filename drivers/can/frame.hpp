@@ -65,7 +65,7 @@ std::string describe(const BusErrorReport& r);
 ::can_frame make_error_passive_frame(std::uint8_t tx_errors, std::uint8_t rx_errors);
 
 // The error classes a driver subscribes to by default (CAN_RAW_ERR_FILTER): everything that changes the bus state.
-inline constexpr can_err_mask_t kDefaultErrorMask =
-    CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF | CAN_ERR_RESTARTED | CAN_ERR_ACK | CAN_ERR_TRX;
+inline constexpr can_err_mask_t kDefaultErrorMask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF |
+                                                    CAN_ERR_RESTARTED | CAN_ERR_ACK | CAN_ERR_TRX;
 
 }  // namespace grconv::can

@@ -95,7 +95,8 @@ void FrameSocket::write_message(const void* data, std::size_t size, std::chrono:
     }
     const int err = errno;
     if (err == EINTR) continue;
-    if (err == EPIPE || err == ECONNRESET || err == ENOTCONN) throw_errno(CanErrorKind::peer_closed, name_ + ": send", err);
+    if (err == EPIPE || err == ECONNRESET || err == ENOTCONN)
+      throw_errno(CanErrorKind::peer_closed, name_ + ": send", err);
     if (err == ENETDOWN) throw_errno(CanErrorKind::io, name_ + ": send (interface down)", err);
     if (err != EAGAIN && err != EWOULDBLOCK && err != ENOBUFS) throw_errno(CanErrorKind::io, name_ + ": send", err);
     if (Clock::now() >= deadline)

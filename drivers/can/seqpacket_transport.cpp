@@ -33,8 +33,8 @@ SeqpacketTransport::SeqpacketTransport(int fd, std::string name)
   int type = 0;
   socklen_t len = sizeof type;
   if (::getsockopt(socket_.fd(), SOL_SOCKET, SO_TYPE, &type, &len) < 0 || type != SOCK_SEQPACKET)
-    throw CanError(CanErrorKind::bad_argument, socket_.name() + ": fd " + std::to_string(socket_.fd()) +
-                                                   " is not a SOCK_SEQPACKET socket");
+    throw CanError(CanErrorKind::bad_argument,
+                   socket_.name() + ": fd " + std::to_string(socket_.fd()) + " is not a SOCK_SEQPACKET socket");
 }
 
 std::array<int, 2> SeqpacketTransport::make_socketpair() {
@@ -61,7 +61,8 @@ std::unique_ptr<SeqpacketTransport> SeqpacketTransport::connect(const std::strin
 
 void SeqpacketTransport::send(const ::can_frame& frame, std::chrono::milliseconds timeout) {
   if (is_error_frame(frame))
-    throw CanError(CanErrorKind::bad_argument, "error frames are reported by controllers, not sent: " + describe(frame));
+    throw CanError(CanErrorKind::bad_argument,
+                   "error frames are reported by controllers, not sent: " + describe(frame));
   socket_.send_frame(frame, timeout, stats_);
 }
 
@@ -77,7 +78,8 @@ void SeqpacketTransport::send_raw(const void* data, std::size_t size) {
 void SeqpacketTransport::set_filters(std::span<const ::can_filter> filters) {
   for (const ::can_filter& f : filters) {
     if (f.can_id & CAN_ERR_FLAG)
-      throw CanError(CanErrorKind::bad_argument, "receive filter with CAN_ERR_FLAG: use the error mask for error frames");
+      throw CanError(CanErrorKind::bad_argument,
+                     "receive filter with CAN_ERR_FLAG: use the error mask for error frames");
   }
   filters_.assign(filters.begin(), filters.end());
 }

@@ -102,8 +102,10 @@ void SimDrive::inject_fault(std::uint16_t emcy_code, FrameOut& out) { enter_faul
 void SimDrive::pdo_length_error(Clock::time_point, FrameOut& out) {
   if (nmt_ != NmtState::operational) return;
   ++emcys_;
-  emit(canopen::encode(canopen::EmcyMessage{cfg_.node_id, canopen::emcy_code::pdo_length_error,
-                                            error_register_for(canopen::emcy_code::pdo_length_error), {}}),
+  emit(canopen::encode(canopen::EmcyMessage{cfg_.node_id,
+                                            canopen::emcy_code::pdo_length_error,
+                                            error_register_for(canopen::emcy_code::pdo_length_error),
+                                            {}}),
        out);
 }
 
@@ -131,9 +133,7 @@ void SimDrive::on_nmt(NmtCommand c, Clock::time_point now, FrameOut& out) {
       pending_ = false;
       reset_communication(now, out);
       break;
-    case NmtCommand::reset_communication:
-      reset_communication(now, out);
-      break;
+    case NmtCommand::reset_communication: reset_communication(now, out); break;
   }
 }
 
@@ -143,10 +143,13 @@ void SimDrive::on_sdo(const canopen::SdoRequest& r, FrameOut& out) {
     emit(canopen::encode(canopen::SdoAbort{cfg_.node_id, true, r.index, r.subindex, code}), out);
   };
   const auto upload = [&](std::uint32_t value, std::uint8_t size) {
-    emit(canopen::encode(canopen::SdoResponse{cfg_.node_id, canopen::SdoKind::upload, r.index, r.subindex, value, size}), out);
+    emit(canopen::encode(
+             canopen::SdoResponse{cfg_.node_id, canopen::SdoKind::upload, r.index, r.subindex, value, size}),
+         out);
   };
   const auto confirm = [&] {
-    emit(canopen::encode(canopen::SdoResponse{cfg_.node_id, canopen::SdoKind::download, r.index, r.subindex, 0, 0}), out);
+    emit(canopen::encode(canopen::SdoResponse{cfg_.node_id, canopen::SdoKind::download, r.index, r.subindex, 0, 0}),
+         out);
   };
   namespace od = canopen::od;
   if (r.subindex != 0) return abort(0x06090011);  // every object here is a plain variable

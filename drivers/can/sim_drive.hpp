@@ -35,7 +35,7 @@ class SimDrive {
 
   void power_on(Clock::time_point now, FrameOut& out);  // boot-up, then pre-operational
   void handle(const canopen::Message& m, Clock::time_point now, FrameOut& out);
-  void tick(Clock::time_point now, FrameOut& out);  // heartbeat producer, SYNC watchdog
+  void tick(Clock::time_point now, FrameOut& out);              // heartbeat producer, SYNC watchdog
   void pdo_length_error(Clock::time_point now, FrameOut& out);  // an RPDO for us had the wrong DLC
 
   // Fault injection.
@@ -86,8 +86,8 @@ class SimDrive {
 struct SimBusStats {
   unsigned long frames = 0;
   unsigned long syncs = 0;
-  unsigned long sync_counter_gaps = 0;      // SYNC counters that skipped a value: a lost SYNC cycle
-  std::int64_t max_sync_interval_ns = 0;    // worst gap between consecutive SYNCs
+  unsigned long sync_counter_gaps = 0;    // SYNC counters that skipped a value: a lost SYNC cycle
+  std::int64_t max_sync_interval_ns = 0;  // worst gap between consecutive SYNCs
   std::int64_t min_sync_interval_ns = 0;
   unsigned long malformed = 0;
   unsigned long unknown = 0;

@@ -45,8 +45,8 @@ bool socketcan_supported() {
 SocketCanTransport::SocketCanTransport(const std::string& interface, const SocketCanOptions& options)
     : options_(options) {
   if (interface.empty() || interface.size() >= IFNAMSIZ)
-    throw CanError(CanErrorKind::bad_argument, "CAN interface name '" + interface + "' must be 1.." +
-                                                   std::to_string(IFNAMSIZ - 1) + " characters");
+    throw CanError(CanErrorKind::bad_argument,
+                   "CAN interface name '" + interface + "' must be 1.." + std::to_string(IFNAMSIZ - 1) + " characters");
   if (interface.find('/') != std::string::npos || interface.find(' ') != std::string::npos)
     throw CanError(CanErrorKind::bad_argument, "CAN interface name '" + interface + "' has '/' or a space");
   const int fd = open_raw_socket();
@@ -66,8 +66,8 @@ SocketCanTransport::SocketCanTransport(const std::string& interface, const Socke
     if (options_.fd_frames) {
       if (::ioctl(fd, SIOCGIFMTU, &ifr) < 0) throw_errno(CanErrorKind::io, "SIOCGIFMTU " + interface, errno);
       if (ifr.ifr_mtu != static_cast<int>(CANFD_MTU))
-        throw CanError(CanErrorKind::bad_argument, interface + " is not CAN FD capable (MTU " +
-                                                       std::to_string(ifr.ifr_mtu) + ")");
+        throw CanError(CanErrorKind::bad_argument,
+                       interface + " is not CAN FD capable (MTU " + std::to_string(ifr.ifr_mtu) + ")");
     }
   }
 
@@ -88,7 +88,8 @@ SocketCanTransport::SocketCanTransport(const std::string& interface, const Socke
   if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) {
     const int err = errno;
     if (err == ENODEV) throw CanError(CanErrorKind::no_such_interface, interface + " is not a CAN interface");
-    if (err == ENETDOWN) throw_errno(CanErrorKind::io, "bind " + interface + " (interface is down: ip link set up)", err);
+    if (err == ENETDOWN)
+      throw_errno(CanErrorKind::io, "bind " + interface + " (interface is down: ip link set up)", err);
     throw_errno(CanErrorKind::io, "bind " + interface, err);
   }
 }
@@ -96,7 +97,8 @@ SocketCanTransport::SocketCanTransport(const std::string& interface, const Socke
 void SocketCanTransport::set_filters(std::span<const ::can_filter> filters) {
   for (const ::can_filter& f : filters) {
     if (f.can_id & CAN_ERR_FLAG)
-      throw CanError(CanErrorKind::bad_argument, "receive filter with CAN_ERR_FLAG: use the error mask for error frames");
+      throw CanError(CanErrorKind::bad_argument,
+                     "receive filter with CAN_ERR_FLAG: use the error mask for error frames");
   }
   set_option(socket_.fd(), CAN_RAW_FILTER, filters.empty() ? nullptr : filters.data(),
              static_cast<socklen_t>(filters.size() * sizeof(::can_filter)), "CAN_RAW_FILTER");

@@ -14,9 +14,9 @@ namespace grconv::can {
 struct SocketCanOptions {
   std::optional<std::vector<::can_filter>> filters;  // unset: the kernel default (everything)
   can_err_mask_t error_mask = kDefaultErrorMask;     // error classes delivered as error frames
-  bool loopback = true;        // CAN_RAW_LOOPBACK: other sockets on this host (e.g. a simulated drive on vcan) see our frames
-  bool receive_own = false;    // CAN_RAW_RECV_OWN_MSGS: we see our own frames
-  bool fd_frames = false;      // CAN_RAW_FD_FRAMES: accept and send CAN FD frames (needs an FD-capable interface)
+  bool loopback = true;  // CAN_RAW_LOOPBACK: other sockets on this host (e.g. a simulated drive on vcan) see our frames
+  bool receive_own = false;  // CAN_RAW_RECV_OWN_MSGS: we see our own frames
+  bool fd_frames = false;    // CAN_RAW_FD_FRAMES: accept and send CAN FD frames (needs an FD-capable interface)
 };
 
 // True when this kernel can open a PF_CAN raw socket at all (false here: EAFNOSUPPORT).

@@ -29,8 +29,8 @@ inline std::chrono::steady_clock::time_point steady_arrival(const RxInfo& info) 
 struct TransportStats {
   unsigned long frames_sent = 0;
   unsigned long frames_received = 0;
-  unsigned long frames_filtered = 0;   // dropped by the receive filters (software filtering only)
-  unsigned long error_frames = 0;      // error frames seen (bus-off and error-passive also raise CanError)
+  unsigned long frames_filtered = 0;  // dropped by the receive filters (software filtering only)
+  unsigned long error_frames = 0;     // error frames seen (bus-off and error-passive also raise CanError)
 };
 
 class CanTransport {

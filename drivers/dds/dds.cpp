@@ -32,7 +32,8 @@ uint32_t default_domain() {
   char* end = nullptr;
   const long v = std::strtol(env, &end, 10);
   // Cyclone's default port mapping leaves room for domains 0..232.
-  if (*end != '\0' || v < 0 || v > 232) throw Error(std::string("GRCONV_DDS_DOMAIN=") + env + ": not a domain id in 0..232");
+  if (*end != '\0' || v < 0 || v > 232)
+    throw Error(std::string("GRCONV_DDS_DOMAIN=") + env + ": not a domain id in 0..232");
   return static_cast<uint32_t>(v);
 }
 
@@ -65,10 +66,11 @@ QosPtr make_qos(const QosSpec& spec) {
   QosPtr qos(dds_create_qos());
   if (!qos) throw Error("dds_create_qos: out of memory");
   dds_qset_reliability(qos.get(),
-                       spec.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       spec.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
+                                                                 : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_MSECS(100));
   dds_qset_durability(qos.get(), spec.durability == Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                                                                  : DDS_DURABILITY_VOLATILE);
+                                                                                : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_LAST, spec.depth);
   return qos;
 }
@@ -109,7 +111,8 @@ void RawWriter::write(const void* sample, int64_t source_timestamp_ns) {
 
 uint32_t RawWriter::matched_readers() const {
   dds_publication_matched_status_t status{};
-  check(dds_get_publication_matched_status(writer_.get(), &status), "dds_get_publication_matched_status(" + topic_name_ + ")");
+  check(dds_get_publication_matched_status(writer_.get(), &status),
+        "dds_get_publication_matched_status(" + topic_name_ + ")");
   return status.current_count;
 }
 
@@ -141,13 +144,15 @@ RawReader::RawReader(const Participant& participant, const dds_topic_descriptor_
 }
 
 bool RawReader::wait(std::chrono::nanoseconds timeout) {
-  const int32_t n = check(dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count()), "dds_waitset_wait", topic_name_);
+  const int32_t n = check(dds_waitset_wait(waitset_.get(), nullptr, 0, timeout.count()), "dds_waitset_wait",
+                          topic_name_);
   return n > 0;
 }
 
 uint32_t RawReader::matched_writers() const {
   dds_subscription_matched_status_t status{};
-  check(dds_get_subscription_matched_status(reader_.get(), &status), "dds_get_subscription_matched_status(" + topic_name_ + ")");
+  check(dds_get_subscription_matched_status(reader_.get(), &status),
+        "dds_get_subscription_matched_status(" + topic_name_ + ")");
   return status.current_count;
 }
 

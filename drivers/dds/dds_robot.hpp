@@ -56,7 +56,7 @@ class DdsRobot final : public RobotInterface {
   msg::JointCommand joint_command_;
   msg::GripperCommand gripper_command_;
   void refuse(const char* what);  // logs a refused sample's reason once
-  std::string why_, last_why_;  // why the last joint state was refused; logged once per new reason
+  std::string why_, last_why_;    // why the last joint state was refused; logged once per new reason
   std::vector<std::string> events_;
   std::string fault_;  // stays empty
   bool active_ = false;

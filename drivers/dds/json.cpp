@@ -14,8 +14,16 @@ void to_json(json& j, const StageLatency& l) {
 }
 
 void to_json(json& j, const Grasp& g) {
-  j = json{{"u", g.u},           {"v", g.v}, {"angle", g.angle}, {"width_px", g.width_px}, {"jaw_px", g.jaw_px},
-           {"quality", g.quality}, {"x", g.x}, {"y", g.y},         {"z", g.z},               {"width_m", g.width_m},
+  j = json{{"u", g.u},
+           {"v", g.v},
+           {"angle", g.angle},
+           {"width_px", g.width_px},
+           {"jaw_px", g.jaw_px},
+           {"quality", g.quality},
+           {"x", g.x},
+           {"y", g.y},
+           {"z", g.z},
+           {"width_m", g.width_m},
            {"depth_valid", g.depth_valid}};
 }
 
@@ -59,16 +67,11 @@ void to_json(json& j, const EdgeStatus& m) {
            {"uptime_s", m.uptime_s}};
 }
 
-void to_json(json& j, const JointCommand& m) {
-  j = json{{"mode", m.mode}, {"command", m.command}, {"names", m.names}};
-}
+void to_json(json& j, const JointCommand& m) { j = json{{"mode", m.mode}, {"command", m.command}, {"names", m.names}}; }
 
 void to_json(json& j, const JointState& m) {
-  j = json{{"header", m.header},
-           {"name", m.name},
-           {"position", m.position},
-           {"velocity", m.velocity},
-           {"effort", m.effort}};
+  j = json{
+      {"header", m.header}, {"name", m.name}, {"position", m.position}, {"velocity", m.velocity}, {"effort", m.effort}};
 }
 
 void to_json(json& j, const GripperCommand& m) {
@@ -77,10 +80,9 @@ void to_json(json& j, const GripperCommand& m) {
 }
 
 void to_json(json& j, const GripperState& m) {
-  j = json{{"header", m.header},     {"gripper", m.gripper},   {"enabled", m.enabled},
-           {"calibrated", m.calibrated}, {"ready", m.ready},   {"moving", m.moving},
-           {"gripping", m.gripping}, {"missed", m.missed},     {"error", m.error},
-           {"position", m.position}, {"force", m.force},       {"command_id", m.command_id}};
+  j = json{{"header", m.header}, {"gripper", m.gripper},   {"enabled", m.enabled},   {"calibrated", m.calibrated},
+           {"ready", m.ready},   {"moving", m.moving},     {"gripping", m.gripping}, {"missed", m.missed},
+           {"error", m.error},   {"position", m.position}, {"force", m.force},       {"command_id", m.command_id}};
 }
 
 }  // namespace grconv::msg

@@ -67,13 +67,14 @@ bool valid(const Header& h, std::string* why) {
 
 bool valid(const GraspArray& m, std::string* why) {
   if (!valid(m.header, why)) return false;
-  if (m.grasps.size() > kMaxGrasps) return refuse(why, "grasps", "has more grasps than its bound", double(m.grasps.size()));
+  if (m.grasps.size() > kMaxGrasps)
+    return refuse(why, "grasps", "has more grasps than its bound", double(m.grasps.size()));
   if (!valid_latency(m.latency, "latency", why)) return false;
   constexpr double kHalfPi = std::numbers::pi / 2 + 1e-6;  // float rounding of +-pi/2
   for (const Grasp& g : m.grasps) {
     if (!finite(g.u, "grasp.u", why) || !finite(g.v, "grasp.v", why) || !finite(g.quality, "grasp.quality", why) ||
-        !in_range(g.angle, -kHalfPi, kHalfPi, "grasp.angle", why) ||
-        !finite(g.width_px, "grasp.width_px", why) || !finite(g.jaw_px, "grasp.jaw_px", why))
+        !in_range(g.angle, -kHalfPi, kHalfPi, "grasp.angle", why) || !finite(g.width_px, "grasp.width_px", why) ||
+        !finite(g.jaw_px, "grasp.jaw_px", why))
       return false;
     if (!g.depth_valid) continue;
     if (!finite(g.x, "grasp.x", why) || !finite(g.y, "grasp.y", why) || !finite(g.z, "grasp.z", why) ||
@@ -87,7 +88,8 @@ bool valid(const GraspArray& m, std::string* why) {
 bool valid(const JointState& m, std::string* why) {
   if (!valid(m.header, why) || !valid_names(m.name, kMaxStateJoints, "name", why)) return false;
   const size_t n = m.name.size();
-  if (m.position.size() != n) return refuse(why, "position", "does not have one value per name", double(m.position.size()));
+  if (m.position.size() != n)
+    return refuse(why, "position", "does not have one value per name", double(m.position.size()));
   if (!m.velocity.empty() && m.velocity.size() != n)
     return refuse(why, "velocity", "has neither one value per name nor none", double(m.velocity.size()));
   if (!m.effort.empty() && m.effort.size() != n)

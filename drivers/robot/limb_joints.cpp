@@ -13,11 +13,12 @@ std::vector<std::string> limb_joint_names(kin::Limb limb) {
 
 LimbJoints::LimbJoints(kin::Limb limb) : names_(limb_joint_names(limb)) {}
 
-bool LimbJoints::extract(const std::vector<std::string>& names, std::span<const double> positions,
-                         kin::JointVector& q, std::string* why) {
+bool LimbJoints::extract(const std::vector<std::string>& names, std::span<const double> positions, kin::JointVector& q,
+                         std::string* why) {
   if (positions.size() != names.size()) {
-    if (why) *why = "joint state has " + std::to_string(names.size()) + " names but " +
-                    std::to_string(positions.size()) + " positions";
+    if (why)
+      *why = "joint state has " + std::to_string(names.size()) + " names but " + std::to_string(positions.size()) +
+             " positions";
     return false;
   }
   if (!resolved_ || names != resolved_for_) {

@@ -15,12 +15,12 @@ namespace grconv::robot {
 
 // What read() reports. Ages are judged by the caller against its own clock from the *_ns stamps.
 struct ArmState {
-  bool have_joints = false;          // a valid joint state has arrived since configure()
+  bool have_joints = false;                       // a valid joint state has arrived since configure()
   kin::JointVector q = kin::JointVector::Zero();  // rad, the limb's seven joints, s0 … w2 (limb_joint_names)
-  int64_t joints_ns = 0;             // CLOCK_REALTIME of the newest joint state (when its publisher sent it,
-                                     // else when it arrived)
+  int64_t joints_ns = 0;  // CLOCK_REALTIME of the newest joint state (when its publisher sent it,
+                          // else when it arrived)
   bool have_gripper = false;
-  double gripper_position = 0;       // Baxter's scale: 0 closed … 100 open
+  double gripper_position = 0;  // Baxter's scale: 0 closed … 100 open
   bool gripper_moving = false;
   int64_t gripper_ns = 0;
 };
@@ -30,9 +30,9 @@ struct ArmCommand {
   bool send_joints = false;
   kin::JointVector q = kin::JointVector::Zero();  // rad, position set-points, s0 … w2
   bool send_gripper = false;
-  double gripper_position = 100;     // 0 closed … 100 open
-  double gripper_force = 0;          // N, where the gripper takes a force (0: its default)
-  uint32_t gripper_command_id = 0;   // increments with each new gripper goal
+  double gripper_position = 100;    // 0 closed … 100 open
+  double gripper_force = 0;         // N, where the gripper takes a force (0: its default)
+  uint32_t gripper_command_id = 0;  // increments with each new gripper goal
 };
 
 class RobotInterface {

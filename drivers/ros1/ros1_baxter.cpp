@@ -153,7 +153,8 @@ struct Ros1Baxter::Impl {
     std::lock_guard lock(mutex);
     if (!have_gripper_id || g.id != gripper_id) {
       char line[96];
-      std::snprintf(line, sizeof line, "gripper id %u (%scalibrated)", g.id, g.calibrated == E::STATE_TRUE ? "" : "not ");
+      std::snprintf(line, sizeof line, "gripper id %u (%scalibrated)", g.id,
+                    g.calibrated == E::STATE_TRUE ? "" : "not ");
       events.emplace_back(line);
     }
     have_gripper_id = true;
@@ -206,7 +207,8 @@ void Ros1Baxter::activate() {
   Impl& m = *impl_;
   m.master_uri = ros::master::getURI();
   if (!ros::master::check())
-    throw Error("ros1: no ROS master answers at " + m.master_uri + " (set ROS_MASTER_URI, and ROS_IP to this "
+    throw Error("ros1: no ROS master answers at " + m.master_uri +
+                " (set ROS_MASTER_URI, and ROS_IP to this "
                 "machine's address on the robot's network)");
   m.node = std::make_unique<ros::NodeHandle>();
   m.node->setCallbackQueue(&m.queue);

@@ -76,8 +76,8 @@ struct SimBaxterNode::Impl {
       ++counters.ignored_while_disabled;
       return;
     }
-    if (c.mode != baxter_core_msgs::JointCommand::POSITION_MODE) return reject("mode " + std::to_string(c.mode) +
-                                                                               " (only position mode is simulated)");
+    if (c.mode != baxter_core_msgs::JointCommand::POSITION_MODE)
+      return reject("mode " + std::to_string(c.mode) + " (only position mode is simulated)");
     if (c.names.size() != c.command.size()) return reject("names and commands differ in length");
     SimJointCommand next = joint_in[k];
     const std::string prefix = k == 0 ? "left_" : "right_";
@@ -155,8 +155,9 @@ SimBaxterNode::SimBaxterNode(uint32_t left_gripper_id, uint32_t right_gripper_id
     const kin::Limb limb = k == 0 ? kin::Limb::left : kin::Limb::right;
     m.gripper_pubs[k] = m.node->advertise<baxter_core_msgs::EndEffectorState>(gripper_state_topic(limb), 4);
     m.subs.push_back(m.node->subscribe<baxter_core_msgs::JointCommand>(
-        joint_command_topic(limb), 4, [&m, k](const baxter_core_msgs::JointCommand::ConstPtr& c) { m.on_joint_command(k, *c); },
-        ros::VoidConstPtr(), no_delay));
+        joint_command_topic(limb), 4,
+        [&m, k](const baxter_core_msgs::JointCommand::ConstPtr& c) { m.on_joint_command(k, *c); }, ros::VoidConstPtr(),
+        no_delay));
     m.subs.push_back(m.node->subscribe<baxter_core_msgs::EndEffectorCommand>(
         gripper_command_topic(limb), 4,
         [&m, k](const baxter_core_msgs::EndEffectorCommand::ConstPtr& c) { m.on_gripper_command(k, *c); },

@@ -16,7 +16,7 @@ namespace grconv::ros1 {
 
 struct SimJointCommand {
   bool have = false;
-  std::array<bool, kin::kArmDof> named{};          // joints the newest command set
+  std::array<bool, kin::kArmDof> named{};  // joints the newest command set
   kin::JointVector target = kin::JointVector::Zero();
 };
 struct SimGripperCommand {
@@ -44,8 +44,8 @@ class SimBaxterNode {
   void take(kin::Limb limb, SimJointCommand& joints, SimGripperCommand& gripper);
   // Publishes joint states (unless paused), both gripper states and the robot state.
   void publish(const std::array<SimLimbState, 2>& limbs, int64_t wall_ns);
-  void press_estop();                        // as the red button: stopped, disabled, until restarted
-  void pause_joint_states(bool paused);      // a robot whose joint states stop (tests of the watchdog)
+  void press_estop();                    // as the red button: stopped, disabled, until restarted
+  void pause_joint_states(bool paused);  // a robot whose joint states stop (tests of the watchdog)
   bool enabled() const;
   SimCounters counters() const;
   std::vector<std::string> drain_events();

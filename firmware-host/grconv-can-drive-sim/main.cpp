@@ -54,7 +54,8 @@ std::vector<grconv::can::SimDriveConfig> select_drives(const grconv::can::BusCon
   std::stringstream ss(o.nodes);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    int id = bus.find(item) >= 0 ? bus.nodes[static_cast<std::size_t>(bus.find(item))].node_id : std::atoi(item.c_str());
+    int id = bus.find(item) >= 0 ? bus.nodes[static_cast<std::size_t>(bus.find(item))].node_id
+                                 : std::atoi(item.c_str());
     bool found = false;
     for (const auto& d : all)
       if (d.node_id == id) {
@@ -111,7 +112,8 @@ nlohmann::json run_command(const std::string& line, grconv::can::SimBus& bus, gr
     int id = -1;
     if (!(in >> id)) throw CanError(CanErrorKind::bad_argument, cmd + ": needs a node id");
     auto* d = bus.find(static_cast<std::uint8_t>(id));
-    if (!d || id < 1 || id > 127) throw CanError(CanErrorKind::bad_argument, cmd + ": no simulated node " + std::to_string(id));
+    if (!d || id < 1 || id > 127)
+      throw CanError(CanErrorKind::bad_argument, cmd + ": no simulated node " + std::to_string(id));
     return *d;
   };
   auto* seq = dynamic_cast<grconv::can::SeqpacketTransport*>(transport);
@@ -256,7 +258,8 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--config", o.config, "bus configuration (YAML)")->check(CLI::ExistingFile)->capture_default_str();
   auto* fd = app.add_option("--fd", o.fd, "an inherited SOCK_SEQPACKET socket (the other end is the master)");
-  auto* listen = app.add_option("--listen", o.listen, "listen for one master at a unix seqpacket address (path or @name)");
+  auto* listen = app.add_option("--listen", o.listen,
+                                "listen for one master at a unix seqpacket address (path or @name)");
   auto* iface = app.add_option("--iface", o.iface, "a SocketCAN interface (e.g. vcan0)");
   fd->excludes(listen)->excludes(iface);
   listen->excludes(iface);
@@ -267,7 +270,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-realtime", no_realtime, "do not ask for SCHED_FIFO (by default tried, ignored if not permitted)");
   try {
     app.parse(argc, argv);
-    if (o.fd < 0 && o.listen.empty() && o.iface.empty()) throw CLI::ValidationError("one of --fd, --listen, --iface is required");
+    if (o.fd < 0 && o.listen.empty() && o.iface.empty())
+      throw CLI::ValidationError("one of --fd, --listen, --iface is required");
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
@@ -279,7 +283,7 @@ int main(int argc, char** argv) {
     sp.sched_priority = 40;
     (void)sched_setscheduler(0, SCHED_FIFO, &sp);
   }
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);

@@ -24,7 +24,7 @@ class GraspInput {
   int64_t sent_ns() const { return sent_ns_; }           // the newest array's source timestamp
   const msg::GraspArray& newest() const { return newest_; }
   const std::vector<task::CameraGrasp>& grasps() const { return grasps_; }  // the newest array's, best first
-  uint64_t refused() const { return refused_; }          // arrays that failed the field checks
+  uint64_t refused() const { return refused_; }                             // arrays that failed the field checks
 
  private:
   dds::Reader<msg::GraspArray> reader_;

@@ -1,7 +1,8 @@
 // grconv-controller: grasps (rt/grconv/grasps) + the arm's measured state → hand-eye → IK → pick-and-place →
 // joint position and gripper commands at a fixed rate. The task logic is calib/task/pick_place.hpp; the arm is a
 // robot::RobotInterface chosen by --joint-sink (make_robot.hpp: Baxter's DDS topics by default, a real Baxter's
-// ROS 1 topics, CiA 402 drives over CAN); this file is the set-up, the loop (read → machine.step → write), the logs and the summary.
+// ROS 1 topics, CiA 402 drives over CAN); this file is the set-up, the loop (read → machine.step → write), the logs and
+// the summary.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -149,7 +150,8 @@ class Controller {
 
   void log_events() {
     for (const auto& e : machine_.take_events()) log_line(e.t_s, task::stage_name(e.stage), e.text);
-    for (const std::string& e : robot_->drain_events()) std::fprintf(stderr, "[controller] %s: %s\n", robot_->name(), e.c_str());
+    for (const std::string& e : robot_->drain_events())
+      std::fprintf(stderr, "[controller] %s: %s\n", robot_->name(), e.c_str());
   }
 
   void record(double now_s, const task::ControlOutputs& out) {
@@ -164,8 +166,8 @@ class Controller {
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     "latency: capture → plan %.1f ms (edge pipeline %.1f ms, grasp selection + IK %.1f ms)",
-                    seconds_since(grasps_.newest().header.stamp.to_ns(), wall) * 1e3,
-                    grasps_.newest().latency.total_ms, machine_.stats().last_plan_ms);
+                    seconds_since(grasps_.newest().header.stamp.to_ns(), wall) * 1e3, grasps_.newest().latency.total_ms,
+                    machine_.stats().last_plan_ms);
       log_line(now_s, "pregrasp", buf);
       announced_plan_ = true;
     }
@@ -174,7 +176,8 @@ class Controller {
 
   // After the loop: the arm's last events, the arm inactive, the plot written.
   void finish() {
-    for (const std::string& e : robot_->drain_events()) std::fprintf(stderr, "[controller] %s: %s\n", robot_->name(), e.c_str());
+    for (const std::string& e : robot_->drain_events())
+      std::fprintf(stderr, "[controller] %s: %s\n", robot_->name(), e.c_str());
     try {
       robot_->deactivate();
     } catch (const Error&) {
@@ -222,7 +225,7 @@ class Controller {
                  summary["result"].get<std::string>().c_str(), s.cycles_done, s.grasps_refused, s.holds);
     if (faulted) return 3;
     if (machine_.stage() == task::Stage::done || g_stop) return 0;  // finished, or stopped by a signal
-    return 2;                                                        // --timeout ran out
+    return 2;                                                       // --timeout ran out
   }
 
   const Options& o_;
@@ -257,13 +260,16 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--timeout", o.timeout_s, "Give up (exit 2) after this many seconds")->check(CLI::NonNegativeNumber);
   app.add_option("--plot", o.plot, "Write the joint-trajectory plot (commanded and measured, stages marked) as PNG");
-  app.add_option("--joint-sink", o.joint_sink,
-                 "Where joint set-points go: dds (default, Baxter JointCommand), ros1 (a real Baxter through its SDK's ROS 1 "
-                 "topics; master from $ROS_MASTER_URI), can:IFACE (CiA 402 drives on "
-                 "SocketCAN, e.g. can:can0), can:sim (simulated drives in a child process), can:unix:ADDR");
-  app.add_option("--can-config", o.can_config,
-                 "CAN bus configuration: joint → node id, counts per radian (default drivers/can/config/baxter_<limb>.yaml)");
-  app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  app.add_option(
+      "--joint-sink", o.joint_sink,
+      "Where joint set-points go: dds (default, Baxter JointCommand), ros1 (a real Baxter through its SDK's ROS 1 "
+      "topics; master from $ROS_MASTER_URI), can:IFACE (CiA 402 drives on "
+      "SocketCAN, e.g. can:can0), can:sim (simulated drives in a child process), can:unix:ADDR");
+  app.add_option(
+      "--can-config", o.can_config,
+      "CAN bus configuration: joint → node id, counts per radian (default drivers/can/config/baxter_<limb>.yaml)");
+  app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
+      ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);

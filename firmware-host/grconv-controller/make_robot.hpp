@@ -1,8 +1,9 @@
 #pragma once
 // The arm the controller drives, chosen by --joint-sink: the loop then sees only robot::RobotInterface.
 //   dds            Baxter's topics over DDS (the simulated arm, grconv-sim-baxter): DdsRobot
-//   ros1           a real Baxter through its SDK's ROS 1 topics, master at $ROS_MASTER_URI (drivers/ros1/ros1_baxter.hpp)
-//   can:WHERE      CiA 402 drives on a CAN bus (WHERE: IFACE, sim or unix:ADDR; drivers/can/can_robot.hpp)
+//   ros1           a real Baxter through its SDK's ROS 1 topics, master at $ROS_MASTER_URI
+//   (drivers/ros1/ros1_baxter.hpp) can:WHERE      CiA 402 drives on a CAN bus (WHERE: IFACE, sim or unix:ADDR;
+//   drivers/can/can_robot.hpp)
 #include <memory>
 #include <string>
 

@@ -51,7 +51,8 @@ void TrajectoryPlot::write_png(const std::string& path) const {
     auto y_of = [&](double v) { return bottom - static_cast<int>((v - lo) / (hi - lo) * (bottom - top)); };
     cv::rectangle(img, {kLeft, top}, {kWidth - kRight, bottom}, grey, 1);
     for (double limit : {arm_.joints[j].lower, arm_.joints[j].upper})
-      if (limit > lo && limit < hi) cv::line(img, {kLeft, y_of(limit)}, {kWidth - kRight, y_of(limit)}, limit_colour, 1);
+      if (limit > lo && limit < hi)
+        cv::line(img, {kLeft, y_of(limit)}, {kWidth - kRight, y_of(limit)}, limit_colour, 1);
     char label[64];
     std::snprintf(label, sizeof label, "%s", arm_.joint_name(j).c_str());
     cv::putText(img, label, {8, (top + bottom) / 2}, font, 0.55, dark, 1, cv::LINE_AA);
@@ -62,8 +63,8 @@ void TrajectoryPlot::write_png(const std::string& path) const {
     for (size_t k = 1; k < t_.size(); ++k) {
       cv::line(img, {x_of(t_[k - 1]), y_of(command_[k - 1][j])}, {x_of(t_[k]), y_of(command_[k][j])}, command_colour, 2,
                cv::LINE_AA);
-      cv::line(img, {x_of(t_[k - 1]), y_of(measured_[k - 1][j])}, {x_of(t_[k]), y_of(measured_[k][j])},
-               measured_colour, 1, cv::LINE_AA);
+      cv::line(img, {x_of(t_[k - 1]), y_of(measured_[k - 1][j])}, {x_of(t_[k]), y_of(measured_[k][j])}, measured_colour,
+               1, cv::LINE_AA);
     }
   }
   // Stage changes: a vertical line through every panel, the name at the top (staggered to stay legible).
@@ -71,7 +72,8 @@ void TrajectoryPlot::write_png(const std::string& path) const {
   for (const auto& [t, stage] : marks_) {
     const int x = x_of(t);
     cv::line(img, {x, kTop}, {x, kTop + kin::kArmDof * kPanel - 20}, grey, 1);
-    cv::putText(img, stage, {std::min(x + 3, kWidth - 90), kTop - 8 - 14 * (row++ % 2)}, font, 0.4, dark, 1, cv::LINE_AA);
+    cv::putText(img, stage, {std::min(x + 3, kWidth - 90), kTop - 8 - 14 * (row++ % 2)}, font, 0.4, dark, 1,
+                cv::LINE_AA);
   }
   char axis[64];
   std::snprintf(axis, sizeof axis, "time (s): %.1f ... %.1f", t0, t1);

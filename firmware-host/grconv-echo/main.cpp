@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
   std::string topics_help = "Topic (rt/..., /... or without the slash):";
   for (const auto& t : grconv::topics::known_topics()) topics_help += std::string(" ") + t.name;
   app.add_option("topic", args.topic, topics_help)->required();
-  app.add_option("--count", args.count, "Exit after this many samples")->check(CLI::Range(int64_t{1}, int64_t{1} << 62));
+  app.add_option("--count", args.count, "Exit after this many samples")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 62));
   app.add_option("--timeout", args.timeout_s, "Give up after this many seconds")->check(CLI::Range(0.001, 1e7));
   app.add_flag("--info", args.info, "Add the source timestamp and reception time (ns) to each line");
   app.add_option("--domain", domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));

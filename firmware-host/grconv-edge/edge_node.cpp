@@ -116,7 +116,8 @@ void EdgeNode::worker_loop() {
       pipeline_->run(*frame, grasps_msg_);
     } catch (const Error& e) {
       failed_.fetch_add(1);
-      const std::string line = "frame " + std::to_string(frame->sequence) + " (" + frame->name + ") failed: " + e.what();
+      const std::string line = "frame " + std::to_string(frame->sequence) + " (" + frame->name +
+                               ") failed: " + e.what();
       std::fprintf(stderr, "grconv-edge: warning: %s\n", line.c_str());
       std::lock_guard lock(mutex_);
       last_message_ = line;

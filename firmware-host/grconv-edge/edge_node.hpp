@@ -23,11 +23,11 @@ namespace grconv::edge {
 struct EdgeOptions {
   std::string source = "synthetic";  // camera::open_source spec
   camera::SourceOptions source_options;
-  std::string model_path;            // empty: the bundled default model
+  std::string model_path;  // empty: the bundled default model
   NetworkOptions network;
   PipelineOptions pipeline;
   double status_period_s = 1.0;
-  double discovery_wait_s = 1.0;     // at start, at most this long for already running subscribers to match
+  double discovery_wait_s = 1.0;           // at start, at most this long for already running subscribers to match
   std::string grasps_topic, status_topic;  // empty: topics::kGrasps / kStatus
   bool verbose = false;                    // a status line on stderr every period
 };

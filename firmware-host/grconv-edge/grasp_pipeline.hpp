@@ -17,8 +17,8 @@ struct PipelineOptions {
   DecodeOptions decode;  // max_grasps: how many grasps per frame
   DepthNormalisation depth_normalisation = DepthNormalisation::training;
   bool inpaint = true;
-  int input_size = 224;       // the network's input (the crop is resized to it)
-  int depth_radius = 2;       // grasp depth: median of the valid pixels within this many px of the centre
+  int input_size = 224;  // the network's input (the crop is resized to it)
+  int depth_radius = 2;  // grasp depth: median of the valid pixels within this many px of the centre
   std::string camera_id = "camera";
   std::string frame_id = "camera_color_optical_frame";
 };

@@ -37,8 +37,8 @@ LatencyWindow::Summary LatencyWindow::summary() const {
   std::lock_guard lock(mutex_);
   Summary s;
   s.frames = size_;
-  float msg::StageLatency::*fields[] = {&msg::StageLatency::queue_ms,  &msg::StageLatency::preprocess_ms,
-                                        &msg::StageLatency::network_ms, &msg::StageLatency::decode_ms,
+  float msg::StageLatency::*fields[] = {&msg::StageLatency::queue_ms,     &msg::StageLatency::preprocess_ms,
+                                        &msg::StageLatency::network_ms,   &msg::StageLatency::decode_ms,
                                         &msg::StageLatency::deproject_ms, &msg::StageLatency::total_ms};
   for (auto field : fields) {
     scratch_.clear();

@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "Stop after this many frames (replay then loops unless --once)");
   app.add_flag("--loop", loop, "Replay: start over at the end of the folder");
   app.add_flag("--once", once, "Replay: play the folder once, even with --frames");
-  app.add_option("--isa", o.network.isa, "Kernel ISA for int8 models: auto, scalar, avx2, avxvnni, avx512vnni (x86-64); neon, neon_dotprod, neon_i8mm (aarch64)")
+  app.add_option("--isa", o.network.isa,
+                 "Kernel ISA for int8 models: auto, scalar, avx2, avxvnni, avx512vnni (x86-64); neon, neon_dotprod, "
+                 "neon_i8mm (aarch64)")
       ->capture_default_str();
   app.add_option("--threads", o.network.threads, "Inference threads")->check(CLI::Range(1, 64))->capture_default_str();
   app.add_option("--grasps", o.pipeline.decode.max_grasps, "Grasps per frame (best first)")

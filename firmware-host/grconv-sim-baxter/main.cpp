@@ -78,8 +78,8 @@ struct SimLimb {
   void reject_gripper(const std::string& why) {
     ++gripper_rejected;
     if (why != last_gripper_rejection)
-      std::fprintf(stderr, "[sim-baxter] %s: rejected gripper command: %s\n",
-                   std::string(kin::limb_name(limb)).c_str(), why.c_str());
+      std::fprintf(stderr, "[sim-baxter] %s: rejected gripper command: %s\n", std::string(kin::limb_name(limb)).c_str(),
+                   why.c_str());
     last_gripper_rejection = why;
   }
 
@@ -180,7 +180,8 @@ int run(const Options& o) {
                o.tau_s, o.gripper_rate);
 
   const double dt = 1.0 / o.rate_hz;
-  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(dt));
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(dt));
   const auto start = std::chrono::steady_clock::now();
   auto next = start;
   auto last = start;
@@ -243,18 +244,24 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   CLI::App app{"grconv-sim-baxter: a simulated Baxter (both limbs and grippers) on DDS"};
   Options o;
-  app.add_option("--rate", o.rate_hz, "Simulation and publishing rate in Hz")->check(CLI::Range(1.0, 2000.0))
+  app.add_option("--rate", o.rate_hz, "Simulation and publishing rate in Hz")
+      ->check(CLI::Range(1.0, 2000.0))
       ->capture_default_str();
-  app.add_option("--tau", o.tau_s, "Joint time constant in seconds (first-order lag)")->check(CLI::PositiveNumber)
+  app.add_option("--tau", o.tau_s, "Joint time constant in seconds (first-order lag)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--gripper-rate", o.gripper_rate, "Gripper speed in position units (0–100) per second")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--hand-to-tip", o.hand_to_tip_m, "Hand → gripper tip (m) for the reported end-effector pose")
-      ->check(CLI::Range(0.0, 0.5))->capture_default_str();
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   app.add_option("--duration", o.duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--record", o.record, "Write the state (joints, end-effector pose, gripper) as JSON lines, one per tick");
-  app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  app.add_option("--record", o.record,
+                 "Write the state (joints, end-effector pose, gripper) as JSON lines, one per tick");
+  app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
+      ->check(CLI::Range(0, 232));
   app.add_flag("--verbose,-v", o.verbose, "Print the end-effector pose once a second");
   app.add_flag("--ros1", o.ros1,
                "Serve the Baxter SDK's ROS 1 topics (master at $ROS_MASTER_URI) instead of DDS; SIGUSR1 presses the "

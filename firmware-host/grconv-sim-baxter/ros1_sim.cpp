@@ -33,7 +33,9 @@ struct Limb {
   kin::FirstOrderJoints joints;
   kin::SimulatedGripper gripper;
   Limb(kin::Limb l, const Options& o)
-      : limb(l), arm(kin::baxter_arm(l, o.hand_to_tip_m)), joints(arm, o.tau_s, kin::baxter_neutral()),
+      : limb(l),
+        arm(kin::baxter_arm(l, o.hand_to_tip_m)),
+        joints(arm, o.tau_s, kin::baxter_neutral()),
         gripper(o.gripper_rate, 100.0) {}
 };
 
@@ -108,9 +110,12 @@ int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
         const Eigen::Isometry3d tcp = kin::forward_kinematics(l.arm, l.joints.position());
         const Eigen::Quaterniond r(tcp.linear());
         line[std::string(kin::limb_name(l.limb))] = {
-            {"q", vec(l.joints.position())}, {"qd", vec(l.joints.velocity())}, {"target", vec(l.joints.target())},
+            {"q", vec(l.joints.position())},
+            {"qd", vec(l.joints.velocity())},
+            {"target", vec(l.joints.target())},
             {"tcp", {tcp.translation().x(), tcp.translation().y(), tcp.translation().z(), r.x(), r.y(), r.z(), r.w()}},
-            {"gripper", l.gripper.position()}, {"gripper_target", l.gripper.target()}};
+            {"gripper", l.gripper.position()},
+            {"gripper_target", l.gripper.target()}};
       }
       record << line.dump() << "\n";
     }
@@ -122,8 +127,9 @@ int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
   std::fprintf(stderr,
                "[sim-baxter] stopped: %llu joint commands applied, %llu ignored while disabled or e-stopped, %llu "
                "rejected, %llu gripper commands with a wrong id\n",
-               static_cast<unsigned long long>(c.joint_commands), static_cast<unsigned long long>(c.ignored_while_disabled),
-               static_cast<unsigned long long>(c.rejected), static_cast<unsigned long long>(c.gripper_wrong_id));
+               static_cast<unsigned long long>(c.joint_commands),
+               static_cast<unsigned long long>(c.ignored_while_disabled), static_cast<unsigned long long>(c.rejected),
+               static_cast<unsigned long long>(c.gripper_wrong_id));
   return 0;
 }
 

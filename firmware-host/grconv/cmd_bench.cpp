@@ -56,7 +56,8 @@ RgbdFrame synthetic_frame(int height = 480, int width = 640) {
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       float d = 0.7f + 0.0001f * float(y);
-      const bool box = (std::abs(x - 320) < 60 && std::abs(y - 240) < 40) || (std::abs(x - 250) < 25 && std::abs(y - 200) < 50);
+      const bool box = (std::abs(x - 320) < 60 && std::abs(y - 240) < 40) ||
+                       (std::abs(x - 250) < 25 && std::abs(y - 200) < 50);
       if (box) d -= 0.08f;
       if (u(rng) < 0.005f) d = 0.0f;
       f.depth.at<float>(y, x) = d;
@@ -114,7 +115,9 @@ void run_bench(const BenchArgs& args) {
   kernels::ThreadPool* stage_pool = network->thread_pool();  // as the edge pipeline shares it
 
   using clock = std::chrono::steady_clock;
-  auto ms_since = [](clock::time_point t0) { return std::chrono::duration<double, std::milli>(clock::now() - t0).count(); };
+  auto ms_since = [](clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  };
   // Process CPU time of the network stage (all threads, spinning included): when the wall time is far above
   // cpu / threads, other work was sharing the cores, and the report says so.
   auto process_cpu_ms = [] {
@@ -157,7 +160,8 @@ void run_bench(const BenchArgs& args) {
   for (int i = 0; i < args.warmup || (args.warmup > 0 && ms_since(warm_start) < 1000.0); ++i) run_frame();
   for (int timed = 0; timed < args.frames; ++timed) {
     run_frame();
-    if (have_machine_loop && timed % 25 == 0) peak_samples.push_back(bench::measure_peak(machine_loop_id, pool, 0.01, 3));
+    if (have_machine_loop && timed % 25 == 0)
+      peak_samples.push_back(bench::measure_peak(machine_loop_id, pool, 0.01, 3));
     pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
     net_cpu_ms.push_back(b_cpu);
     if (progress && (timed + 1) % 20 == 0) std::fprintf(stderr, "\rbench: %d/%d frames", timed + 1, args.frames);
@@ -175,11 +179,12 @@ void run_bench(const BenchArgs& args) {
   if (description.rfind("int8 ", 0) == 0) isa = description.substr(5, description.find(' ', 5) - 5);
   // GMAC/s and % of peak count the MACs that run (the int8 executor composes conv6 ∘ heads); the model as
   // specified (the peers' convention) is reported beside them.
-  const double model_gmacs =
-      double(bench::network_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
+  const double model_gmacs = double(bench::network_macs(arch.channels, arch.input_channels, pre_options.output_size)) *
+                             1e-9;
   const double gmacs =
-      isa == "float32" ? model_gmacs
-                       : double(bench::int8_executed_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
+      isa == "float32"
+          ? model_gmacs
+          : double(bench::int8_executed_macs(arch.channels, arch.input_channels, pre_options.output_size)) * 1e-9;
   const double gmac_per_s = gmacs / (net.median_ms * 1e-3);
   if (auto parsed = kernels::parse_isa(isa)) {
     bench::PeakLoop loop;
@@ -188,8 +193,8 @@ void run_bench(const BenchArgs& args) {
   }
 
   auto stage_json = [&](auto member) {
-    return nlohmann::json{{"preprocess", member(pre)}, {"network", member(net)}, {"decode", member(dec)},
-                          {"total", member(tot)}};
+    return nlohmann::json{
+        {"preprocess", member(pre)}, {"network", member(net)}, {"decode", member(dec)}, {"total", member(tot)}};
   };
   nlohmann::json j = {
       {"isa", isa},
@@ -218,18 +223,22 @@ void run_bench(const BenchArgs& args) {
 
   std::printf("%s, %s\n", description.c_str(), source.c_str());
   std::printf("%-11s %10s %10s\n", "stage", "median ms", "p99 ms");
-  const std::pair<const char*, StageStats> rows[] = {{"preprocess", pre}, {"network", net}, {"decode", dec}, {"total", tot}};
+  const std::pair<const char*, StageStats> rows[] = {
+      {"preprocess", pre}, {"network", net}, {"decode", dec}, {"total", tot}};
   for (const auto& [name, s] : rows) std::printf("%-11s %10.3f %10.3f\n", name, s.median_ms, s.p99_ms);
-  std::printf("network %.2f GMAC/frame executed (%.2f as specified): %.1f GMAC/s = %.1f %% of the %s peak (%.1f GMAC/s on %d thread%s); "
-              "total %.2f ms vs the %.0f ms budget: %s\n",
-              gmacs, model_gmacs, gmac_per_s, machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0, machine_loop.c_str(),
-              machine_peak, args.threads, args.threads == 1 ? "" : "s", tot.median_ms, kBudgetMs,
-              tot.median_ms <= kBudgetMs ? "within" : "OVER");
+  std::printf(
+      "network %.2f GMAC/frame executed (%.2f as specified): %.1f GMAC/s = %.1f %% of the %s peak (%.1f GMAC/s on %d "
+      "thread%s); "
+      "total %.2f ms vs the %.0f ms budget: %s\n",
+      gmacs, model_gmacs, gmac_per_s, machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0, machine_loop.c_str(),
+      machine_peak, args.threads, args.threads == 1 ? "" : "s", tot.median_ms, kBudgetMs,
+      tot.median_ms <= kBudgetMs ? "within" : "OVER");
   if (load_before[0] > 0.5 * double(sysconf(_SC_NPROCESSORS_ONLN)))
-    std::printf("note: load average %.1f on %ld CPUs before the run: other work shared the cores (network CPU time "
-                "%.2f ms per frame over %d thread%s)\n",
-                load_before[0], sysconf(_SC_NPROCESSORS_ONLN), stats(net_cpu_ms).median_ms, args.threads,
-                args.threads == 1 ? "" : "s");
+    std::printf(
+        "note: load average %.1f on %ld CPUs before the run: other work shared the cores (network CPU time "
+        "%.2f ms per frame over %d thread%s)\n",
+        load_before[0], sysconf(_SC_NPROCESSORS_ONLN), stats(net_cpu_ms).median_ms, args.threads,
+        args.threads == 1 ? "" : "s");
   if (!args.json.empty()) {
     std::ofstream out(args.json);
     if (!out) throw Error("bench: cannot write " + args.json);
@@ -246,8 +255,10 @@ void add_bench(CLI::App& root) {
       ->check(CLI::Range(1, 256));
   cmd->add_option("--threads", args->threads, "Worker threads")->check(CLI::Range(1, 64));
   cmd->add_option("--isa", args->isa, "Kernel ISA for int8 models (auto, scalar, avx2, avxvnni, avx512vnni)");
-  cmd->add_option("--frames", args->frames, "Timed frames (after --warmup untimed ones)")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--warmup", args->warmup, "Untimed frames first (for at least 1 s when > 0)")->check(CLI::Range(0, 100000));
+  cmd->add_option("--frames", args->frames, "Timed frames (after --warmup untimed ones)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--warmup", args->warmup, "Untimed frames first (for at least 1 s when > 0)")
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--json", args->json, "Write the results as JSON");
   cmd->add_flag("--list-isas", args->list_isas,
                 "Print the ISAs this build and this CPU can run, slowest first, one per line, and exit");

@@ -167,11 +167,12 @@ void run_hand_eye(const HandEyeArgs& a) {
   calib::write_hand_eye(a.out, r);
   const Eigen::Vector3d t = r.base_T_camera.translation();
   const Eigen::Quaterniond q(r.base_T_camera.linear());
-  std::printf("camera in base: t (%.4f, %.4f, %.4f) m, q xyzw (%.5f, %.5f, %.5f, %.5f); method %s%s; reprojection "
-              "%.3f px; residual rms %.3f mm %.4f deg, max %.3f mm %.4f deg over %d stations\n",
-              t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w(), calib::method_name(r.method).c_str(),
-              r.refined ? " + reprojection refinement" : "", r.reprojection_rms_px, r.rms_mm, r.rms_deg, r.max_mm,
-              r.max_deg, r.stations);
+  std::printf(
+      "camera in base: t (%.4f, %.4f, %.4f) m, q xyzw (%.5f, %.5f, %.5f, %.5f); method %s%s; reprojection "
+      "%.3f px; residual rms %.3f mm %.4f deg, max %.3f mm %.4f deg over %d stations\n",
+      t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w(), calib::method_name(r.method).c_str(),
+      r.refined ? " + reprojection refinement" : "", r.reprojection_rms_px, r.rms_mm, r.rms_deg, r.max_mm, r.max_deg,
+      r.stations);
 }
 
 void add_calibrate(CLI::App& root) {

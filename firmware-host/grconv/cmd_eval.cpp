@@ -82,8 +82,7 @@ void run_eval(const EvalArgs& args) {
       cv::imwrite(args.failures + "/" + r.id + ".png", img);
     }
     if (tty)
-      progress_bar(done, total, correct,
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      progress_bar(done, total, correct, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
   const EvalSummary summary = evaluate_dataset(*network, dataset, split.test, eo, on_image);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -105,22 +104,26 @@ void run_eval(const EvalArgs& args) {
     }
     per_image.push_back(j);
   }
-  const nlohmann::json report = {
-      {"n", summary.n},
-      {"correct", summary.correct},
-      {"success_rate", summary.success_rate},
-      {"skipped", summary.skipped},
-      {"dataset", args.dataset},
-      {"root", args.root},
-      {"model", model_path},
-      {"network", network->description()},
-      {"decode", to_string(eo.decode)},
-      {"grasps", eo.grasps},
-      {"iou_threshold", eo.iou_threshold},
-      {"split", {{"kind", to_string(so.kind)}, {"fold", so.fold}, {"folds", so.folds}, {"seed", so.seed},
-                 {"train_fraction", so.train_fraction}, {"train_images", split.train.size()}}},
-      {"seconds", seconds},
-      {"per_image", per_image}};
+  const nlohmann::json report = {{"n", summary.n},
+                                 {"correct", summary.correct},
+                                 {"success_rate", summary.success_rate},
+                                 {"skipped", summary.skipped},
+                                 {"dataset", args.dataset},
+                                 {"root", args.root},
+                                 {"model", model_path},
+                                 {"network", network->description()},
+                                 {"decode", to_string(eo.decode)},
+                                 {"grasps", eo.grasps},
+                                 {"iou_threshold", eo.iou_threshold},
+                                 {"split",
+                                  {{"kind", to_string(so.kind)},
+                                   {"fold", so.fold},
+                                   {"folds", so.folds},
+                                   {"seed", so.seed},
+                                   {"train_fraction", so.train_fraction},
+                                   {"train_images", split.train.size()}}},
+                                 {"seconds", seconds},
+                                 {"per_image", per_image}};
   if (!args.json.empty()) {
     const fs::path p(args.json);
     if (p.has_parent_path()) fs::create_directories(p.parent_path());
@@ -128,7 +131,7 @@ void run_eval(const EvalArgs& args) {
     if (!out) throw Error(args.json + ": cannot write");
     out << report.dump(1) << "\n";
   }
-  const std::string csv = !args.csv.empty() ? args.csv
+  const std::string csv = !args.csv.empty()    ? args.csv
                           : !args.json.empty() ? fs::path(args.json).replace_extension(".csv").string()
                                                : std::string();
   if (!csv.empty()) {
@@ -137,10 +140,8 @@ void run_eval(const EvalArgs& args) {
     out << "file,grasps_found,best_iou,success\n";
     for (const auto& r : summary.images) {
       out << csv_field(r.grasp_file) << ',';
-      if (r.skipped)
-        out << ",,skipped\n";
-      else
-        out << r.detections.size() << ',' << r.best_iou << ',' << (r.success ? 1 : 0) << '\n';
+      if (r.skipped) out << ",,skipped\n";
+      else out << r.detections.size() << ',' << r.best_iou << ',' << (r.success ? 1 : 0) << '\n';
     }
   }
   std::fprintf(stderr, "grconv eval: %s %s, %s decoding: %d/%d = %.4f (%d skipped), %.1f s\n", args.dataset.c_str(),

@@ -17,10 +17,9 @@ void run_import(const ImportArgs& args) {
   write_model_file(args.out, imported_model_file(imported));
   const auto& info = imported.metadata["import"];
   std::fprintf(stderr, "grconv import: %s (%s, %s) -> %s: GR-ConvNet3 C=%d n=%d, %zu tensors, %lld parameters\n",
-               args.from.c_str(), info["format"].get<std::string>().c_str(),
-               info["content"].get<std::string>().c_str(), args.out.c_str(), imported.weights.arch.channels,
-               imported.weights.arch.input_channels, imported.weights.tensors.size(),
-               static_cast<long long>(parameter_count(imported.weights.arch)));
+               args.from.c_str(), info["format"].get<std::string>().c_str(), info["content"].get<std::string>().c_str(),
+               args.out.c_str(), imported.weights.arch.channels, imported.weights.arch.input_channels,
+               imported.weights.tensors.size(), static_cast<long long>(parameter_count(imported.weights.arch)));
 }
 
 void add_import(CLI::App& root) {

@@ -126,15 +126,14 @@ void run_infer(const InferArgs& args) {
     const cv::Mat& any = frame.rgb.empty() ? frame.depth : frame.rgb;
     PreprocessOptions popt;
     popt.mode = mode;
-    if (args.depth_norm == "camera_quirk")
-      popt.depth_normalisation = DepthNormalisation::camera_quirk;
+    if (args.depth_norm == "camera_quirk") popt.depth_normalisation = DepthNormalisation::camera_quirk;
     else if (args.depth_norm != "training")
       throw Error("--depth-norm '" + args.depth_norm + "': expected training or camera_quirk");
     popt.inpaint = !args.no_inpaint;
     const CropChoice choice = choose_crop(args, any, size);
     Preprocessor(popt).run(frame, choice.crop, input);
-    report["crop"] = {{"top", choice.crop.top}, {"left", choice.crop.left}, {"size", choice.crop.size},
-                      {"why", choice.reason}};
+    report["crop"] = {
+        {"top", choice.crop.top}, {"left", choice.crop.left}, {"size", choice.crop.size}, {"why", choice.reason}};
     report["frame"] = {{"width", any.cols}, {"height", any.rows}};
     report["depth_normalisation"] = args.depth_norm;
     if (!frame.rgb.empty())
@@ -178,8 +177,7 @@ void run_infer(const InferArgs& args) {
     if (!cv::imwrite(args.out + "/overlay.png", overlay)) throw Error(args.out + "/overlay.png: cannot write");
   }
   std::fprintf(stderr, "grconv infer: %zu grasp(s)%s -> %s/grasps.json\n", grasps.size(),
-               grasps.empty() ? "" : (", best quality " + std::to_string(grasps[0].quality)).c_str(),
-               args.out.c_str());
+               grasps.empty() ? "" : (", best quality " + std::to_string(grasps[0].quality)).c_str(), args.out.c_str());
 }
 
 void add_infer(CLI::App& root) {

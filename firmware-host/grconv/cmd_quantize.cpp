@@ -85,8 +85,8 @@ void run_eval(const QuantizeArgs& args, const ModelWeights& weights, const std::
       const bool ok = a.position_px <= 2.0 && a.width_rel <= 0.10 && (wrap || a.angle_deg <= 5.0);
       ++judged[mode];
       agree[mode] += ok;
-      std::snprintf(line, sizeof line, " %.1f px, %.1f°%s, %.1f %% %s |", a.position_px, a.angle_deg, wrap ? " (wrap)" : "",
-                    100 * a.width_rel, ok ? "ok" : "DIFFERS");
+      std::snprintf(line, sizeof line, " %.1f px, %.1f°%s, %.1f %% %s |", a.position_px, a.angle_deg,
+                    wrap ? " (wrap)" : "", 100 * a.width_rel, ok ? "ok" : "DIFFERS");
       lines += line;
     }
     lines += "\n";
@@ -94,12 +94,14 @@ void run_eval(const QuantizeArgs& args, const ModelWeights& weights, const std::
   }
   std::printf("int8 vs float on %s (%s, %zu frames, %s):\n\n%s\n", args.eval.c_str(), quant::to_string(frames.kind()),
               frames.size(), int8->description().c_str(), summary.table().c_str());
-  std::printf("| frame | Q corr | pos max err | top grasp Δ (reference decoder) | top grasp Δ (corrected decoder) |\n"
-              "|---|---|---|---|---|\n%s",
-              lines.c_str());
-  std::printf("\ntop grasp within 2 px / 5° / 10 %% width: reference decoder %d of %d, corrected decoder %d of %d "
-              "((wrap): the float angle straddles ±90° there, the reference blur is ill-conditioned; angle not judged)\n",
-              agree[0], judged[0], agree[1], judged[1]);
+  std::printf(
+      "| frame | Q corr | pos max err | top grasp Δ (reference decoder) | top grasp Δ (corrected decoder) |\n"
+      "|---|---|---|---|---|\n%s",
+      lines.c_str());
+  std::printf(
+      "\ntop grasp within 2 px / 5° / 10 %% width: reference decoder %d of %d, corrected decoder %d of %d "
+      "((wrap): the float angle straddles ±90° there, the reference blur is ill-conditioned; angle not judged)\n",
+      agree[0], judged[0], agree[1], judged[1]);
 }
 
 void run_quantize(const QuantizeArgs& args) {
@@ -141,7 +143,8 @@ void add_quantize(CLI::App& root) {
   auto args = std::make_shared<QuantizeArgs>();
   auto* cmd = root.add_subcommand("quantize", "Calibrate a float model on frames and write an int8 model file");
   cmd->add_option("--model", args->model, "Float model file (or a weights .npz of state_dict entries)")->required();
-  cmd->add_option("--calib", args->calib, "Calibration frames: a folder of .npy/.npz inputs, or a Cornell/Jacquard folder")
+  cmd->add_option("--calib", args->calib,
+                  "Calibration frames: a folder of .npy/.npz inputs, or a Cornell/Jacquard folder")
       ->required();
   cmd->add_option("--out", args->out, "int8 model file to write")->required();
   cmd->add_option("--method", args->method, "Range method: mse (default), percentile, minmax")

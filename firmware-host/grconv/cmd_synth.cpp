@@ -51,7 +51,8 @@ void add_synth(CLI::App& root) {
   cmd->add_option("--count", args->count, "Number of scenes")->required()->check(CLI::Range(1, 1000000));
   cmd->add_option("--out", args->out, "Output folder (pcdNNNNr.png, pcdNNNNd.tiff, pcdNNNNcpos.txt, camera.json)")
       ->required();
-  cmd->add_option("--first", args->first, "Index of the first scene (file number NNNN)")->check(CLI::Range(0, 100000000));
+  cmd->add_option("--first", args->first, "Index of the first scene (file number NNNN)")
+      ->check(CLI::Range(0, 100000000));
   cmd->add_option("--min-objects", args->config.min_objects, "Fewest objects per scene")->check(CLI::Range(1, 8));
   cmd->add_option("--max-objects", args->config.max_objects, "Most objects per scene")->check(CLI::Range(1, 8));
   cmd->add_option("--camera-height", args->config.camera.pose.height_m, "Camera height above the table (m)");

@@ -49,7 +49,8 @@ void prepare_synthetic(const TrainArgs& args) {
   for (int i = 0; i < args.synth_count; ++i) {
     generator.render(i, frame, &grasps);
     synth::write_cornell_scene(root, i, frame.rgb, frame.depth, grasps);
-    if (isatty(STDERR_FILENO)) std::fprintf(stderr, "\rtrain: rendering synthetic scenes %d/%d", i + 1, args.synth_count);
+    if (isatty(STDERR_FILENO))
+      std::fprintf(stderr, "\rtrain: rendering synthetic scenes %d/%d", i + 1, args.synth_count);
   }
   std::fprintf(stderr, "%strain: rendered %d synthetic scenes (seed %llu) into %s\n", isatty(STDERR_FILENO) ? "\n" : "",
                args.synth_count, static_cast<unsigned long long>(args.synth_seed), root.c_str());
@@ -58,8 +59,9 @@ void prepare_synthetic(const TrainArgs& args) {
 void print_progress(const train::TrainProgress& p, bool tty) {
   if (p.finished) {
     const auto& r = *p.finished;
-    std::fprintf(stderr, "%sepoch %d/%d: %d steps, loss %.4f (pos %.4f cos %.4f sin %.4f width %.4f), val loss %.4f, "
-                         "val success %.1f%% of %d, %.0f s%s\n",
+    std::fprintf(stderr,
+                 "%sepoch %d/%d: %d steps, loss %.4f (pos %.4f cos %.4f sin %.4f width %.4f), val loss %.4f, "
+                 "val success %.1f%% of %d, %.0f s%s\n",
                  tty ? "\r\033[K" : "", r.epoch, p.epochs, r.steps, r.train_loss.total, r.train_loss.pos,
                  r.train_loss.cos, r.train_loss.sin, r.train_loss.width, r.val_loss, 100.0 * r.val_success,
                  r.val_images, r.seconds, p.best ? " [best]" : "");
@@ -85,17 +87,19 @@ void run_train(TrainArgs& args) {
     o.dataset = parse_dataset_kind(args.dataset);
     if (args.synth_count > 0) throw Error("--synth-count only applies to --dataset synthetic");
   }
-  o.mode = args.mode == "rgbd" ? InputMode::rgbd : args.mode == "depth" ? InputMode::depth
-         : args.mode == "rgb"  ? InputMode::rgb
-                               : throw Error("--input must be rgbd, depth or rgb");
+  o.mode = args.mode == "rgbd"    ? InputMode::rgbd
+           : args.mode == "depth" ? InputMode::depth
+           : args.mode == "rgb"   ? InputMode::rgb
+                                  : throw Error("--input must be rgbd, depth or rgb");
   o.split.kind = parse_split_kind(args.split);
   o.time_limit_s = args.time_limit_min * 60.0;
   o.provenance = {{"command", args.command_line}, {"dataset_flag", args.dataset}};
   if (args.dataset == "synthetic") o.provenance["synthetic"] = {{"seed", args.synth_seed}, {"count", args.synth_count}};
   const bool tty = isatty(STDERR_FILENO);
   const train::TrainResult r = train::train_model(o, [tty](const train::TrainProgress& p) { print_progress(p, tty); });
-  std::fprintf(stderr, "train: %d training / %d validation images (%d skipped), best epoch %d: val success %.1f%%, "
-                       "%.0f s; wrote %s\n",
+  std::fprintf(stderr,
+               "train: %d training / %d validation images (%d skipped), best epoch %d: val success %.1f%%, "
+               "%.0f s; wrote %s\n",
                r.train_images, r.val_images, r.skipped_images, r.best_epoch, 100.0 * r.best_success, r.seconds,
                o.out.c_str());
 }
@@ -110,9 +114,11 @@ void add_train(CLI::App& root) {
   cmd->add_option("--val-root", o.val_root, "Separate validation folder (default: split --root)");
   cmd->add_option("--split", args->split, "Split of --root: image (image-wise) | object (object-wise)")
       ->check(CLI::IsMember({"image", "object"}));
-  cmd->add_option("--train-fraction", o.split.train_fraction, "Training share of the split")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--train-fraction", o.split.train_fraction, "Training share of the split")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--split-seed", o.split.seed, "Shuffle seed of the split (reference --random-seed)");
-  cmd->add_option("--input", args->mode, "Network input: rgbd | depth | rgb")->check(CLI::IsMember({"rgbd", "depth", "rgb"}));
+  cmd->add_option("--input", args->mode, "Network input: rgbd | depth | rgb")
+      ->check(CLI::IsMember({"rgbd", "depth", "rgb"}));
   cmd->add_option("--channels", o.channels, "Channel size C (paper 32)")->check(CLI::Range(1, 256));
   cmd->add_option("--input-size", o.input_size, "Training crop size S (multiple of 4)");
   cmd->add_option("--val-input-size", o.val_input_size, "Validation crop size (default: --input-size)");
@@ -152,8 +158,9 @@ void add_train(CLI::App& root) {
   auto* cmd = root.add_subcommand("train", "Train GR-ConvNet3 (not built: needs -DGRCONV_WITH_TRAINING=ON)");
   cmd->allow_extras();
   cmd->callback([] {
-    throw Error("training was not built into this grconv: install LibTorch with `GRCONV_INSTALL_TRAINING=1 "
-                "scripts/setup.sh` and configure with `cmake -DGRCONV_WITH_TRAINING=ON`");
+    throw Error(
+        "training was not built into this grconv: install LibTorch with `GRCONV_INSTALL_TRAINING=1 "
+        "scripts/setup.sh` and configure with `cmake -DGRCONV_WITH_TRAINING=ON`");
   });
 }
 

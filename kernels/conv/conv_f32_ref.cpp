@@ -34,8 +34,8 @@ void conv2d_f32_ref(const Conv2dShape& s, const float* input, const float* weigh
   }
 }
 
-void conv_transpose2d_f32_ref(const ConvTranspose2dShape& s, const float* input, const float* weight,
-                              const float* bias, float* out) {
+void conv_transpose2d_f32_ref(const ConvTranspose2dShape& s, const float* input, const float* weight, const float* bias,
+                              float* out) {
   const int oh = s.out_h(), ow = s.out_w();
   for (int o = 0; o < s.out_channels; ++o)
     std::fill(out + int64_t(o) * oh * ow, out + int64_t(o + 1) * oh * ow, bias ? bias[o] : 0.0f);

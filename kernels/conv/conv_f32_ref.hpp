@@ -25,7 +25,7 @@ struct ConvTranspose2dShape {
 };
 
 // PyTorch ConvTranspose2d: weight [in, out, k, k]; out[o, iy*s - p + ky, ix*s - p + kx] += in[i, iy, ix] * w.
-void conv_transpose2d_f32_ref(const ConvTranspose2dShape& s, const float* input, const float* weight,
-                              const float* bias, float* out);
+void conv_transpose2d_f32_ref(const ConvTranspose2dShape& s, const float* input, const float* weight, const float* bias,
+                              float* out);
 
 }  // namespace grconv::kernels

@@ -50,8 +50,8 @@ CpuFeatures probe() {
   f.sse41 = bit(leaf1.ecx, 19);
   const bool osxsave = bit(leaf1.ecx, 27);
   const uint64_t xcr0 = osxsave ? xgetbv0() : 0;
-  const bool os_ymm = (xcr0 & 0x6) == 0x6;     // XMM and YMM state enabled by the OS
-  const bool os_zmm = (xcr0 & 0xE6) == 0xE6;   // plus opmask, ZMM0-15 upper halves, ZMM16-31
+  const bool os_ymm = (xcr0 & 0x6) == 0x6;    // XMM and YMM state enabled by the OS
+  const bool os_zmm = (xcr0 & 0xE6) == 0xE6;  // plus opmask, ZMM0-15 upper halves, ZMM16-31
   f.avx = os_ymm && bit(leaf1.ecx, 28);
   f.fma = f.avx && bit(leaf1.ecx, 12);
 
@@ -182,8 +182,7 @@ bool isa_supported_by_cpu(Isa isa) {
     case Isa::scalar: return true;
     case Isa::avx2: return f.avx2 && f.fma;
     case Isa::avxvnni: return f.avx2 && f.fma && f.avxvnni;
-    case Isa::avx512vnni:
-      return f.avx2 && f.fma && f.avx512f && f.avx512bw && f.avx512vl && f.avx512dq && f.avx512vnni;
+    case Isa::avx512vnni: return f.avx2 && f.fma && f.avx512f && f.avx512bw && f.avx512vl && f.avx512dq && f.avx512vnni;
     case Isa::neon: return f.neon;
     case Isa::neon_dotprod: return f.neon && f.dotprod;
     // Its translation units are built for ARMv8.2-A+dotprod+i8mm, so both extensions must be present.

@@ -18,7 +18,7 @@ inline constexpr Isa kAllIsas[] = {Isa::scalar, Isa::avx2,         Isa::avxvnni,
                                    Isa::neon,   Isa::neon_dotprod, Isa::neon_i8mm};
 
 const char* isa_name(Isa isa);  // "scalar", "avx2", "avxvnni", "avx512vnni", "neon", "neon_dotprod", "neon_i8mm"
-std::optional<Isa> parse_isa(std::string_view name);   // the names above; "auto" is not an ISA
+std::optional<Isa> parse_isa(std::string_view name);  // the names above; "auto" is not an ISA
 
 struct CpuFeatures {
   // x86-64 (each flag already includes the OS support for the register state it needs, via xgetbv)
@@ -27,16 +27,16 @@ struct CpuFeatures {
   bool avxvnni = false;  // VEX-encoded vpdpbusd on ymm (Alder Lake, Zen 5)
   // aarch64
   bool neon = false, dotprod = false, i8mm = false;  // HWCAP_ASIMD, HWCAP_ASIMDDP, HWCAP2_I8MM
-  std::string vendor, brand;  // "AuthenticAMD", "AMD EPYC ..." (x86 only; empty elsewhere)
+  std::string vendor, brand;                         // "AuthenticAMD", "AMD EPYC ..." (x86 only; empty elsewhere)
 };
 
-const CpuFeatures& cpu_features();       // probed once, thread-safe
-std::string describe_cpu_features();     // "avx2 fma avx512f ... (AMD EPYC ...)" for logs and --help
+const CpuFeatures& cpu_features();    // probed once, thread-safe
+std::string describe_cpu_features();  // "avx2 fma avx512f ... (AMD EPYC ...)" for logs and --help
 
-bool isa_built(Isa isa);                 // compiled into this binary
-bool isa_supported_by_cpu(Isa isa);      // the CPU (and OS) can execute it
+bool isa_built(Isa isa);             // compiled into this binary
+bool isa_supported_by_cpu(Isa isa);  // the CPU (and OS) can execute it
 std::vector<Isa> built_isas();
-std::vector<Isa> available_isas();       // built and supported, slowest first; always starts with scalar
+std::vector<Isa> available_isas();  // built and supported, slowest first; always starts with scalar
 Isa best_available_isa();
 
 // The ISA to use for a request: "auto" or "" → $GRCONV_ISA when set (for A/B runs), else the best available;

@@ -97,7 +97,7 @@ struct Avx512Vnni {
     V packed = zero;
     for (int ch = 0; ch < c; ++ch) {
       __m512 t = _mm512_mul_ps(_mm512_loadu_ps(src + ch * plane), _mm512_set1_ps(inv_scale[ch]));
-      t = _mm512_min_ps(_mm512_max_ps(t, lo), hi);  // a NaN becomes −clamp, as the scalar path's 0 output
+      t = _mm512_min_ps(_mm512_max_ps(t, lo), hi);        // a NaN becomes −clamp, as the scalar path's 0 output
       V q = _mm512_add_epi32(_mm512_cvtps_epi32(t), zp);  // round half to even (MXCSR default)
       q = _mm512_min_epi32(_mm512_max_epi32(q, zero), top);
       packed = _mm512_or_si512(packed, _mm512_sllv_epi32(q, _mm512_set1_epi32(8 * ch)));
@@ -111,7 +111,6 @@ struct Avx512Vnni {
     }
   }
 };
-
 
 // Pixel-lane heads (heads_pixel_lanes.hpp): 16 pixels × 4 channels per zmm, up to 6 strips × 4 heads = 24
 // accumulators.
@@ -130,8 +129,8 @@ struct Avx512PixelLanes {
   }
   // 16 pixels at a time, 4 groups at a time: vector v lane q = 16 bytes (groups 4m..4m+3) of pixel 4v + q;
   // vpermd makes lane j = group 4m + j of pixels 4v..4v+3; a 128-bit-lane transpose gathers group j of all 16.
-  static void repack_row(const uint8_t* src, int n_src, int pixel_stride, uint8_t* dst, size_t plane_bytes,
-                         int groups, int chunks) {
+  static void repack_row(const uint8_t* src, int n_src, int pixel_stride, uint8_t* dst, size_t plane_bytes, int groups,
+                         int chunks) {
     const __m512i by_group = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
     const int quads = (groups + 3) / 4;
     for (int c = 0; c < chunks; ++c) {

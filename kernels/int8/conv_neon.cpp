@@ -20,7 +20,7 @@ struct NeonMull : NeonBase {
   static V dot(V acc, V x, V w) {
     const int16x8_t xs = vreinterpretq_s16_s32(x), ws = vreinterpretq_s16_s32(w);
     const int32x4_t lo = vmull_s16(vget_low_s16(xs), vget_low_s16(ws));  // lanes 0, 1 as product pairs
-    const int32x4_t hi = vmull_high_s16(xs, ws);                          // lanes 2, 3
+    const int32x4_t hi = vmull_high_s16(xs, ws);                         // lanes 2, 3
     return vaddq_s32(acc, vpaddq_s32(lo, hi));
   }
   // u8 → int16, `bytes` a multiple of 4 (whole channel groups).

@@ -44,12 +44,12 @@ inline constexpr size_t align64(size_t n) { return (n + 63) / 64 * 64; }
 template <class T>
 struct PackLayout {
   int lanes = T::kLanes;
-  int cs = 0;            // channel_stride(in_c)
-  int taps = 0;          // kernel rows = kernel columns per (sub-)kernel: k, or ceil(k / s) when transposed
-  int subs = 1;          // sub-kernels: 1, or s² when transposed (index ry · s + rx)
-  int steps = 0;         // dot steps per kernel row: taps · cs / kStepChannels
-  int blocks = 0;        // output channel blocks of kLanes
-  int oc_padded = 0;     // blocks · kLanes
+  int cs = 0;              // channel_stride(in_c)
+  int taps = 0;            // kernel rows = kernel columns per (sub-)kernel: k, or ceil(k / s) when transposed
+  int subs = 1;            // sub-kernels: 1, or s² when transposed (index ry · s + rx)
+  int steps = 0;           // dot steps per kernel row: taps · cs / kStepChannels
+  int blocks = 0;          // output channel blocks of kLanes
+  int oc_padded = 0;       // blocks · kLanes
   size_t step_bytes = 0;   // weight bytes of one (block, step): kLanes · kStepChannels · kElemBytes
   size_t block_bytes = 0;  // one block of one sub-kernel: taps · steps · step_bytes
   size_t sub_bytes = 0;    // all blocks of one sub-kernel
@@ -259,7 +259,7 @@ struct TileArgs {
   int64_t out_pixel_step;   // bytes between consecutive tile pixels in the output
   const uint8_t* residual;  // residual pixel 0, channel first_channel (u8_residual)
   int64_t residual_pixel_step;
-  float* const* planes;     // heads: plane pointers at the tile's first pixel
+  float* const* planes;      // heads: plane pointers at the tile's first pixel
   int64_t plane_pixel_step;  // floats between consecutive tile pixels
 };
 
@@ -379,7 +379,8 @@ constexpr auto make_pixel_table(TileFor tile_for) {
   };
   return [&]<int... Ps>(std::integer_sequence<int, Ps...>) {
     return Table{{nullptr, tile_for.template operator()<Ps + 1>()...}};
-  }(std::make_integer_sequence<int, kMaxP>{});
+  }
+  (std::make_integer_sequence<int, kMaxP>{});
 }
 
 // One (OCB, epilogue) of the channel-block tiles.
@@ -399,10 +400,10 @@ struct KwTileTable {
 // ---- One output row (or one sub-pixel phase of it) --------------------------------------------------------
 
 struct RowJob {
-  const uint8_t* in;         // input bytes (u8 or widened) of output pixel 0 at tap (0, 0)
+  const uint8_t* in;  // input bytes (u8 or widened) of output pixel 0 at tap (0, 0)
   int64_t in_row_stride;
   int64_t in_pixel_step;
-  bool unit_stride;            // consecutive outputs read consecutive input pixels
+  bool unit_stride;  // consecutive outputs read consecutive input pixels
   int taps, steps;
   const uint8_t* sub_weights;  // this sub-kernel's weights (block 0)
   const int32_t* sub_bias;     // this sub-kernel's bias (channel 0)
@@ -446,8 +447,7 @@ inline void place_u8_tile(TileArgs& a, const RowJob& job, int x) {
 }
 
 template <class T, Epilogue E>
-void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp,
-             int out_c) {
+void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp, int out_c) {
   TileArgs a = row_tile_args(job, l.block_bytes, out_c);
   float* planes[kMaxHeads];
   a.planes = planes;
@@ -513,7 +513,10 @@ struct RowSource {
   int64_t widened_row_bytes;
 
   RowSource(const ActivationView& v, const ConvGeometry& g, bool transposed, void* s)
-      : in(v), margin(read_margin(g, transposed)), cs(channel_stride(g.in_c)), scratch(static_cast<uint8_t*>(s)),
+      : in(v),
+        margin(read_margin(g, transposed)),
+        cs(channel_stride(g.in_c)),
+        scratch(static_cast<uint8_t*>(s)),
         widened_row_bytes(int64_t(g.in_w + 2 * margin) * channel_stride(g.in_c) * 2) {}
 
   // Makes `rows` consecutive input rows starting at iy readable; returns (pointer to column 0 of the first
@@ -697,19 +700,29 @@ void simd_mbqm_array(const int32_t* x, const int32_t* multiplier, const int32_t*
 // ---- Kernel-set entries from the traits (dispatch.hpp): conv_<isa>.cpp builds its set from these -----------
 
 template <class T>
-size_t simd_conv_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, false); }
+size_t simd_conv_packed_size(const ConvGeometry& g) {
+  return simd_packed_size<T>(g, false);
+}
 template <class T>
-void simd_conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) { simd_pack<T>(g, p, false, packed); }
+void simd_conv_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
+  simd_pack<T>(g, p, false, packed);
+}
 template <class T>
-size_t simd_conv_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, false); }
+size_t simd_conv_scratch_size(const ConvGeometry& g) {
+  return simd_scratch_size<T>(g, false);
+}
 template <class T>
-size_t simd_conv_transpose_packed_size(const ConvGeometry& g) { return simd_packed_size<T>(g, true); }
+size_t simd_conv_transpose_packed_size(const ConvGeometry& g) {
+  return simd_packed_size<T>(g, true);
+}
 template <class T>
 void simd_conv_transpose_pack(const ConvGeometry& g, const ConvParams& p, void* packed) {
   simd_pack<T>(g, p, true, packed);
 }
 template <class T>
-size_t simd_conv_transpose_scratch_size(const ConvGeometry& g) { return simd_scratch_size<T>(g, true); }
+size_t simd_conv_transpose_scratch_size(const ConvGeometry& g) {
+  return simd_scratch_size<T>(g, true);
+}
 
 template <class T>
 constexpr ConvOp simd_conv_op(const char* name) {

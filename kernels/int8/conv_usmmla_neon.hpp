@@ -41,16 +41,16 @@ namespace {
 // USMMLA applies from 8 input channels (one whole 8-byte step per pixel); conv1's 4 channels stay on usdot.
 inline bool usmmla_applies(const ConvGeometry& g) { return g.in_c >= 8; }
 
-inline constexpr int kMmlaBlock = 8;        // output channels per tile (4 pairs)
-inline constexpr int kMmlaStepBytes = 8;    // input bytes per usmmla row
-inline constexpr int kMmlaMaxPixels = 8;    // 16 accumulators + 4 weights + activation rows fit 32 registers
+inline constexpr int kMmlaBlock = 8;         // output channels per tile (4 pairs)
+inline constexpr int kMmlaStepBytes = 8;     // input bytes per usmmla row
+inline constexpr int kMmlaMaxPixels = 8;     // 16 accumulators + 4 weights + activation rows fit 32 registers
 inline constexpr size_t kMmlaStepPack = 64;  // packed weight bytes of one (block, step): 4 pairs × 16 bytes
 
 template <class T>
 struct MmlaLayout {
   int cs = 0, taps = 0, subs = 1;
-  int steps = 0;        // 8-byte steps per kernel row: ceil(taps · cs / 8)
-  int blocks = 0;       // blocks of 8 output channels
+  int steps = 0;   // 8-byte steps per kernel row: ceil(taps · cs / 8)
+  int blocks = 0;  // blocks of 8 output channels
   size_t block_bytes = 0, sub_bytes = 0, weight_bytes = 0;
   PackLayout<T> engine;  // the engine's layout of the same geometry, its parameter section moved after ours
 
@@ -91,8 +91,9 @@ void usmmla_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, vo
             for (int c = 0; c < kMmlaBlock; ++c)  // channel pair c / 2, row c % 2 of B
               for (int e = 0; e < kMmlaStepBytes; ++e) {
                 const int pos = j * kMmlaStepBytes + e, dx = pos / l.cs, i = pos % l.cs;
-                const int32_t w =
-                    dx < l.taps ? source_weight(g, p, transposed, l.taps, ry, rx, dy, dx, b * kMmlaBlock + c, i) : 0;
+                const int32_t w = dx < l.taps
+                                      ? source_weight(g, p, transposed, l.taps, ry, rx, dy, dx, b * kMmlaBlock + c, i)
+                                      : 0;
                 dst[size_t(c) * kMmlaStepBytes + e] = uint8_t(int8_t(w));
               }
           }
@@ -126,7 +127,8 @@ void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T
     for (int j = 0; j < a.steps; ++j) {
       int8x16_t w[CP];
 #pragma GCC unroll 4
-      for (int cp = 0; cp < CP; ++cp) w[cp] = vld1q_s8(reinterpret_cast<const int8_t*>(wrow + j * kMmlaStepPack + cp * 16));
+      for (int cp = 0; cp < CP; ++cp)
+        w[cp] = vld1q_s8(reinterpret_cast<const int8_t*>(wrow + j * kMmlaStepPack + cp * 16));
       const uint8_t* x = row + j * kMmlaStepBytes;
 #pragma GCC unroll 8
       for (int pp = 0; pp < PP; ++pp) {
@@ -154,8 +156,7 @@ void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T
 
 template <class T, int CP, Epilogue E>
 struct UsmmlaTable {
-  static constexpr auto table =
-      make_pixel_table<T, kMmlaMaxPixels>([]<int P>() { return &usmmla_tile<T, CP, P, E>; });
+  static constexpr auto table = make_pixel_table<T, kMmlaMaxPixels>([]<int P>() { return &usmmla_tile<T, CP, P, E>; });
 };
 
 // One output row (or one sub-pixel phase of it); the RowJob of the engine, weights in the usmmla layout.

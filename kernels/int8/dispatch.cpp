@@ -20,9 +20,7 @@ constexpr const Int8Kernels* kBuiltSets[] = {
     &avx512vnni_kernels,
 #endif
 #if GRCONV_HAVE_NEON
-    &neon_kernels,
-    &neon_dotprod_kernels,
-    &neon_i8mm_kernels,
+    &neon_kernels,       &neon_dotprod_kernels, &neon_i8mm_kernels,
 #endif
 };
 

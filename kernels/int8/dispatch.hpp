@@ -26,10 +26,10 @@ using ScratchSizeFn = size_t (*)(const ConvGeometry& g);
 using ConvRunFn = void (*)(const ConvGeometry& g, const void* packed, const ActivationView& in,
                            const OutputStage& stage, const ActivationView& out, int row_begin, int row_end,
                            void* scratch);
-using HeadsRunFn = void (*)(const ConvGeometry& g, const void* packed, const ActivationView& in,
-                            const FloatPlanes& out, int row_begin, int row_end, void* scratch);
-using QuantizeInputFn = void (*)(const float* input, const float* inv_scale, const ActivationView& out,
-                                 int row_begin, int row_end);
+using HeadsRunFn = void (*)(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
+                            int row_begin, int row_end, void* scratch);
+using QuantizeInputFn = void (*)(const float* input, const float* inv_scale, const ActivationView& out, int row_begin,
+                                 int row_end);
 
 // Every op's name is the symbol that runs and the tile it uses, XNNPACK style: <op>_<types>_<tile>__<isa>,
 // e.g. "conv_u8s8_16c__avx512vnni" (16 output channels per vector); benchmarks print it.

@@ -109,9 +109,8 @@ size_t pixel_lane_heads_scratch_size(const ConvGeometry& g) {
 // S strips of one output row from column x0: 4 · S accumulators, each broadcast weight used S times.
 // rows[ky] points at column 0 of the ring slot holding input row oy − pad_top + ky.
 template <class T, int S>
-void pixel_lane_heads_tile(const PixelLaneLayout<T>& l, const int32_t* weights, const int32_t* bias,
-                           const float* scale, const uint8_t* const* rows, int x0, int out_w, int heads,
-                           float* const* dst) {
+void pixel_lane_heads_tile(const PixelLaneLayout<T>& l, const int32_t* weights, const int32_t* bias, const float* scale,
+                           const uint8_t* const* rows, int x0, int out_w, int heads, float* const* dst) {
   using V = typename T::V;
   constexpr int P = T::kPixels;
   const int k = l.k;

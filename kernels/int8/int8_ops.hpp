@@ -71,9 +71,9 @@ inline constexpr int channel_stride(int c) { return (c + kChannelAlign - 1) / kC
 struct ActivationView {
   uint8_t* data = nullptr;  // element (y = 0, x = 0, channel 0) of the interior
   int h = 0, w = 0, c = 0;
-  int pixel_stride = 0;     // bytes between horizontally adjacent pixels; == channel_stride(c)
-  int64_t row_stride = 0;   // bytes between rows; ≥ (w + 2·halo) · pixel_stride
-  int halo = 0;             // pixels of zero point readable on every side of the interior
+  int pixel_stride = 0;    // bytes between horizontally adjacent pixels; == channel_stride(c)
+  int64_t row_stride = 0;  // bytes between rows; ≥ (w + 2·halo) · pixel_stride
+  int halo = 0;            // pixels of zero point readable on every side of the interior
   int32_t zero_point = 0;
 
   uint8_t* pixel(int y, int x) const { return data + int64_t(y) * row_stride + int64_t(x) * pixel_stride; }
@@ -91,12 +91,12 @@ struct ConvGeometry {
 
 // Quantized parameters of one layer as the quantizer produces them (layout-neutral; see the top).
 struct ConvParams {
-  const int8_t* weights = nullptr;         // [out_c][k][k][in_c]
-  const int32_t* bias = nullptr;           // [out_c], units of the accumulator
-  const int32_t* multiplier = nullptr;     // [out_c] (conv / transposed conv; unused by the heads)
-  const int32_t* shift = nullptr;          // [out_c]
-  const float* output_scale = nullptr;     // [out_c] (heads only)
-  int32_t input_zero_point = 0;            // the zero point of the input this layer will see
+  const int8_t* weights = nullptr;      // [out_c][k][k][in_c]
+  const int32_t* bias = nullptr;        // [out_c], units of the accumulator
+  const int32_t* multiplier = nullptr;  // [out_c] (conv / transposed conv; unused by the heads)
+  const int32_t* shift = nullptr;       // [out_c]
+  const float* output_scale = nullptr;  // [out_c] (heads only)
+  int32_t input_zero_point = 0;         // the zero point of the input this layer will see
 };
 
 struct OutputStage {
@@ -121,8 +121,8 @@ inline uint8_t output_stage(int32_t acc, int32_t multiplier, int32_t shift, cons
 inline uint8_t output_stage_residual(int32_t acc, int32_t multiplier, int32_t shift, uint8_t residual,
                                      const OutputStage& s) {
   const int32_t t = multiply_by_quantized_multiplier(acc, multiplier, shift) +
-                    multiply_by_quantized_multiplier(int32_t(residual) - s.residual->zero_point,
-                                                     s.residual_multiplier, s.residual_shift);
+                    multiply_by_quantized_multiplier(int32_t(residual) - s.residual->zero_point, s.residual_multiplier,
+                                                     s.residual_shift);
   const int32_t v = rounding_divide_by_pot(t, kResidualFineBits) + s.zero_point;
   return uint8_t(v < s.clamp_min ? s.clamp_min : v > s.clamp_max ? s.clamp_max : v);
 }
@@ -151,9 +151,8 @@ size_t ref_scratch_size(const ConvGeometry& g);  // 0
 
 void conv_ref(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
               const ActivationView& out, int row_begin, int row_end, void* scratch);
-void conv_transpose_ref(const ConvGeometry& g, const void* packed, const ActivationView& in,
-                        const OutputStage& stage, const ActivationView& out, int row_begin, int row_end,
-                        void* scratch);
+void conv_transpose_ref(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
+                        const ActivationView& out, int row_begin, int row_end, void* scratch);
 void heads_ref(const ConvGeometry& g, const void* packed, const ActivationView& in, const FloatPlanes& out,
                int row_begin, int row_end, void* scratch);
 // input: float [in.c][in.h][in.w]; writes interior rows [row_begin, row_end), channels [0, c).

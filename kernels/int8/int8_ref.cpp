@@ -48,8 +48,7 @@ int32_t dot_u8s8(const uint8_t* x, const int8_t* w, int n, int32_t zero_point) {
 }
 
 // Accumulators of one output pixel of a plain convolution, all output channels.
-void conv_pixel_acc(const ConvGeometry& g, const RefPacked& p, const ActivationView& in, int oy, int ox,
-                    int32_t* acc) {
+void conv_pixel_acc(const ConvGeometry& g, const RefPacked& p, const ActivationView& in, int oy, int ox, int32_t* acc) {
   const int k = g.kernel;
   const int iy0 = oy * g.stride - g.pad_top, ix0 = ox * g.stride - g.pad_left;
   // Taps inside the input; the others see the zero point and contribute nothing.
@@ -64,8 +63,8 @@ void conv_pixel_acc(const ConvGeometry& g, const RefPacked& p, const ActivationV
   }
 }
 
-void write_pixel(const ConvGeometry& g, const RefPacked& p, const OutputStage& stage, const ActivationView& out,
-                 int oy, int ox, const int32_t* acc) {
+void write_pixel(const ConvGeometry& g, const RefPacked& p, const OutputStage& stage, const ActivationView& out, int oy,
+                 int ox, const int32_t* acc) {
   uint8_t* dst = out.pixel(oy, ox);
   if (stage.residual) {
     const uint8_t* r = stage.residual->pixel(oy, ox);
@@ -141,7 +140,8 @@ void ref_pack(const ConvGeometry& g, const ConvParams& params, void* packed) {
   auto* w = reinterpret_cast<int8_t*>(base);
   for (int o = 0; o < g.out_c; ++o)
     for (int t = 0; t < k * k; ++t)
-      std::memcpy(w + (int64_t(o) * k * k + t) * cs, params.weights + (int64_t(o) * k * k + t) * g.in_c, size_t(g.in_c));
+      std::memcpy(w + (int64_t(o) * k * k + t) * cs, params.weights + (int64_t(o) * k * k + t) * g.in_c,
+                  size_t(g.in_c));
   const RefPacked p(g, packed);
   auto* bias = const_cast<int32_t*>(p.bias);
   auto* mult = const_cast<int32_t*>(p.multiplier);
@@ -168,8 +168,8 @@ void conv_ref(const ConvGeometry& g, const void* packed, const ActivationView& i
     }
 }
 
-void conv_transpose_ref(const ConvGeometry& g, const void* packed, const ActivationView& in,
-                        const OutputStage& stage, const ActivationView& out, int row_begin, int row_end, void*) {
+void conv_transpose_ref(const ConvGeometry& g, const void* packed, const ActivationView& in, const OutputStage& stage,
+                        const ActivationView& out, int row_begin, int row_end, void*) {
   const RefPacked p(g, packed);
   const int k = g.kernel;
   int32_t acc[kMaxChannels];

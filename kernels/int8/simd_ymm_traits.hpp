@@ -64,7 +64,7 @@ struct Ymm {
   }
   // Values are already clamped to [0, 255].
   static void store_u8(uint8_t* dst, V v, int n) {
-    const V w16 = _mm256_packs_epi32(v, v);     // per 128-bit half: v0..v3 v0..v3 | v4..v7 v4..v7
+    const V w16 = _mm256_packs_epi32(v, v);      // per 128-bit half: v0..v3 v0..v3 | v4..v7 v4..v7
     const V b8 = _mm256_packus_epi16(w16, w16);  // low dword of each half: v0..v3 | v4..v7
     const __m128i bytes = _mm_unpacklo_epi32(_mm256_castsi256_si128(b8), _mm256_extracti128_si256(b8, 1));
     if (n == kLanes) {
@@ -114,12 +114,13 @@ struct YmmPixelLanes {
   static void store_f32(float* dst, V acc, float scale, int n) {
     const __m256 v = _mm256_mul_ps(_mm256_cvtepi32_ps(acc), _mm256_set1_ps(scale));
     if (n == kPixels) _mm256_storeu_ps(dst, v);
-    else _mm256_maskstore_ps(dst, _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)), v);
+    else
+      _mm256_maskstore_ps(dst, _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)), v);
   }
   // 8 pixels at a time, 4 groups at a time ("quad" m: 16 bytes, or 8 bytes widened to 16): y_q = [pixel q |
   // pixel q + 4], then a 4 × 4 dword transpose within both 128-bit lanes gives group 4m + j of the 8 pixels.
-  static void repack_row(const uint8_t* src, int n_src, int pixel_stride, uint8_t* dst, size_t plane_bytes,
-                         int groups, int chunks) {
+  static void repack_row(const uint8_t* src, int n_src, int pixel_stride, uint8_t* dst, size_t plane_bytes, int groups,
+                         int chunks) {
     constexpr int kQuadBytes = kWiden ? 8 : 16;  // source bytes per 4 groups
     const int quads = (groups + 3) / 4;
     for (int c = 0; c < chunks; ++c) {

@@ -24,9 +24,9 @@ double number(const nlohmann::json& j, const char* key) {
 
 Eigen::Matrix4d SceneCamera::world_from_camera() const {
   const double t = pose.tilt_deg * kDeg;
-  const Eigen::Vector3d z_axis(0.0, std::sin(t), -std::cos(t));  // optical axis, looking down
-  const Eigen::Vector3d x_axis(1.0, 0.0, 0.0);                     // image right
-  const Eigen::Vector3d y_axis = z_axis.cross(x_axis);             // image down
+  const Eigen::Vector3d z_axis(0.0, std::sin(t), -std::cos(t));            // optical axis, looking down
+  const Eigen::Vector3d x_axis(1.0, 0.0, 0.0);                             // image right
+  const Eigen::Vector3d y_axis = z_axis.cross(x_axis);                     // image down
   const Eigen::Vector3d centre = -(pose.height_m / std::cos(t)) * z_axis;  // aims at the world origin
   Eigen::Matrix3d r;
   r.col(0) = x_axis;

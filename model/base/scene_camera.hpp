@@ -12,9 +12,9 @@
 namespace grconv::synth {
 
 struct CameraPose {
-  double height_m = 0.70;     // camera centre above the table surface
-  double tilt_deg = 12.0;     // optical axis away from vertical, leaning towards the image top (+y world)
-  double yaw_deg = 0.0;       // rotation of the whole rig about the table normal
+  double height_m = 0.70;  // camera centre above the table surface
+  double tilt_deg = 12.0;  // optical axis away from vertical, leaning towards the image top (+y world)
+  double yaw_deg = 0.0;    // rotation of the whole rig about the table normal
 };
 
 struct SceneCamera {

@@ -12,10 +12,10 @@ namespace grconv {
 // The bound is twice the larger of the two; in bytes it is that at the widest element (8 bytes): 4 GiB.
 inline constexpr int64_t kMaxChannelSize = 1024;
 inline constexpr int64_t kMaxCameraSide = 8192;
-inline constexpr int64_t kLargestTensorElements =
-    144 * kMaxChannelSize * kMaxChannelSize > 4 * kMaxCameraSide * kMaxCameraSide
-        ? 144 * kMaxChannelSize * kMaxChannelSize
-        : 4 * kMaxCameraSide * kMaxCameraSide;
+inline constexpr int64_t kLargestTensorElements = 144 * kMaxChannelSize * kMaxChannelSize >
+                                                          4 * kMaxCameraSide* kMaxCameraSide
+                                                      ? 144 * kMaxChannelSize* kMaxChannelSize
+                                                      : 4 * kMaxCameraSide* kMaxCameraSide;
 inline constexpr int64_t kMaxTensorElements = 2 * kLargestTensorElements;
 inline constexpr uint64_t kMaxTensorBytes = uint64_t(kMaxTensorElements) * 8;
 static_assert(kMaxTensorElements == int64_t(1) << 29);

@@ -182,15 +182,16 @@ TEST(HandEye, RecoversCameraPoseUnderPixelNoise) {
   double mm0, deg0, mm, deg;
   error(linear, mm0, deg0);
   error(r, mm, deg);
-  std::printf("[ hand-eye ] %s: error %.3f mm %.4f deg; refined: %.3f mm %.4f deg, reprojection %.3f px; "
-              "residual rms %.3f mm %.4f deg (max %.3f mm)\n",
-              method_name(r.method).c_str(), mm0, deg0, mm, deg, r.reprojection_rms_px, r.rms_mm, r.rms_deg, r.max_mm);
+  std::printf(
+      "[ hand-eye ] %s: error %.3f mm %.4f deg; refined: %.3f mm %.4f deg, reprojection %.3f px; "
+      "residual rms %.3f mm %.4f deg (max %.3f mm)\n",
+      method_name(r.method).c_str(), mm0, deg0, mm, deg, r.reprojection_rms_px, r.rms_mm, r.rms_deg, r.max_mm);
   EXPECT_LE(mm, 2.0);
   EXPECT_LE(deg, 0.2);
   EXPECT_TRUE(r.refined);
   EXPECT_NEAR(r.reprojection_rms_px, 0.3 * std::sqrt(2.0), 0.1);  // down to the pixel noise we added
-  EXPECT_LE(mm, mm0 + 0.1);  // the refinement does not make it worse
-  EXPECT_LE(mm0, 5.0);       // and the linear solution alone is close
+  EXPECT_LE(mm, mm0 + 0.1);                                       // the refinement does not make it worse
+  EXPECT_LE(mm0, 5.0);                                            // and the linear solution alone is close
   EXPECT_LE(deg0, 0.5);
   EXPECT_EQ(r.stations, 20);
   EXPECT_GT(r.rms_mm, 0.0);  // noise leaves a residual, and it is reported
@@ -293,7 +294,8 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
   // first was found by fuzz_calib_files: a version of 1.1e53 converted to int).
   const std::string good_k = R"("fx_px": 600, "fy_px": 600, "cx_px": 320, "cy_px": 240)";
   for (const std::string& members :
-       {std::string(R"("version": 111111111111111111111111111111111111111111111111111111, "width_px": 640, "height_px": 480)"),
+       {std::string(
+            R"("version": 111111111111111111111111111111111111111111111111111111, "width_px": 640, "height_px": 480)"),
         std::string(R"("version": "1", "width_px": 640, "height_px": 480)"),
         std::string(R"("version": 1.0, "width_px": 640, "height_px": 480)"),
         std::string(R"("version": 1, "width_px": 1e300, "height_px": 480)"),
@@ -302,8 +304,8 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
         std::string(R"("version": 1, "width_px": 640, "height_px": 4294967776)"),
         std::string(R"("version": 1, "width_px": 640, "height_px": 480, "distortion": {"model": 5})")}) {
     SCOPED_TRACE(members);
-    EXPECT_THROW(read_intrinsics(write("k_bad.json", R"({"type": "grconv.camera_intrinsics", )" + members + ", " +
-                                                         good_k + "}")),
+    EXPECT_THROW(read_intrinsics(
+                     write("k_bad.json", R"({"type": "grconv.camera_intrinsics", )" + members + ", " + good_k + "}")),
                  grconv::Error);
   }
   EXPECT_THROW(read_intrinsics(write("type_num.json", R"({"type": 7, "version": 1})")), grconv::Error);
@@ -311,8 +313,9 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
       "translation_m": [0, 0, 0], "rotation_xyzw": [0, 0, 0, 1]})")),
                grconv::Error);
   // The same members written well are read.
-  const CameraIntrinsics ok = read_intrinsics(write(
-      "k_ok.json", R"({"type": "grconv.camera_intrinsics", "version": 1, "width_px": 640, "height_px": 480, )" + good_k + "}"));
+  const CameraIntrinsics ok = read_intrinsics(
+      write("k_ok.json", R"({"type": "grconv.camera_intrinsics", "version": 1, "width_px": 640, "height_px": 480, )" +
+                             good_k + "}"));
   EXPECT_EQ(ok.width, 640);
   EXPECT_EQ(ok.height, 480);
 }

@@ -58,9 +58,8 @@ TEST(CalibrateCli, IntrinsicsFromAFolderOfImages) {
     cv::imwrite(images + "/view" + std::to_string(written++) + ".png", render_board(truth, board, rvec, tvec));
   }
   cv::imwrite(images + "/blank.png", cv::Mat(480, 640, CV_8U, cv::Scalar(200)));  // skipped with a message
-  const CliRun r = grconv("calibrate intrinsics --images " + images + " --board 9x6 --square 0.025 --out " +
-                           (dir / "k.json"),
-                       dir.str());
+  const CliRun r = grconv(
+      "calibrate intrinsics --images " + images + " --board 9x6 --square 0.025 --out " + (dir / "k.json"), dir.str());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("blank.png: board not found"), std::string::npos) << r.err;
   const CameraIntrinsics k = read_intrinsics(dir / "k.json");
@@ -91,8 +90,7 @@ TEST(CalibrateCli, HandEyeFromRobotPosesAndImages) {
   const kin::ArmModel arm = kin::baxter_arm(kin::Limb::left);
 
   std::mt19937_64 rng(13);
-  std::uniform_real_distribution<double> dx(-0.12, 0.12), dz(0.0, 0.2), tilt(-20 * kDeg, 20 * kDeg),
-      yaw(-1.2, 1.2);
+  std::uniform_real_distribution<double> dx(-0.12, 0.12), dz(0.0, 0.2), tilt(-20 * kDeg, 20 * kDeg), yaw(-1.2, 1.2);
   nlohmann::json stations = nlohmann::json::array();
   int n = 0;
   while (n < 16) {
@@ -124,15 +122,16 @@ TEST(CalibrateCli, HandEyeFromRobotPosesAndImages) {
     const Eigen::AngleAxisd aa(camera_T_board.linear());
     const Eigen::Vector3d rv = aa.axis() * aa.angle(), tv = camera_T_board.translation();
     const std::string name = "station" + std::to_string(n) + ".png";
-    cv::imwrite(dir / name, render_board(camera, board, cv::Vec3d(rv.x(), rv.y(), rv.z()), cv::Vec3d(tv.x(), tv.y(), tv.z())));
+    cv::imwrite(dir / name,
+                render_board(camera, board, cv::Vec3d(rv.x(), rv.y(), rv.z()), cv::Vec3d(tv.x(), tv.y(), tv.z())));
     station["image"] = name;
     stations.push_back(station);
     ++n;
   }
   std::ofstream(dir / "poses.json") << nlohmann::json{{"limb", "left"}, {"stations", stations}}.dump(2);
   const CliRun r = grconv("calibrate hand-eye --poses " + (dir / "poses.json") + " --intrinsics " + (dir / "k.json") +
-                           " --board 7x5 --square 0.03 --out " + (dir / "he.json"),
-                       dir.str());
+                              " --board 7x5 --square 0.03 --out " + (dir / "he.json"),
+                          dir.str());
   ASSERT_EQ(r.code, 0) << r.err;
   const Eigen::Isometry3d got = read_hand_eye(dir / "he.json");
   const double mm = (got.translation() - base_T_camera.translation()).norm() * 1e3;
@@ -140,8 +139,8 @@ TEST(CalibrateCli, HandEyeFromRobotPosesAndImages) {
   std::ifstream f(dir / "he.json");
   nlohmann::json he;
   f >> he;
-  std::printf("[ hand-eye cli ] %s: error %.3f mm %.4f deg, residual rms %.3f mm\n", he["method"].get<std::string>().c_str(),
-              mm, deg, he["residual"]["rms_mm"].get<double>());
+  std::printf("[ hand-eye cli ] %s: error %.3f mm %.4f deg, residual rms %.3f mm\n",
+              he["method"].get<std::string>().c_str(), mm, deg, he["residual"]["rms_mm"].get<double>());
   EXPECT_LE(mm, 2.0);
   EXPECT_LE(deg, 0.2);
   EXPECT_EQ(he["stations"].get<int>(), 16);
@@ -149,8 +148,8 @@ TEST(CalibrateCli, HandEyeFromRobotPosesAndImages) {
 
   std::ofstream(dir / "bad.json") << R"({"stations": [{"image": "station0.png"}]})";
   const CliRun bad = grconv("calibrate hand-eye --poses " + (dir / "bad.json") + " --intrinsics " + (dir / "k.json") +
-                             " --board 7x5 --square 0.03 --out " + (dir / "x.json"),
-                         dir.str());
+                                " --board 7x5 --square 0.03 --out " + (dir / "x.json"),
+                            dir.str());
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find("joints_rad"), std::string::npos) << bad.err;
 }

@@ -53,7 +53,8 @@ TEST(ForwardKinematics, StraightArmAtZero) {
     const double along = 0.055695 + 0.069 + 0.102 + 0.26242 + 0.10359 + 0.2707 + 0.115975 + 0.11355 +
                          kElectricGripperTip;
     const double z = 0.118588 + 0.011038 + 0.27035 - 0.069 - 0.01;
-    const Eigen::Vector3d expected(0.024645 + along * std::cos(0.7854), side * (0.219645 + along * std::sin(0.7854)), z);
+    const Eigen::Vector3d expected(0.024645 + along * std::cos(0.7854), side * (0.219645 + along * std::sin(0.7854)),
+                                   z);
     EXPECT_LT((t.translation() - expected).norm(), 1e-9) << t.translation().transpose();
     // The tool points along the arm.
     EXPECT_NEAR(t.linear().col(2).dot(Eigen::Vector3d(std::cos(0.7854), side * std::sin(0.7854), 0.0)), 1.0, 1e-9);

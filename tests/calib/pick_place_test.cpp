@@ -116,8 +116,8 @@ TEST(PickPlace, CompletesTheCycleAndReachesTheGraspPose) {
   const Eigen::Vector3d top(0.66, 0.12, -0.15);
   const double angle = 0.4;
   rig.grasps = {grasp_at(config, top, angle)};
-  ASSERT_TRUE(rig.run_until(Stage::close, 60.0)) << stage_name(rig.machine.stage()) << " "
-                                                 << rig.machine.fault_reason();
+  ASSERT_TRUE(rig.run_until(Stage::close, 60.0))
+      << stage_name(rig.machine.stage()) << " " << rig.machine.fault_reason();
   // The expected pose, computed here from the camera observation: 1.5 cm below the top surface, tool down,
   // closing axis along the image angle (modulo π).
   const Eigen::Vector3d target = top - Eigen::Vector3d(0, 0, config.grasp_depth_m);
@@ -133,12 +133,10 @@ TEST(PickPlace, CompletesTheCycleAndReachesTheGraspPose) {
   EXPECT_LE(yaw_err, 3 * kDeg);
   EXPECT_LE(tilt, 3 * kDeg);
 
-  ASSERT_TRUE(rig.run_until(Stage::done, 60.0)) << stage_name(rig.machine.stage()) << " "
-                                                << rig.machine.fault_reason();
+  ASSERT_TRUE(rig.run_until(Stage::done, 60.0)) << stage_name(rig.machine.stage()) << " " << rig.machine.fault_reason();
   // (The machine leaves `waiting` in its first step: the inputs are fresh from the start.)
-  const std::vector<Stage> expected{Stage::home,  Stage::wait_for_grasp, Stage::pregrasp,
-                                    Stage::descend, Stage::close, Stage::lift,           Stage::place,
-                                    Stage::open,    Stage::retreat, Stage::done};
+  const std::vector<Stage> expected{Stage::home, Stage::wait_for_grasp, Stage::pregrasp, Stage::descend, Stage::close,
+                                    Stage::lift, Stage::place,          Stage::open,     Stage::retreat, Stage::done};
   EXPECT_EQ(rig.stages, expected);
   EXPECT_EQ(rig.machine.stats().cycles_done, 1);
   std::printf("[ pick ] cycle %.2f s simulated (%.2f s in all), plan %.2f ms\n", rig.machine.stats().last_cycle_s,
@@ -157,8 +155,8 @@ TEST(PickPlace, RefusesUnreachableAndInvalidGraspsAndTriesTheNext) {
   Rig rig(config, config.home_rad);
   CameraGrasp no_depth = grasp_at(config, {0.6, 0.1, -0.15}, 0.0);
   no_depth.depth_valid = false;
-  const CameraGrasp off_table = grasp_at(config, {1.6, 0.1, -0.15}, 0.0);      // outside the workspace box
-  const CameraGrasp weak = grasp_at(config, {0.6, 0.1, -0.15}, 0.0, 0.05);     // below the quality threshold
+  const CameraGrasp off_table = grasp_at(config, {1.6, 0.1, -0.15}, 0.0);   // outside the workspace box
+  const CameraGrasp weak = grasp_at(config, {0.6, 0.1, -0.15}, 0.0, 0.05);  // below the quality threshold
   const CameraGrasp good = grasp_at(config, {0.62, 0.2, -0.17}, -0.7);
   rig.grasps = {no_depth, off_table, weak, good};
   ASSERT_TRUE(rig.run_until(Stage::pregrasp, 30.0)) << rig.machine.fault_reason();

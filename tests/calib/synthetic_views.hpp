@@ -30,7 +30,7 @@ inline cv::Matx33d camera_matrix(const CameraIntrinsics& k) { return {k.fx, 0, k
 
 // A board pose in front of the camera: 0.45–0.8 m away, tilted up to ±35°, all corners inside the image.
 inline bool random_board_view(const CameraIntrinsics& k, const Chessboard& board, std::mt19937_64& rng, cv::Vec3d& rvec,
-                       cv::Vec3d& tvec, std::vector<cv::Point2f>& pixels) {
+                              cv::Vec3d& tvec, std::vector<cv::Point2f>& pixels) {
   std::uniform_real_distribution<double> tilt(-35 * kDeg, 35 * kDeg), spin(-std::numbers::pi, std::numbers::pi),
       dist(0.45, 0.8), off(-0.12, 0.12);
   const Eigen::Matrix3d r = (Eigen::AngleAxisd(spin(rng), Eigen::Vector3d::UnitZ()) *
@@ -51,7 +51,8 @@ inline bool random_board_view(const CameraIntrinsics& k, const Chessboard& board
 
 // Renders a board view into an 8-bit image: a texture with one square of white margin, warped by the
 // board-plane homography, blurred and noisy. Squares' edges sit on texture pixel boundaries.
-inline cv::Mat render_board(const CameraIntrinsics& k, const Chessboard& board, const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
+inline cv::Mat render_board(const CameraIntrinsics& k, const Chessboard& board, const cv::Vec3d& rvec,
+                            const cv::Vec3d& tvec) {
   constexpr int kPxPerSquare = 40;
   const double ppm = kPxPerSquare / board.square;
   const int margin_px = 2 * kPxPerSquare;  // the first inner corner is 2 squares (1 margin + 1 square) in
@@ -71,8 +72,8 @@ inline cv::Mat render_board(const CameraIntrinsics& k, const Chessboard& board, 
   const cv::Matx33d rt(rot(0, 0), rot(0, 1), tvec[0], rot(1, 0), rot(1, 1), tvec[1], rot(2, 0), rot(2, 1), tvec[2]);
   const cv::Matx33d h = camera_matrix(k) * rt * board_from_tex;
   cv::Mat image;
-  cv::warpPerspective(texture, image, cv::Mat(h), cv::Size(k.width, k.height), cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT, cv::Scalar(120));
+  cv::warpPerspective(texture, image, cv::Mat(h), cv::Size(k.width, k.height), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                      cv::Scalar(120));
   cv::GaussianBlur(image, image, cv::Size(0, 0), 0.7);
   cv::Mat noise(image.size(), CV_16S);
   cv::randn(noise, 0, 2.0);
@@ -82,6 +83,5 @@ inline cv::Mat render_board(const CameraIntrinsics& k, const Chessboard& board, 
   out.convertTo(out, CV_8U);
   return out;
 }
-
 
 }  // namespace grconv::calib::synthetic

@@ -61,9 +61,9 @@ const std::string kNode = "{name: j, node_id: 1, encoder_counts_per_rev: 4096, m
 
 TEST(CanBusConfig, RejectsBadConfigurations) {
   expect_config_error("nodes: [" + kNode + ", " + kNode + "]", "duplicate node name");
-  expect_config_error(
-      "nodes: [" + kNode + ", {name: k, node_id: 1, encoder_counts_per_rev: 4096, min: -1, max: 1, max_velocity: 1}]",
-      "duplicate node_id");
+  expect_config_error("nodes: [" + kNode +
+                          ", {name: k, node_id: 1, encoder_counts_per_rev: 4096, min: -1, max: 1, max_velocity: 1}]",
+                      "duplicate node_id");
   expect_config_error("nodes: [{name: j, node_id: 0, encoder_counts_per_rev: 1, min: -1, max: 1, max_velocity: 1}]",
                       "node_id must be 1..127");
   expect_config_error("nodes: [{name: j, node_id: 1, min: -1, max: 1, max_velocity: 1}]", "encoder_counts_per_rev");

@@ -134,7 +134,8 @@ TEST_F(CanRobotOnSim, SilentDriveMakesReadReportTheFaultSoTheControllerStops) {
 // A simulator started on its own (`--listen @name`, as a demo would), found by `can:unix:@name`; SIGTERM ends it.
 TEST(CanRobotFactory, ConnectsToAListeningSimulator) {
   const std::string address = "@grconv-can-robot-test-" + std::to_string(::getpid());
-  std::vector<std::string> args{testing::drive_sim_program(), "--listen", address, "--config", testing::bundled_config()};
+  std::vector<std::string> args{testing::drive_sim_program(), "--listen", address, "--config",
+                                testing::bundled_config()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

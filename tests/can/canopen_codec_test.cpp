@@ -38,7 +38,8 @@ TEST(CanOpenCodec, RoundTripsEveryMessageType) {
   expect_round_trip(HeartbeatMessage{8, NmtState::operational});
   expect_round_trip(HeartbeatMessage{8, NmtState::boot_up});
   for (std::uint8_t size = 1; size <= 4; ++size)
-    expect_round_trip(SdoRequest{4, SdoKind::download, 0x6060, 0, static_cast<std::uint32_t>(0x08u & ((1ull << (8 * size)) - 1)), size});
+    expect_round_trip(SdoRequest{4, SdoKind::download, 0x6060, 0,
+                                 static_cast<std::uint32_t>(0x08u & ((1ull << (8 * size)) - 1)), size});
   expect_round_trip(SdoRequest{4, SdoKind::upload, 0x1000, 0, 0, 0});
   expect_round_trip(SdoResponse{4, SdoKind::download, 0x1017, 0, 0, 0});
   expect_round_trip(SdoResponse{4, SdoKind::upload, 0x1000, 0, 0x00020192, 4});
@@ -59,7 +60,8 @@ TEST(CanOpenCodec, WireLayoutMatchesCiA301) {
   // Expedited download: 0x2F one byte, 0x2B two, 0x23 four (ccs 1, expedited, size indicated).
   EXPECT_EQ(describe(encode(SdoRequest{2, SdoKind::download, 0x6060, 0, 8, 1})), "0x602 [8] 2F 60 60 00 08 00 00 00");
   EXPECT_EQ(describe(encode(SdoRequest{2, SdoKind::download, 0x1017, 0, 20, 2})), "0x602 [8] 2B 17 10 00 14 00 00 00");
-  EXPECT_EQ(describe(encode(SdoRequest{2, SdoKind::download, 0x6065, 0, 0x10000, 4})), "0x602 [8] 23 65 60 00 00 00 01 00");
+  EXPECT_EQ(describe(encode(SdoRequest{2, SdoKind::download, 0x6065, 0, 0x10000, 4})),
+            "0x602 [8] 23 65 60 00 00 00 01 00");
   EXPECT_EQ(describe(encode(SdoRequest{2, SdoKind::upload, 0x1000, 0, 0, 0})), "0x602 [8] 40 00 10 00 00 00 00 00");
   EXPECT_EQ(describe(encode(SdoResponse{2, SdoKind::download, 0x6060, 0, 0, 0})), "0x582 [8] 60 60 60 00 00 00 00 00");
   EXPECT_EQ(describe(encode(SdoAbort{2, true, 0x6060, 0, 0x06090030})), "0x582 [8] 80 60 60 00 30 00 09 06");
@@ -74,22 +76,14 @@ struct BadFrame {
 
 TEST(CanOpenCodec, RejectsMalformedFramesWithTypedErrors) {
   const BadFrame cases[] = {
-      {0x000, 1, CanErrorKind::malformed_frame, "NMT"},
-      {0x000, 3, CanErrorKind::malformed_frame, "NMT"},
-      {0x080, 2, CanErrorKind::malformed_frame, "SYNC"},
-      {0x083, 7, CanErrorKind::malformed_frame, "EMCY"},
-      {0x181, 5, CanErrorKind::malformed_frame, "TPDO1"},
-      {0x181, 8, CanErrorKind::malformed_frame, "TPDO1"},
-      {0x201, 4, CanErrorKind::malformed_frame, "RPDO1"},
-      {0x701, 0, CanErrorKind::malformed_frame, "heartbeat"},
-      {0x701, 2, CanErrorKind::malformed_frame, "heartbeat"},
-      {0x581, 7, CanErrorKind::malformed_frame, "SDO"},
-      {0x100, 6, CanErrorKind::unknown_cob_id, "TIME"},
-      {0x281, 6, CanErrorKind::unknown_cob_id, "PDO2"},
-      {0x501, 6, CanErrorKind::unknown_cob_id, "PDO2..PDO4"},
-      {0x700, 1, CanErrorKind::unknown_cob_id, "node id 0"},
-      {0x180, 6, CanErrorKind::unknown_cob_id, "node id 0"},
-      {0x7E5, 8, CanErrorKind::unknown_cob_id, "outside"},
+      {0x000, 1, CanErrorKind::malformed_frame, "NMT"},       {0x000, 3, CanErrorKind::malformed_frame, "NMT"},
+      {0x080, 2, CanErrorKind::malformed_frame, "SYNC"},      {0x083, 7, CanErrorKind::malformed_frame, "EMCY"},
+      {0x181, 5, CanErrorKind::malformed_frame, "TPDO1"},     {0x181, 8, CanErrorKind::malformed_frame, "TPDO1"},
+      {0x201, 4, CanErrorKind::malformed_frame, "RPDO1"},     {0x701, 0, CanErrorKind::malformed_frame, "heartbeat"},
+      {0x701, 2, CanErrorKind::malformed_frame, "heartbeat"}, {0x581, 7, CanErrorKind::malformed_frame, "SDO"},
+      {0x100, 6, CanErrorKind::unknown_cob_id, "TIME"},       {0x281, 6, CanErrorKind::unknown_cob_id, "PDO2"},
+      {0x501, 6, CanErrorKind::unknown_cob_id, "PDO2..PDO4"}, {0x700, 1, CanErrorKind::unknown_cob_id, "node id 0"},
+      {0x180, 6, CanErrorKind::unknown_cob_id, "node id 0"},  {0x7E5, 8, CanErrorKind::unknown_cob_id, "outside"},
       {0x042, 2, CanErrorKind::unknown_cob_id, "outside"},
   };
   for (const BadFrame& c : cases) {
@@ -164,7 +158,7 @@ TEST(CanOpenCodec, DescribesEmcy) {
   EXPECT_NE(s.find("node 3: 0x8611 following error"), std::string::npos) << s;
   EXPECT_NE(s.find("generic, device profile"), std::string::npos) << s;
   EXPECT_NE(s.find("DE AD 00 00 00"), std::string::npos) << s;
-  EXPECT_STREQ(emcy_code_text(0x3299), "voltage");   // unknown code: its class
+  EXPECT_STREQ(emcy_code_text(0x3299), "voltage");  // unknown code: its class
   EXPECT_STREQ(emcy_code_text(0x8199), "communication");
   EXPECT_STREQ(emcy_code_text(0xFF42), "device specific");
   EXPECT_STREQ(emcy_code_text(0x0000), "error reset or no error");
@@ -178,16 +172,15 @@ TEST(CanOpenCodec, FuzzDecodeIsTotalAndStable) {
   const unsigned seed = std::random_device{}();
   SCOPED_TRACE("fuzz seed " + std::to_string(seed));
   std::mt19937 rng(seed);
-  const std::array<Message, 9> valid{
-      Message{NmtMessage{NmtCommand::start, 3}},
-      Message{SyncMessage{7}},
-      Message{EmcyMessage{4, 0x2310, 0x03, {1, 2, 3, 4, 5}}},
-      Message{RpdoMessage{2, 0x000F, -123456}},
-      Message{TpdoMessage{8, 0x0637, 98765}},
-      Message{HeartbeatMessage{5, NmtState::operational}},
-      Message{SdoRequest{6, SdoKind::download, 0x1017, 0, 20, 2}},
-      Message{SdoResponse{6, SdoKind::upload, 0x6064, 0, 42, 4}},
-      Message{SdoAbort{1, true, 0x6060, 0, abort_code::value_range_exceeded}}};
+  const std::array<Message, 9> valid{Message{NmtMessage{NmtCommand::start, 3}},
+                                     Message{SyncMessage{7}},
+                                     Message{EmcyMessage{4, 0x2310, 0x03, {1, 2, 3, 4, 5}}},
+                                     Message{RpdoMessage{2, 0x000F, -123456}},
+                                     Message{TpdoMessage{8, 0x0637, 98765}},
+                                     Message{HeartbeatMessage{5, NmtState::operational}},
+                                     Message{SdoRequest{6, SdoKind::download, 0x1017, 0, 20, 2}},
+                                     Message{SdoResponse{6, SdoKind::upload, 0x6064, 0, 42, 4}},
+                                     Message{SdoAbort{1, true, 0x6060, 0, abort_code::value_range_exceeded}}};
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
   unsigned long n = 0, ok = 0, malformed = 0, unknown = 0;
   while (std::chrono::steady_clock::now() < deadline) {
@@ -207,7 +200,7 @@ TEST(CanOpenCodec, FuzzDecodeIsTotalAndStable) {
         if (flags == 13) f.can_id |= CAN_RTR_FLAG;
         if (flags == 14) f.can_id |= CAN_ERR_FLAG;
         if (rng() % 2) f.can_id = (f.can_id & ~0x780u) | (0x80u * (rng() % 16));  // bias to real function codes
-        f.len = static_cast<std::uint8_t>(rng() % 10);  // includes 9: invalid
+        f.len = static_cast<std::uint8_t>(rng() % 10);                            // includes 9: invalid
         for (auto& b : f.data) b = static_cast<std::uint8_t>(rng());
       }
       Message m;

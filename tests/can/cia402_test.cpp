@@ -5,8 +5,9 @@
 namespace grconv::can::cia402 {
 namespace {
 
-constexpr State kAll[] = {State::not_ready_to_switch_on, State::switch_on_disabled, State::ready_to_switch_on,
-                          State::switched_on,            State::operation_enabled,  State::quick_stop_active,
+constexpr State kAll[] = {State::not_ready_to_switch_on, State::switch_on_disabled,
+                          State::ready_to_switch_on,     State::switched_on,
+                          State::operation_enabled,      State::quick_stop_active,
                           State::fault_reaction_active,  State::fault};
 
 TEST(Cia402, StatuswordDecodesEveryState) {
@@ -34,18 +35,18 @@ TEST(Cia402, ControlwordCommands) {
 }
 
 TEST(Cia402, DeviceTransitionsFollowTheStandard) {
-  EXPECT_EQ(transition(State::switch_on_disabled, Command::shutdown), State::ready_to_switch_on);   // 2
-  EXPECT_EQ(transition(State::ready_to_switch_on, Command::switch_on), State::switched_on);         // 3
-  EXPECT_EQ(transition(State::switched_on, Command::enable_operation), State::operation_enabled);   // 4
-  EXPECT_EQ(transition(State::operation_enabled, Command::switch_on), State::switched_on);          // 5
-  EXPECT_EQ(transition(State::switched_on, Command::shutdown), State::ready_to_switch_on);          // 6
-  EXPECT_EQ(transition(State::ready_to_switch_on, Command::quick_stop), State::switch_on_disabled); // 7
-  EXPECT_EQ(transition(State::operation_enabled, Command::shutdown), State::ready_to_switch_on);    // 8
+  EXPECT_EQ(transition(State::switch_on_disabled, Command::shutdown), State::ready_to_switch_on);        // 2
+  EXPECT_EQ(transition(State::ready_to_switch_on, Command::switch_on), State::switched_on);              // 3
+  EXPECT_EQ(transition(State::switched_on, Command::enable_operation), State::operation_enabled);        // 4
+  EXPECT_EQ(transition(State::operation_enabled, Command::switch_on), State::switched_on);               // 5
+  EXPECT_EQ(transition(State::switched_on, Command::shutdown), State::ready_to_switch_on);               // 6
+  EXPECT_EQ(transition(State::ready_to_switch_on, Command::quick_stop), State::switch_on_disabled);      // 7
+  EXPECT_EQ(transition(State::operation_enabled, Command::shutdown), State::ready_to_switch_on);         // 8
   EXPECT_EQ(transition(State::operation_enabled, Command::disable_voltage), State::switch_on_disabled);  // 9
-  EXPECT_EQ(transition(State::switched_on, Command::disable_voltage), State::switch_on_disabled);   // 10
-  EXPECT_EQ(transition(State::operation_enabled, Command::quick_stop), State::quick_stop_active);   // 11
+  EXPECT_EQ(transition(State::switched_on, Command::disable_voltage), State::switch_on_disabled);        // 10
+  EXPECT_EQ(transition(State::operation_enabled, Command::quick_stop), State::quick_stop_active);        // 11
   EXPECT_EQ(transition(State::quick_stop_active, Command::disable_voltage), State::switch_on_disabled);  // 12
-  EXPECT_EQ(transition(State::fault, Command::fault_reset), State::switch_on_disabled);             // 15
+  EXPECT_EQ(transition(State::fault, Command::fault_reset), State::switch_on_disabled);                  // 15
   EXPECT_EQ(transition(State::quick_stop_active, Command::enable_operation), State::operation_enabled);  // 16
   // Commands that do not apply leave the state alone.
   EXPECT_EQ(transition(State::fault, Command::enable_operation), State::fault);

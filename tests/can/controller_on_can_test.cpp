@@ -46,8 +46,10 @@ class Child {
       posix_spawn_file_actions_adddup2(&fa, in[0], 0);
       posix_spawn_file_actions_adddup2(&fa, out[1], 1);
     }
-    if (!out_file.empty()) posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (!err_file.empty()) posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (!out_file.empty())
+      posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (!err_file.empty())
+      posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -161,7 +163,8 @@ TEST(ControllerOnCanSink, EnablesTheDrivesAndStopsAllJointsWhenADriveGoesSilent)
     enabled = stats["nodes"].size() == 8;
     for (const auto& n : stats["nodes"]) enabled = enabled && n["state"] == "operation enabled";
   }
-  ASSERT_TRUE(enabled) << "the controller never enabled the drives; controller log:\n" << read_all(dir / "controller.log");
+  ASSERT_TRUE(enabled) << "the controller never enabled the drives; controller log:\n"
+                       << read_all(dir / "controller.log");
   std::this_thread::sleep_for(200ms);  // a few control periods of set-points
   EXPECT_EQ(controller.wait(0ms), -1) << "the controller is running: " << read_all(dir / "controller.log");
 

@@ -101,7 +101,8 @@ TEST_F(MasterWithSimulatedDrives, BringsEightDrivesToOperationEnabledAndReachesC
       },
       3s);
   for (std::size_t i = 0; i < goal.size(); ++i)
-    EXPECT_NEAR(s.nodes[i].position, goal[i], 1.0 / std::abs(config_.nodes[i].counts_per_unit)) << config_.nodes[i].name;
+    EXPECT_NEAR(s.nodes[i].position, goal[i], 1.0 / std::abs(config_.nodes[i].counts_per_unit))
+        << config_.nodes[i].name;
   std::vector<double> read(8);
   EXPECT_TRUE(master_->read_positions(read));
   EXPECT_NEAR(read[6], 2.0, 1e-5);
@@ -216,12 +217,12 @@ struct TrajectoryRun {
   bool master_at_fault() const { return !ok() && machine_stall_us < kMachineStallLimitUs; }
   static constexpr long kMachineStallLimitUs = 8000;
   void print(const char* what) const {
-    std::printf("  %s: %lu SYNCs in %lu cycles (drives saw %lu), master lateness max %.0f us mean %.0f us, overruns "
-                "%lu; drives: max SYNC interval %.0f us, counter gaps %lu, missed TPDOs %lu; worst tracking %.4f rad; "
-                "machine stall %ld us%s%s\n",
-                what, syncs, cycles, sim_syncs, max_lateness_us, mean_lateness_us, overruns, max_interval_us,
-                counter_gaps, missed_tpdo, worst_tracking, machine_stall_us, stop_reason.empty() ? "" : "; stopped: ",
-                stop_reason.c_str());
+    std::printf(
+        "  %s: %lu SYNCs in %lu cycles (drives saw %lu), master lateness max %.0f us mean %.0f us, overruns "
+        "%lu; drives: max SYNC interval %.0f us, counter gaps %lu, missed TPDOs %lu; worst tracking %.4f rad; "
+        "machine stall %ld us%s%s\n",
+        what, syncs, cycles, sim_syncs, max_lateness_us, mean_lateness_us, overruns, max_interval_us, counter_gaps,
+        missed_tpdo, worst_tracking, machine_stall_us, stop_reason.empty() ? "" : "; stopped: ", stop_reason.c_str());
   }
 };
 
@@ -273,11 +274,13 @@ TrajectoryRun MasterWithSimulatedDrives::run_trajectory(int cycles) {
   // Move to where the trajectory starts, so tracking is measured on the motion rather than on the first ramp.
   trajectory(0.0);
   master_->set_targets(q);
-  wait_for([&](const MasterSnapshot& m) {
-    for (std::size_t i = 0; i < 8; ++i)
-      if (std::abs(m.nodes[i].position - q[i]) > 1e-4) return false;
-    return true;
-  }, 3s);
+  wait_for(
+      [&](const MasterSnapshot& m) {
+        for (std::size_t i = 0; i < 8; ++i)
+          if (std::abs(m.nodes[i].position - q[i]) > 1e-4) return false;
+        return true;
+      },
+      3s);
   EXPECT_EQ(testing::sim_query(*sim_, "reset-stats")["ok"], true);  // measure the trajectory only
   const nlohmann::json before = sim_stats();
   master_->reset_stats();
@@ -302,10 +305,12 @@ TrajectoryRun MasterWithSimulatedDrives::run_trajectory(int cycles) {
       }
       const auto due = t0 + std::chrono::milliseconds(10 * (k + 1));
       std::this_thread::sleep_until(due);
-      monitor.report(static_cast<long>(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - due).count()));
+      monitor.report(
+          static_cast<long>(std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - due).count()));
       master_->snapshot(s);
       // Peak joint speed is 0.4·2π·0.25 ≈ 0.63 rad/s: three cycles of lag are 19 mrad.
-      for (std::size_t i = 0; i < 7; ++i) r.worst_tracking = std::max(r.worst_tracking, std::abs(s.nodes[i].position - q[i]));
+      for (std::size_t i = 0; i < 7; ++i)
+        r.worst_tracking = std::max(r.worst_tracking, std::abs(s.nodes[i].position - q[i]));
     }
   }
   r.machine_stall_us = monitor.worst_us();
@@ -319,7 +324,8 @@ TrajectoryRun MasterWithSimulatedDrives::run_trajectory(int cycles) {
   r.max_interval_us = after["max_sync_interval_us"].get<double>();
   for (std::size_t i = 0; i < 8; ++i) {
     r.missed_tpdo += s.nodes[i].missed_tpdo - missed_before[i];
-    const auto rpdos = after["nodes"][i]["rpdos"].get<unsigned long>() - before["nodes"][i]["rpdos"].get<unsigned long>();
+    const auto rpdos = after["nodes"][i]["rpdos"].get<unsigned long>() -
+                       before["nodes"][i]["rpdos"].get<unsigned long>();
     if (rpdos + 3 < r.syncs) r.rpdo_shortfall += r.syncs - rpdos;  // a drive not sent its RPDO every cycle
   }
   return r;
@@ -330,7 +336,8 @@ std::string MasterWithSimulatedDrives::timing_not_measurable() {
   if (!master_->snapshot().realtime)
     return "the master's cycle thread got no real-time priority (needs CAP_SYS_NICE or an rtprio limit): SYNC "
            "timing is best effort and not measurable";
-  if (!StallMonitor().able()) return "the stall monitor got no real-time priority or CPU pinning: it cannot judge the machine";
+  if (!StallMonitor().able())
+    return "the stall monitor got no real-time priority or CPU pinning: it cannot judge the machine";
   return {};
 }
 
@@ -462,14 +469,14 @@ TEST_F(MasterWithSimulatedDrives, StuckMotorFaultsOnFollowingErrorAndRecovers) {
 
 TEST_F(MasterWithSimulatedDrives, MalformedFramesAreCountedAndIgnored) {
   bring_up();
-  ASSERT_EQ(testing::sim_query(*sim_, "raw 181 3 01 02 03")["ok"], true);  // TPDO1 with DLC 3
-  ASSERT_EQ(testing::sim_query(*sim_, "raw 701 2 05 05")["ok"], true);     // heartbeat with DLC 2
-  ASSERT_EQ(testing::sim_query(*sim_, "raw 700 1 05")["ok"], true);       // heartbeat of node 0: no such node
-  ASSERT_EQ(testing::sim_query(*sim_, "raw 281 6 0 0 0 0 0 0")["ok"], true);  // TPDO2: dropped by the filters
-  ASSERT_EQ(testing::sim_query(*sim_, "rawsize 10")["ok"], true);           // not a can_frame at all
+  ASSERT_EQ(testing::sim_query(*sim_, "raw 181 3 01 02 03")["ok"], true);         // TPDO1 with DLC 3
+  ASSERT_EQ(testing::sim_query(*sim_, "raw 701 2 05 05")["ok"], true);            // heartbeat with DLC 2
+  ASSERT_EQ(testing::sim_query(*sim_, "raw 700 1 05")["ok"], true);               // heartbeat of node 0: no such node
+  ASSERT_EQ(testing::sim_query(*sim_, "raw 281 6 0 0 0 0 0 0")["ok"], true);      // TPDO2: dropped by the filters
+  ASSERT_EQ(testing::sim_query(*sim_, "rawsize 10")["ok"], true);                 // not a can_frame at all
   ASSERT_EQ(testing::sim_query(*sim_, "raw 185 c 0 0 0 0 0 0 0 0")["ok"], true);  // DLC 12
-  const MasterSnapshot s = wait_for([](const MasterSnapshot& m) {
-    return m.stats.malformed_frames >= 4 && m.stats.unknown_frames >= 1; }, 1s);
+  const MasterSnapshot s = wait_for(
+      [](const MasterSnapshot& m) { return m.stats.malformed_frames >= 4 && m.stats.unknown_frames >= 1; }, 1s);
   EXPECT_EQ(s.stats.malformed_frames, 4u);
   EXPECT_EQ(s.stats.unknown_frames, 1u);
   EXPECT_EQ(s.mode, MasterMode::running) << "bad frames do not move or stop the arm: " << s.stop_reason;

@@ -31,8 +31,12 @@ inline void* allocate_or_throw(std::size_t n, std::size_t align) {
 namespace grconv_counting_new = grconv::testing::counting_new_detail;
 void* operator new(std::size_t n) { return grconv_counting_new::allocate_or_throw(n, 0); }
 void* operator new[](std::size_t n) { return grconv_counting_new::allocate_or_throw(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a) { return grconv_counting_new::allocate_or_throw(n, std::size_t(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return grconv_counting_new::allocate_or_throw(n, std::size_t(a)); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  return grconv_counting_new::allocate_or_throw(n, std::size_t(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return grconv_counting_new::allocate_or_throw(n, std::size_t(a));
+}
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return grconv_counting_new::allocate(n, 0); }
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return grconv_counting_new::allocate(n, 0); }
 void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {

@@ -18,9 +18,9 @@ inline std::string shared_dir() {
 inline std::string shared_path(const std::string& rel) { return shared_dir() + "/" + rel; }
 inline std::string reference_model_dir() { return shared_path("models/grconvnet3_cornell_rgbd_ch16"); }
 
-#define GRCONV_REQUIRE_SHARED(rel)                                                          \
-  do {                                                                                      \
-    if (!std::filesystem::exists(::grconv::testing::shared_path(rel)))                      \
+#define GRCONV_REQUIRE_SHARED(rel)                                                         \
+  do {                                                                                     \
+    if (!std::filesystem::exists(::grconv::testing::shared_path(rel)))                     \
       GTEST_SKIP() << "../shared/" << (rel) << " is absent: skipping reference-data test"; \
   } while (0)
 

@@ -68,8 +68,8 @@ FrameGrasp grasps_from_frame(uint64_t seed, int index) {
   k.cx = cam.cx;
   k.cy = cam.cy;
   FrameGrasp out;
-  out.message = {{"rate_hz", 30.0}, {"image_width", cam.width}, {"image_height", cam.height},
-                 {"grasps", json::array()}};
+  out.message = {
+      {"rate_hz", 30.0}, {"image_width", cam.width}, {"image_height", cam.height}, {"grasps", json::array()}};
   for (const synth::SceneGrasp& g : scene.grasps) {
     const int u = static_cast<int>(std::lround(g.u)), v = static_cast<int>(std::lround(g.v));
     if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
@@ -78,9 +78,14 @@ FrameGrasp grasps_from_frame(uint64_t seed, int index) {
     const Eigen::Vector3d p = calib::deproject(k, g.u, g.v, z);
     out.camera_points.push_back(p);
     out.angles.push_back(g.angle);
-    out.message["grasps"].push_back({{"u", g.u}, {"v", g.v}, {"angle", g.angle}, {"width_px", g.length},
+    out.message["grasps"].push_back({{"u", g.u},
+                                     {"v", g.v},
+                                     {"angle", g.angle},
+                                     {"width_px", g.length},
                                      {"quality", 0.9 - 0.1 * static_cast<double>(out.angles.size())},
-                                     {"x", p.x()}, {"y", p.y()}, {"z", p.z()},
+                                     {"x", p.x()},
+                                     {"y", p.y()},
+                                     {"z", p.z()},
                                      {"width_m", g.length * z / cam.fx}});
     if (out.angles.size() == 3) break;
   }
@@ -220,8 +225,8 @@ TEST_F(ControllerEndToEnd, ReachesTheGraspFromTheFrameAndCompletesPickAndPlace) 
   EXPECT_EQ(plot.rows, 60 + 7 * 150 + 40);
   // The controller logged each stage.
   const std::string log = controller->err();
-  for (const char* s : {"grasp " , "IK solved", "latency:", "pregrasp:", "descend:", "close gripper", "lift:", "place:",
-                        "open gripper", "retreat:", "pick-and-place 1 done"})
+  for (const char* s : {"grasp ", "IK solved", "latency:", "pregrasp:", "descend:", "close gripper",
+                        "lift:", "place:", "open gripper", "retreat:", "pick-and-place 1 done"})
     EXPECT_NE(log.find(s), std::string::npos) << s << "\n" << log;
 }
 
@@ -257,7 +262,8 @@ TEST_F(ControllerEndToEnd, HoldsPositionWhenTheGraspPublisherDies) {
     msg::JointCommand c;
     while (commands.try_take(c)) cmd_log.push_back({now_s(), c.command});
     msg::JointState s;
-    while (states.try_take(s)) vel_log.push_back({now_s(), std::vector<double>(s.velocity.begin(), s.velocity.begin() + 7)});
+    while (states.try_take(s))
+      vel_log.push_back({now_s(), std::vector<double>(s.velocity.begin(), s.velocity.begin() + 7)});
   };
   while (now_s() < 0.4 * duration) {  // mid-motion
     drain();
@@ -322,8 +328,8 @@ TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
   ASSERT_TRUE(std::filesystem::exists(program("grconv-edge"))) << "grconv-edge is not built";
   ASSERT_TRUE(std::filesystem::exists(program("grconv"))) << "grconv is not built";
   const std::string model = dir / "reference.grcv", scene = dir / "scene";
-  auto import = start("grconv", {"import", "--from", shared_path("models/grconvnet3_cornell_rgbd_ch16/epoch_30_iou_0.97"),
-                                 "--out", model});
+  auto import = start("grconv", {"import", "--from",
+                                 shared_path("models/grconvnet3_cornell_rgbd_ch16/epoch_30_iou_0.97"), "--out", model});
   ASSERT_EQ(import->wait(120s), 0) << import->err();
   auto synth = start("grconv", {"synth", "--seed", "7", "--count", "1", "--out", scene});
   ASSERT_EQ(synth->wait(120s), 0) << synth->err();
@@ -333,9 +339,10 @@ TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
   const dds::Participant participant;
   dds::Reader<msg::GraspArray> grasps(participant, topics::kGrasps, topics::kGraspsQos);
   auto sim = start("grconv-sim-baxter", {"--record", dir / "sim.jsonl"});
-  auto edge = start("grconv-edge", {"--source", "replay:" + scene, "--model", model, "--rate", "2", "--loop",
-                                    "--threads", "2"});
-  auto controller = start("grconv-controller", {"--config", dir / "controller.json", "--cycles", "1", "--timeout", "150"});
+  auto edge = start("grconv-edge",
+                    {"--source", "replay:" + scene, "--model", model, "--rate", "2", "--loop", "--threads", "2"});
+  auto controller = start("grconv-controller",
+                          {"--config", dir / "controller.json", "--cycles", "1", "--timeout", "150"});
   msg::GraspArray array;
   bool have_array = false;
   for (int k = 0; k < 1500 && controller->running(); ++k) have_array = grasps.take(array, 100ms) || have_array;
@@ -366,9 +373,10 @@ TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
   const double mm = (tcp.translation() - want).norm() * 1e3;
   double deg = 180;
   for (double y : {yaw, yaw + std::numbers::pi})
-    deg = std::min(deg, Eigen::AngleAxisd(tcp.linear().transpose() * calib::top_down_pose(want, y).linear()).angle() / kDeg);
-  std::printf("[ e2e edge ] grasp %d at pixel (%.1f, %.1f), q %.3f: gripper %.2f mm and %.3f deg from its pose\n", index,
-              g.u, g.v, g.quality, mm, deg);
+    deg = std::min(deg,
+                   Eigen::AngleAxisd(tcp.linear().transpose() * calib::top_down_pose(want, y).linear()).angle() / kDeg);
+  std::printf("[ e2e edge ] grasp %d at pixel (%.1f, %.1f), q %.3f: gripper %.2f mm and %.3f deg from its pose\n",
+              index, g.u, g.v, g.quality, mm, deg);
   EXPECT_LE(mm, 5.0);
   EXPECT_LE(deg, 3.0);
 }

@@ -54,7 +54,8 @@ int publish_grasps(const char* path) {
       m.header.stamp = grconv::msg::Time::from_ns(now);
       writer.write(m, now);
       ++m.frame_number;
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(1.0 / rate));
       std::this_thread::sleep_until(next);
     }
     return 0;

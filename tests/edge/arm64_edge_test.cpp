@@ -50,7 +50,8 @@ class Arm64Edge : public ::testing::Test {
 TEST_F(Arm64Edge, QemuNodePublishesToAnX86SubscriberTheGraspsTheX86NodeComputes) {
   const char* arm64_edge = env_or_null("GRCONV_ARM64_EDGE");
   const char* qemu = env_or_null("GRCONV_ARM64_QEMU");
-  if (!arm64_edge || !qemu) GTEST_SKIP() << "GRCONV_ARM64_EDGE / GRCONV_ARM64_QEMU not set (scripts/cross_edge_test.sh)";
+  if (!arm64_edge || !qemu)
+    GTEST_SKIP() << "GRCONV_ARM64_EDGE / GRCONV_ARM64_QEMU not set (scripts/cross_edge_test.sh)";
   ASSERT_TRUE(std::filesystem::exists(arm64_edge)) << arm64_edge;
   ASSERT_TRUE(std::filesystem::exists(model)) << model;
   dds_env();

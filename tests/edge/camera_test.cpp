@@ -291,7 +291,9 @@ TEST(CornellReplay, SharedSamplesWithGroundTruthCrop) {
 
 TEST(JacquardReplay, SharedSamplesUseTheFullFrame) {
   GRCONV_REQUIRE_SHARED("data/jacquard/SteveHao74_ggcnn_shahao/Jacquard_Samples/Samples");
-  camera::FileReplaySource source(camera::ReplayKind::jacquard, shared_path("data/jacquard/SteveHao74_ggcnn_shahao/Jacquard_Samples/Samples"), quiet());
+  camera::FileReplaySource source(camera::ReplayKind::jacquard,
+                                  shared_path("data/jacquard/SteveHao74_ggcnn_shahao/Jacquard_Samples/Samples"),
+                                  quiet());
   camera::Frame f;
   ASSERT_TRUE(source.next(f));
   EXPECT_EQ(f.image.rgb.size(), cv::Size(1024, 1024));

@@ -209,10 +209,10 @@ TEST(DdsBounds, OverlongSamplesFromAPeerAreDroppedAndNaNSamplesRefused) {
   const dds::QosSpec qos{dds::Reliability::reliable, dds::Durability::volatile_, 16};
   dds::Reader<msg::GraspArray> grasps(ours, "rt/test/peer_grasps", qos);
   dds::Reader<msg::JointState> joints(ours, "rt/test/peer_joints", qos);
-  const dds_topic_descriptor_t grasp_type =
-      as_ours(grconv_peer_msg_dds__GraspArray__desc, msg::Traits<msg::GraspArray>::descriptor()->m_typename);
-  const dds_topic_descriptor_t joint_type =
-      as_ours(grconv_peer_msg_dds__JointState__desc, msg::Traits<msg::JointState>::descriptor()->m_typename);
+  const dds_topic_descriptor_t grasp_type = as_ours(grconv_peer_msg_dds__GraspArray__desc,
+                                                    msg::Traits<msg::GraspArray>::descriptor()->m_typename);
+  const dds_topic_descriptor_t joint_type = as_ours(grconv_peer_msg_dds__JointState__desc,
+                                                    msg::Traits<msg::JointState>::descriptor()->m_typename);
   PeerWriter grasp_peer(theirs, &grasp_type, "rt/test/peer_grasps");
   PeerWriter joint_peer(theirs, &joint_type, "rt/test/peer_joints");
   ASSERT_TRUE(grasp_peer.matched(5000ms)) << "the peer's type did not match ours by name";
@@ -270,7 +270,8 @@ TEST(DdsBounds, OverlongSamplesFromAPeerAreDroppedAndNaNSamplesRefused) {
   EXPECT_EQ(state.header.stamp.sec, 7);
   EXPECT_FALSE(msg::valid(state, &why));
   EXPECT_EQ(why, "position has a non-finite value (nan)");
-  EXPECT_FALSE(joints.take(state, 300ms)) << "the 65-name state must never arrive (stamp " << state.header.stamp.sec << ")";
+  EXPECT_FALSE(joints.take(state, 300ms))
+      << "the 65-name state must never arrive (stamp " << state.header.stamp.sec << ")";
 }
 
 }  // namespace

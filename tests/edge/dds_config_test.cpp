@@ -47,7 +47,8 @@ TEST(DdsConfig, LoopbackXmlIsLoopbackOnly) {
   const auto interfaces = attribute_values(xml, "NetworkInterface", "name");
   ASSERT_FALSE(interfaces.empty()) << "an explicit interface is required";
   for (const auto& name : interfaces) EXPECT_EQ(name, "lo");
-  EXPECT_EQ(xml.find("<NetworkInterfaceAddress>"), std::string::npos) << "use <Interfaces><NetworkInterface name=\"lo\"/>";
+  EXPECT_EQ(xml.find("<NetworkInterfaceAddress>"), std::string::npos)
+      << "use <Interfaces><NetworkInterface name=\"lo\"/>";
 
   const auto peers = attribute_values(xml, "Peer", "address");
   ASSERT_FALSE(peers.empty()) << "with multicast off, discovery needs explicit peers";

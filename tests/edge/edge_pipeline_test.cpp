@@ -267,7 +267,7 @@ TEST_F(EdgeNodeFixture, PublishesEveryFrameAndAFinalStatus) {
 
 TEST_F(EdgeNodeFixture, CameraFasterThanInferenceDropsStaleFrames) {
   dds::Participant p;
-  auto o = options(500);  // far faster than the network
+  auto o = options(500);                                            // far faster than the network
   o.model_path = write_random_model(dir / "random_c8.grcv", 8, 6);  // slower than decoding a frame file
   o.source_options.max_frames = 30;
   edge::EdgeNode node(o, p);

@@ -65,7 +65,8 @@ class EdgeProcess : public ::testing::Test {
     const auto line_start = err.rfind('\n', at);
     unsigned long long cap = 0, pub = 0, drop = 0, bad = 0;
     std::sscanf(err.c_str() + (line_start == std::string::npos ? 0 : line_start + 1),
-                "grconv-edge: %llu frames captured, %llu published, %llu dropped, %llu corrupt", &cap, &pub, &drop, &bad);
+                "grconv-edge: %llu frames captured, %llu published, %llu dropped, %llu corrupt", &cap, &pub, &drop,
+                &bad);
     return {cap, pub, drop, bad};
   }
 
@@ -89,7 +90,8 @@ class EdgeProcess : public ::testing::Test {
 
   // The arrays a subscriber received equal `grconv infer` on the frames they name.
   void expect_matches_infer(const std::vector<json>& arrays, const std::string& model_path, int grasps,
-                            const std::string& rgb_dir, const std::string& rgb_suffix, const std::string& depth_suffix) {
+                            const std::string& rgb_dir, const std::string& rgb_suffix,
+                            const std::string& depth_suffix) {
     for (const json& a : arrays) {
       const std::string stem = a["source_frame"];
       const std::string rgb = rgb_dir + "/" + stem + rgb_suffix, depth = rgb_dir + "/" + stem + depth_suffix;
@@ -127,8 +129,8 @@ TEST_P(EdgeProcessOnModel, GraspsMatchGrconvInferAndAnEarlySubscriberMissesNothi
   add_frames(4);
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
   std::this_thread::sleep_for(1s);  // the subscriber is up before the publisher
-  auto edge = start("grconv-edge", {"--source", "replay:" + frames, "--model", model, "--rate", "2", "--once",
-                                    "--grasps", "3"});
+  auto edge = start("grconv-edge",
+                    {"--source", "replay:" + frames, "--model", model, "--rate", "2", "--once", "--grasps", "3"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err();
   const Counts c = final_counts(*edge);
   ASSERT_EQ(c.captured, 4u) << edge->err();
@@ -156,7 +158,8 @@ TEST_F(EdgeProcess, ReferenceCheckpointOnCornellSamplesMatchesGrconvInfer) {
   GRCONV_REQUIRE_SHARED("models/grconvnet3_cornell_rgbd_ch16/weights.npz");
   GRCONV_REQUIRE_SHARED("data/cornell/yoon-dongmin_Cornell-Dataset");
   const std::string ch16 = dir / "reference_ch16.grcv";
-  write_model_file(ch16, make_float_model_file(read_weights_npz(shared_path("models/grconvnet3_cornell_rgbd_ch16/weights.npz"))));
+  write_model_file(ch16, make_float_model_file(
+                             read_weights_npz(shared_path("models/grconvnet3_cornell_rgbd_ch16/weights.npz"))));
   const std::string cornell = shared_path("data/cornell/yoon-dongmin_Cornell-Dataset");
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
   std::this_thread::sleep_for(1s);
@@ -204,7 +207,8 @@ TEST_F(EdgeProcess, RestartedSubscriberLosesOnlyTheFramesInBetween) {
   auto reference = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
   auto first = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
   std::this_thread::sleep_for(1s);
-  auto edge = start("grconv-edge", {"--source", "replay:" + frames, "--model", model, "--rate", "10", "--frames", "80"});
+  auto edge = start("grconv-edge",
+                    {"--source", "replay:" + frames, "--model", model, "--rate", "10", "--frames", "80"});
   ASSERT_TRUE(eventually([&] { return line_count(*first) >= 4; }, 120s)) << edge->err();
   first->signal(SIGKILL);
   first->wait(5s);
@@ -268,7 +272,8 @@ TEST_P(EdgeProcessOnModel, CorruptFramesAreSkippedAndCountedInStatus) {
   auto edge = start("grconv-edge", {"--source", "replay:" + frames, "--model", model, "--rate", "5", "--once",
                                     "--status-period", "0.25"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err();
-  ASSERT_TRUE(eventually([&] { return status->out().find("\"finished\"") != std::string::npos; }, 10s)) << status->out();
+  ASSERT_TRUE(eventually([&] { return status->out().find("\"finished\"") != std::string::npos; }, 10s))
+      << status->out();
   grasps->signal(SIGTERM);
   status->signal(SIGTERM);
   grasps->wait(10s);
@@ -348,12 +353,15 @@ TEST_F(EdgeProcess, ErrorsAreOneLineAndNonZero) {
                         dir.str(), &out),
             1);
   EXPECT_NE(out.find("grconv-edge: error: replay folder"), std::string::npos) << out;
-  EXPECT_EQ(run_program({program("grconv-edge"), "--source", "replay:" + frames, "--model", dir / "no.grcv"}, dir.str(), &out), 1);
+  EXPECT_EQ(run_program({program("grconv-edge"), "--source", "replay:" + frames, "--model", dir / "no.grcv"}, dir.str(),
+                        &out),
+            1);
   EXPECT_EQ(run_program({program("grconv-edge"), "--help"}, dir.str(), &out), 0);
   EXPECT_NE(out.find("--source"), std::string::npos);
   EXPECT_EQ(run_program({program("grconv-echo"), "rt/grconv/nope"}, dir.str(), &out), 1);
   EXPECT_NE(out.find("unknown topic"), std::string::npos) << out;
-  EXPECT_EQ(run_program({program("grconv-echo"), "/grconv/status", "--count", "1", "--timeout", "0.3"}, dir.str(), &out), 2);
+  EXPECT_EQ(
+      run_program({program("grconv-echo"), "/grconv/status", "--count", "1", "--timeout", "0.3"}, dir.str(), &out), 2);
   EXPECT_NE(out.find("timed out"), std::string::npos) << out;
 }
 

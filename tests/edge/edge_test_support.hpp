@@ -61,8 +61,8 @@ inline std::string program(const std::string& name) { return std::string(GRCONV_
 using Process = ChildProcess;
 
 // Runs a program to completion; returns its exit status and fills `output` with stdout + stderr.
-inline int run_program(const std::vector<std::string>& args, const std::string& scratch_dir, std::string* output = nullptr,
-                       std::chrono::seconds timeout = std::chrono::seconds(120)) {
+inline int run_program(const std::vector<std::string>& args, const std::string& scratch_dir,
+                       std::string* output = nullptr, std::chrono::seconds timeout = std::chrono::seconds(120)) {
   static int counter = 0;
   const std::string base = scratch_dir + "/run" + std::to_string(counter++);
   Process p(args, base + ".out", base + ".err");
@@ -206,10 +206,11 @@ inline std::string write_test_model(const std::string& dir, ModelKind kind, uint
   if (kind == ModelKind::float32) return float_path;
   const std::string calib = dir + "/calib", int8_path = dir + "/random_c2_int8.grcv";
   std::filesystem::create_directories(calib);
-  for (uint32_t i = 0; i < 3; ++i) write_npy_f32(calib + "/x" + std::to_string(i) + ".npy", scene_network_input(900 + i), 4, 224, 224);
+  for (uint32_t i = 0; i < 3; ++i)
+    write_npy_f32(calib + "/x" + std::to_string(i) + ".npy", scene_network_input(900 + i), 4, 224, 224);
   std::string log;
-  const int code = run_program({program("grconv"), "quantize", "--model", float_path, "--calib", calib, "--out", int8_path},
-                               dir, &log);
+  const int code = run_program(
+      {program("grconv"), "quantize", "--model", float_path, "--calib", calib, "--out", int8_path}, dir, &log);
   EXPECT_EQ(code, 0) << "grconv quantize: " << log;
   return int8_path;
 }

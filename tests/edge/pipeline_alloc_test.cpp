@@ -33,7 +33,8 @@ class FixedMapsNetwork final : public Network {
       if (t->shape != shape_) *t = Tensor(shape_);
     for (int r = 0; r < 224; ++r)
       for (int c = 0; c < 224; ++c) {
-        const float d1 = float((r - 60) * (r - 60) + (c - 70) * (c - 70)), d2 = float((r - 150) * (r - 150) + (c - 160) * (c - 160));
+        const float d1 = float((r - 60) * (r - 60) + (c - 70) * (c - 70)),
+                    d2 = float((r - 150) * (r - 150) + (c - 160) * (c - 160));
         out.pos.data[size_t(r * 224 + c)] = 0.9f * std::exp(-d1 / 200.f) + 0.7f * std::exp(-d2 / 200.f);
         out.cos.data[size_t(r * 224 + c)] = 0.5f;
         out.sin.data[size_t(r * 224 + c)] = 0.5f;

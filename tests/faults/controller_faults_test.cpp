@@ -125,7 +125,8 @@ TEST_F(ControllerFaults, JointStatesStopMidMotionCommandsFreezeAndResumeFromTheM
       if (max_abs_diff(all[k].q, all[k - 1].q) > 1e-9) t = all[k].t;
     return t;
   }();
-  std::printf("[ faults ] joint states stopped: commands frozen %.3f s later (watchdog 0.2 s)\n", t_last_change - t_stop);
+  std::printf("[ faults ] joint states stopped: commands frozen %.3f s later (watchdog 0.2 s)\n",
+              t_last_change - t_stop);
   EXPECT_LE(t_last_change - t_stop, 0.2 + 0.15);
 
   // … then resumes from the measured joints (the arm did not move while frozen) and finishes.

@@ -39,7 +39,8 @@ TEST(EdgeRestart, ControllerHoldsWhileTheEdgeNodeIsDeadAndResumesWhenItIsBack) {
     const std::string base = dir / (name + std::to_string(n++));
     return std::make_unique<Process>(args, base + ".out", base + ".err");
   };
-  const std::vector<std::string> edge_args = {"--source", "replay:" + frames, "--loop", "--model", model, "--rate", "10"};
+  const std::vector<std::string> edge_args = {"--source", "replay:" + frames, "--loop", "--model",
+                                              model,      "--rate",           "10"};
   auto sim = start("grconv-sim-baxter", {});
   auto controller = start("grconv-controller", {"--config", config, "--cycles", "1", "--timeout", "60"});
   auto edge = start("grconv-edge", edge_args);
@@ -68,9 +69,11 @@ TEST(EdgeRestart, ControllerHoldsWhileTheEdgeNodeIsDeadAndResumesWhenItIsBack) {
 
   // Back: the restarted node's arrays are fresh input; the controller resumes and gets home.
   auto restarted = start("grconv-edge", edge_args);
-  ASSERT_TRUE(eventually([&] { return log_has(*controller, "inputs fresh again; resuming home", log_at_restart); }, 30s))
+  ASSERT_TRUE(
+      eventually([&] { return log_has(*controller, "inputs fresh again; resuming home", log_at_restart); }, 30s))
       << controller->err() << restarted->err();
-  ASSERT_TRUE(eventually([&] { return log_has(*controller, "at home: waiting for a grasp"); }, 30s)) << controller->err();
+  ASSERT_TRUE(eventually([&] { return log_has(*controller, "at home: waiting for a grasp"); }, 30s))
+      << controller->err();
   controller->signal(SIGTERM);
   ASSERT_EQ(controller->wait(10s), 0) << controller->err();
   const auto after = bus.commands_between(t_restart, bus.now());

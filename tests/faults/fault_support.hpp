@@ -180,7 +180,9 @@ inline std::string far_home_config(double speed_scale = 0.15) {
 }
 
 // Largest per-joint difference.
-inline double max_abs_diff(const kin::JointVector& a, const kin::JointVector& b) { return (a - b).cwiseAbs().maxCoeff(); }
+inline double max_abs_diff(const kin::JointVector& a, const kin::JointVector& b) {
+  return (a - b).cwiseAbs().maxCoeff();
+}
 
 // The duration in the controller's "<stage>: N waypoints, D s" log line, once it appears (0 on timeout).
 inline double wait_for_motion(const Process& p, const std::string& stage, std::chrono::milliseconds timeout,

@@ -15,8 +15,8 @@
 namespace grconv {
 namespace {
 
-using testing::TempDir;
 using ::testing::HasSubstr;
+using testing::TempDir;
 
 // Header field offsets, as docs/model-format.md documents them.
 constexpr size_t kVersionAt = 8, kHeaderSizeAt = 12, kKindAt = 16, kChannelsAt = 20, kInputsAt = 24, kHeadsAt = 28,
@@ -48,7 +48,9 @@ T peek(const std::vector<uint8_t>& bytes, size_t at) {
   std::memcpy(&v, bytes.data() + at, sizeof v);
   return v;
 }
-void fix_crc(std::vector<uint8_t>& bytes) { patch<uint32_t>(bytes, bytes.size() - 4, crc32(bytes.data(), bytes.size() - 4)); }
+void fix_crc(std::vector<uint8_t>& bytes) {
+  patch<uint32_t>(bytes, bytes.size() - 4, crc32(bytes.data(), bytes.size() - 4));
+}
 
 std::string parse_error(const std::vector<uint8_t>& bytes) {
   try {
@@ -144,8 +146,9 @@ TEST(ModelFile, Int8ContainerRoundTrip) {
 
 TEST(ModelFile, TruncatedFilesNameTheProblem) {
   const auto bytes = float_file({1, 1, 4});
-  EXPECT_THAT(parse_error({bytes.begin(), bytes.end() - 1}), HasSubstr("truncated (" + std::to_string(bytes.size() - 1) +
-                                                                       " of " + std::to_string(bytes.size()) + " bytes)"));
+  EXPECT_THAT(parse_error({bytes.begin(), bytes.end() - 1}),
+              HasSubstr("truncated (" + std::to_string(bytes.size() - 1) + " of " + std::to_string(bytes.size()) +
+                        " bytes)"));
   EXPECT_THAT(parse_error({bytes.begin(), bytes.begin() + 30}), HasSubstr("truncated while reading"));
   EXPECT_THAT(parse_error({bytes.begin(), bytes.begin() + 4}), HasSubstr("bad magic"));
   for (size_t n = 0; n < bytes.size(); ++n)

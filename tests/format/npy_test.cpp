@@ -16,8 +16,8 @@
 namespace grconv {
 namespace {
 
-using testing::TempDir;
 using ::testing::HasSubstr;
+using testing::TempDir;
 
 // An .npy byte image exactly as numpy.save writes it (v1.0, header padded to 64 with spaces and '\n').
 std::vector<uint8_t> numpy_file(const std::string& dict, const std::vector<uint8_t>& data, int major = 1) {
@@ -63,19 +63,18 @@ TEST(Npy, ReadsWhatNumpyWrites) {
   EXPECT_EQ(a.shape, (Shape{2, 3}));
   EXPECT_EQ(a.to_float().data, (std::vector<float>{1, 2, 3, 4, 5, 6}));
   // numpy >= 2 omits the space after commas in some versions; v2.0 headers have a 4-byte length.
-  const auto b = parse_npy(numpy_file("{'descr':'<f4','fortran_order':False,'shape':(2,)}", raw<float>({7, 8}), 2), "b");
+  const auto b = parse_npy(numpy_file("{'descr':'<f4','fortran_order':False,'shape':(2,)}", raw<float>({7, 8}), 2),
+                           "b");
   EXPECT_EQ(b.shape, (Shape{2}));
 }
 
 TEST(Npy, ZeroAndOneDimensionalShapes) {
-  const auto scalar = parse_npy(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (), }",
-                                           raw<float>({42.5f})),
-                                "s.npy");
+  const auto scalar =
+      parse_npy(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (), }", raw<float>({42.5f})), "s.npy");
   EXPECT_TRUE(scalar.shape.empty());
   EXPECT_EQ(scalar.to_float().data, std::vector<float>{42.5f});
-  const auto vec = parse_npy(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }",
-                                        raw<float>({1, 2, 3})),
-                             "v.npy");
+  const auto vec = parse_npy(
+      numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }", raw<float>({1, 2, 3})), "v.npy");
   EXPECT_EQ(vec.shape, Shape{3});
   const auto empty = parse_npy(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (0, 4), }", {}), "e");
   EXPECT_EQ(empty.shape, (Shape{0, 4}));
@@ -103,21 +102,26 @@ TEST(Npy, EverySupportedDtypeConverts) {
     std::vector<float> want;
   };
   const Case cases[] = {
-      {"<f8", raw<double>({-0.5, 2.25}), {-0.5f, 2.25f}}, {"|u1", raw<uint8_t>({0, 255}), {0, 255}},
-      {"|i1", raw<int8_t>({-128, 7}), {-128, 7}},          {"<i4", raw<int32_t>({-70000, 3}), {-70000, 3}},
-      {"<i8", raw<int64_t>({-9, 1 << 20}), {-9, 1 << 20}}, {"<u2", raw<uint16_t>({65535, 1}), {65535, 1}},
-      {"|b1", raw<uint8_t>({1, 0}), {1, 0}},               {"<u1", raw<uint8_t>({3, 4}), {3, 4}},
+      {"<f8", raw<double>({-0.5, 2.25}), {-0.5f, 2.25f}},
+      {"|u1", raw<uint8_t>({0, 255}), {0, 255}},
+      {"|i1", raw<int8_t>({-128, 7}), {-128, 7}},
+      {"<i4", raw<int32_t>({-70000, 3}), {-70000, 3}},
+      {"<i8", raw<int64_t>({-9, 1 << 20}), {-9, 1 << 20}},
+      {"<u2", raw<uint16_t>({65535, 1}), {65535, 1}},
+      {"|b1", raw<uint8_t>({1, 0}), {1, 0}},
+      {"<u1", raw<uint8_t>({3, 4}), {3, 4}},
   };
   for (const Case& c : cases) {
-    const auto a = parse_npy(numpy_file(std::string("{'descr': '") + c.descr + "', 'fortran_order': False, 'shape': (2,), }",
-                                        c.data),
-                             c.descr);
+    const auto a = parse_npy(
+        numpy_file(std::string("{'descr': '") + c.descr + "', 'fortran_order': False, 'shape': (2,), }", c.data),
+        c.descr);
     EXPECT_EQ(a.to_float().data, c.want) << c.descr;
   }
 }
 
 TEST(Npy, MalformedFilesNameTheProblem) {
-  const auto good = numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }", raw<float>({1, 2, 3, 4, 5, 6}));
+  const auto good = numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }",
+                               raw<float>({1, 2, 3, 4, 5, 6}));
   EXPECT_THAT(npy_error({good.begin(), good.end() - 1}), HasSubstr("truncated .npy data (23 of 24 bytes)"));
   EXPECT_THAT(npy_error({good.begin(), good.begin() + 40}), HasSubstr("truncated .npy header"));
   EXPECT_THAT(npy_error({good.begin(), good.begin() + 5}), HasSubstr("bad magic"));
@@ -133,8 +137,8 @@ TEST(Npy, MalformedFilesNameTheProblem) {
               HasSubstr("header has no fortran_order"));
   EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, }", raw<float>({1, 2}))),
               HasSubstr("header has no shape"));
-  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': True, 'shape': (2, 2), }",
-                                   raw<float>({1, 2, 3, 4}))),
+  EXPECT_THAT(npy_error(
+                  numpy_file("{'descr': '<f4', 'fortran_order': True, 'shape': (2, 2), }", raw<float>({1, 2, 3, 4}))),
               HasSubstr("Fortran-order arrays are not supported"));
   for (const char* descr : {">f4", "<c8", "<U3", "|O", "<f2", "<M8[s]"})
     EXPECT_THAT(npy_error(numpy_file(std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (1,), }",
@@ -167,9 +171,11 @@ TEST(Npy, HeaderLongerThanNumpyWritesIsRefusedBeforeItIsRead) {
     }
   }
   // What once recursed per character: a long run inside the shape's parentheses, and one long string.
-  EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::string(9000, '(') + "), }", {})),
+  EXPECT_THAT(npy_error(numpy_file(
+                  "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::string(9000, '(') + "), }", {})),
               HasSubstr("expected a dimension"));
-  EXPECT_THAT(npy_error(numpy_file("{'descr': '" + std::string(9000, 'x') + "', 'fortran_order': False, 'shape': (), }", {})),
+  EXPECT_THAT(npy_error(
+                  numpy_file("{'descr': '" + std::string(9000, 'x') + "', 'fortran_order': False, 'shape': (), }", {})),
               HasSubstr("unsupported dtype"));
 }
 
@@ -178,7 +184,8 @@ TEST(Npy, HeaderDictIsParsedStrictly) {
   // numpy's own spellings: double quotes, no trailing comma, Python 2's long suffix.
   EXPECT_EQ(parse_npy(numpy_file(R"({"descr": "<f4", "fortran_order": False, "shape": (2L, 3L)})", data), "x").shape,
             (Shape{2, 3}));
-  EXPECT_EQ(parse_npy(numpy_file("{'shape': (6,), 'fortran_order': False, 'descr': '<f4'}", data), "x").shape, Shape{6});
+  EXPECT_EQ(parse_npy(numpy_file("{'shape': (6,), 'fortran_order': False, 'descr': '<f4'}", data), "x").shape,
+            Shape{6});
   EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (6,), 'x': 1, }", data)),
               HasSubstr("unexpected key 'x'"));
   EXPECT_THAT(npy_error(numpy_file("{'descr': '<f4', 'descr': '<f4', 'fortran_order': False, 'shape': (6,), }", data)),
@@ -210,7 +217,8 @@ TEST(Npy, ShapeBeyondWhatTheNetworkNeedsIsRefusedFromTheHeader) {
 // compress to ~250 KB) is refused after the first chunk, with both sizes in the message.
 TEST(Npy, NpzMemberInflatingBeyondItsHeaderIsRefusedEarly) {
   TempDir tmp;
-  std::vector<uint8_t> member = numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", raw<float>({1, 2}));
+  std::vector<uint8_t> member = numpy_file("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }",
+                                           raw<float>({1, 2}));
   const size_t described = member.size();
   member.resize(size_t(256) << 20, 0);
   const std::string path = tmp / "bomb.npz";
@@ -226,7 +234,8 @@ TEST(Npy, NpzMemberInflatingBeyondItsHeaderIsRefusedEarly) {
     ADD_FAILURE() << "the bomb was read";
   } catch (const Error& e) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("member 'x.npy' inflates to 268435456 bytes, but its .npy header "
-                                                 "describes " + std::to_string(described)));
+                                                 "describes " +
+                                                 std::to_string(described)));
   }
 }
 

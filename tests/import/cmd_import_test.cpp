@@ -18,9 +18,9 @@
 namespace grconv {
 namespace {
 
-using testing::TempDir;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
+using testing::TempDir;
 
 struct RunResult {
   int exit_code = -1;
@@ -116,9 +116,7 @@ TEST(Cli, ImportFailuresAreOneLine) {
 
 class CliInfer : public ::testing::Test {
  protected:
-  void SetUp() override {
-    write_model_file(model, make_float_model_file(testing::synthetic_weights({4, 4, 4})));
-  }
+  void SetUp() override { write_model_file(model, make_float_model_file(testing::synthetic_weights({4, 4, 4}))); }
   RunResult infer(const std::string& input, const std::string& model_path) {
     return grconv_cli("infer --model " + model_path + " --input " + input + " --out " + (tmp / "out"), tmp);
   }

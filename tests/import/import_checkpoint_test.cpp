@@ -24,9 +24,9 @@ namespace {
 
 using testing::Container;
 using testing::Content;
+using ::testing::HasSubstr;
 using testing::SaveOptions;
 using testing::TempDir;
-using ::testing::HasSubstr;
 
 const char* kModelDir = "models/grconvnet3_cornell_rgbd_ch16";
 
@@ -82,7 +82,7 @@ TEST(ImportReference, LegacyCheckpointMatchesWeightsNpzBitForBit) {
   EXPECT_EQ(info.at("source_file"), "epoch_30_iou_0.97");
   EXPECT_EQ(info.at("source_bytes"), 1947087);
   EXPECT_EQ(info.at("source_sha256"), published_sha256("epoch_30_iou_0.97"));  // our SHA-256 == sha256sum's
-  EXPECT_EQ(info.at("skipped").size(), 15u);  // the BN num_batches_tracked counters
+  EXPECT_EQ(info.at("skipped").size(), 15u);                                   // the BN num_batches_tracked counters
   EXPECT_EQ(info.at("tensors"), 100);
 }
 
@@ -111,7 +111,7 @@ TEST(ImportReference, EveryTruncationIsRefused) {
   const auto bytes = read_bytes(::grconv::testing::reference_model_dir() + "/epoch_30_iou_0.97");
   const std::span<const uint8_t> all(bytes);
   std::vector<size_t> cuts;
-  for (size_t n = 0; n < 23100; n += 23) cuts.push_back(n);  // through all five pickles
+  for (size_t n = 0; n < 23100; n += 23) cuts.push_back(n);               // through all five pickles
   for (size_t n = 23100; n < bytes.size(); n += 9973) cuts.push_back(n);  // through the storages
   cuts.push_back(bytes.size() - 1);
   for (size_t n : cuts) EXPECT_THROW(parse_torch_checkpoint(all.first(n), "cut"), Error) << "cut at " << n;
@@ -177,26 +177,27 @@ TEST_P(ImportLayout, RoundTripsBitExactly) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllLayouts, ImportLayout,
-    ::testing::Values(Layout{Container::zip, Content::state_dict, {8, 1, 4}},
-                      Layout{Container::zip, Content::module, {4, 3, 4}},
-                      Layout{Container::legacy, Content::state_dict, {4, 4, 4}},
-                      Layout{Container::legacy, Content::module, {8, 1, 4}},
-                      Layout{Container::zip, Content::state_dict, {16, 4, 4}},
-                      Layout{Container::legacy, Content::module, {16, 4, 4}}),
-    [](const auto& param_info) {
-      const Layout& l = param_info.param;
-      return std::string(l.container == Container::zip ? "Zip" : "Legacy") +
-             (l.content == Content::module ? "Module" : "StateDict") + "C" + std::to_string(l.arch.channels) + "n" +
-             std::to_string(l.arch.input_channels);
-    });
+INSTANTIATE_TEST_SUITE_P(AllLayouts, ImportLayout,
+                         ::testing::Values(Layout{Container::zip, Content::state_dict, {8, 1, 4}},
+                                           Layout{Container::zip, Content::module, {4, 3, 4}},
+                                           Layout{Container::legacy, Content::state_dict, {4, 4, 4}},
+                                           Layout{Container::legacy, Content::module, {8, 1, 4}},
+                                           Layout{Container::zip, Content::state_dict, {16, 4, 4}},
+                                           Layout{Container::legacy, Content::module, {16, 4, 4}}),
+                         [](const auto& param_info) {
+                           const Layout& l = param_info.param;
+                           return std::string(l.container == Container::zip ? "Zip" : "Legacy") +
+                                  (l.content == Content::module ? "Module" : "StateDict") + "C" +
+                                  std::to_string(l.arch.channels) + "n" + std::to_string(l.arch.input_channels);
+                         });
 
 class ImportSynthetic : public ::testing::Test {
  protected:
   ModelWeights weights = testing::synthetic_weights({4, 4, 4}, 3);
   TempDir tmp;
-  std::vector<uint8_t> save(const ModelWeights& w, SaveOptions opt = {}) { return testing::save_checkpoint(w, opt, tmp); }
+  std::vector<uint8_t> save(const ModelWeights& w, SaveOptions opt = {}) {
+    return testing::save_checkpoint(w, opt, tmp);
+  }
   std::vector<uint8_t> save(SaveOptions opt = {}) { return save(weights, opt); }
 };
 
@@ -274,7 +275,8 @@ TEST_F(ImportSynthetic, Int64TensorOtherThanTheCounterIsRefused) {
 TEST_F(ImportSynthetic, TruncatedZipIsRefused) {
   const auto bytes = save();
   const std::span<const uint8_t> all(bytes);
-  for (size_t n = 0; n < bytes.size(); n += 101) EXPECT_THROW(import_pytorch_checkpoint(all.first(n), "cut"), Error) << n;
+  for (size_t n = 0; n < bytes.size(); n += 101)
+    EXPECT_THROW(import_pytorch_checkpoint(all.first(n), "cut"), Error) << n;
   EXPECT_THROW(import_pytorch_checkpoint(all.first(bytes.size() - 1), "cut"), Error);
 }
 
@@ -329,8 +331,9 @@ TEST_F(ImportSynthetic, ZipStorageProblemsAreNamed) {
   // Complete and valid at the container level: now the architecture check speaks.
   EXPECT_THAT(import_error(zip_of(tmp, p.bytes, {{"archive/data/0", std::vector<uint8_t>(16)}})),
               HasSubstr("no 'conv1.weight'"));
-  EXPECT_THAT(import_error(zip_of(tmp, p.bytes, {{"archive/data/0", std::vector<uint8_t>(16)},
-                                                 {"archive/byteorder", {'b', 'i', 'g'}}})),
+  EXPECT_THAT(import_error(
+                  zip_of(tmp, p.bytes,
+                         {{"archive/data/0", std::vector<uint8_t>(16)}, {"archive/byteorder", {'b', 'i', 'g'}}})),
               HasSubstr("byte order 'big'"));
 }
 

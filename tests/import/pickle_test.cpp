@@ -39,11 +39,11 @@ TEST(Pickle, LiteralsOfEveryWidth) {
   PickleWriter p;
   p.proto(2).mark();
   p.integer(7).integer(300).integer(-5).integer(70000).integer(int64_t(1) << 40).integer(-(int64_t(1) << 40));
-  p.op(0x8a).op(0);                                           // LONG1 of length 0 == 0
-  p.op(0x8a).op(2).op(0xff).op(0x7f);                         // 32767
-  p.op(0x8a).op(1).op(0xfe);                                  // -2
-  p.floating(0.1).str("héllo").op(0x8c).op(2).raw("ab", 2);   // BINUNICODE, SHORT_BINUNICODE
-  p.op('U').op(3).raw("xyz", 3).op('C').op(1).raw("q", 1);    // SHORT_BINSTRING, SHORT_BINBYTES
+  p.op(0x8a).op(0);                                          // LONG1 of length 0 == 0
+  p.op(0x8a).op(2).op(0xff).op(0x7f);                        // 32767
+  p.op(0x8a).op(1).op(0xfe);                                 // -2
+  p.floating(0.1).str("héllo").op(0x8c).op(2).raw("ab", 2);  // BINUNICODE, SHORT_BINUNICODE
+  p.op('U').op(3).raw("xyz", 3).op('C').op(1).raw("q", 1);   // SHORT_BINSTRING, SHORT_BINBYTES
   p.boolean(true).boolean(false).none();
   p.tuple().stop();
   const Graph g = load(p.bytes);
@@ -78,9 +78,9 @@ TEST(Pickle, BigLong1KeepsItsBytes) {
 
 TEST(Pickle, MemoSharesOneValueAndContainersMutateInPlace) {
   PickleWriter body;
-  body.empty_list().op(0x94);                                 // MEMOIZE -> slot 0
-  body.op('r').le<uint32_t>(1000);                            // LONG_BINPUT 1000 (same list)
-  body.integer(1).op('a');                                    // APPEND
+  body.empty_list().op(0x94);                                  // MEMOIZE -> slot 0
+  body.op('r').le<uint32_t>(1000);                             // LONG_BINPUT 1000 (same list)
+  body.integer(1).op('a');                                     // APPEND
   body.op('j').le<uint32_t>(1000).integer(2).op('a').op('0');  // LONG_BINGET, APPEND, POP
   body.op('h').op(0).op('h').op(0).op(0x86).stop();            // (list, list) via BINGET
   PickleWriter p;
@@ -112,10 +112,17 @@ TEST(Pickle, RefusesOsSystemByName) {
 }
 
 TEST(Pickle, RefusesEveryOtherGlobal) {
-  for (const auto& [module, name] : std::vector<std::pair<std::string, std::string>>{
-           {"builtins", "eval"}, {"builtins", "exec"}, {"builtins", "getattr"}, {"__builtin__", "eval"},
-           {"subprocess", "Popen"}, {"torch", "load"}, {"torch.nn.modules.linear", "Linear"},
-           {"torch", "DoubleStorage"}, {"collections", "defaultdict"}, {"numpy.core.multiarray", "_reconstruct"}}) {
+  for (const auto& [module, name] :
+       std::vector<std::pair<std::string, std::string>>{{"builtins", "eval"},
+                                                        {"builtins", "exec"},
+                                                        {"builtins", "getattr"},
+                                                        {"__builtin__", "eval"},
+                                                        {"subprocess", "Popen"},
+                                                        {"torch", "load"},
+                                                        {"torch.nn.modules.linear", "Linear"},
+                                                        {"torch", "DoubleStorage"},
+                                                        {"collections", "defaultdict"},
+                                                        {"numpy.core.multiarray", "_reconstruct"}}) {
     PickleWriter p;
     p.proto(2).global(module, name).stop();
     const std::string shown = (module == "__builtin__" ? "builtins" : module) + "." + name;
@@ -161,7 +168,9 @@ TEST(Pickle, MalformedStreamsFailWithAReason) {
   EXPECT_THAT(load_error(bytes_of("\x80\x02X\xff\xff\xff\x7f")), HasSubstr("truncated"));
   EXPECT_THAT(load_error(bytes_of("\x80\x02K")), HasSubstr("truncated"));
   EXPECT_THAT(load_error(bytes_of("\x80\x02K\x01")), HasSubstr("truncated"));  // no STOP
-  EXPECT_THAT(load_error(bytes_of("\x80\x02" "cos\nsys")), HasSubstr("truncated GLOBAL name"));
+  EXPECT_THAT(load_error(bytes_of("\x80\x02"
+                                  "cos\nsys")),
+              HasSubstr("truncated GLOBAL name"));
   EXPECT_THAT(load_error({}), HasSubstr("no pickle data"));
 }
 
@@ -170,7 +179,14 @@ TEST(Pickle, EveryTruncationOfARealisticPickleIsAnError) {
   p.proto(2).ordered_dict().mark();
   for (int i = 0; i < 5; ++i) {
     p.str("layer" + std::to_string(i) + ".weight").global("torch._utils", "_rebuild_tensor_v2").mark();
-    p.mark().str("storage").global("torch", "FloatStorage").str(std::to_string(i)).str("cpu").integer(4).tuple().persid();
+    p.mark()
+        .str("storage")
+        .global("torch", "FloatStorage")
+        .str(std::to_string(i))
+        .str("cpu")
+        .integer(4)
+        .tuple()
+        .persid();
     p.integer(0).mark().integer(2).integer(2).tuple().mark().integer(2).integer(1).tuple().boolean(false);
     p.ordered_dict().tuple().reduce().put();
   }
@@ -251,7 +267,14 @@ TEST(Pickle, RandomMutationsNeverCrash) {
   p.proto(2).ordered_dict().mark();
   for (int i = 0; i < 3; ++i) {
     p.str("k" + std::to_string(i)).global("torch._utils", "_rebuild_tensor_v2").mark();
-    p.mark().str("storage").global("torch", "FloatStorage").str(std::to_string(i)).str("cpu").integer(4).tuple().persid();
+    p.mark()
+        .str("storage")
+        .global("torch", "FloatStorage")
+        .str(std::to_string(i))
+        .str("cpu")
+        .integer(4)
+        .tuple()
+        .persid();
     p.integer(0).mark().integer(4).tuple().mark().integer(1).tuple().boolean(false).ordered_dict().tuple().reduce();
   }
   p.setitems().stop();

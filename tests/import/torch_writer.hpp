@@ -94,11 +94,11 @@ enum class Content { module, state_dict };
 struct SaveOptions {
   Container container = Container::zip;
   Content content = Content::state_dict;
-  bool strided_views = true;       // conv2.weight transposed in storage, bn2.* sharing one storage
+  bool strided_views = true;        // conv2.weight transposed in storage, bn2.* sharing one storage
   bool num_batches_tracked = true;  // the int64 LongStorage counters torch keeps in every BN
   std::string zip_folder = "archive";
-  std::string wrapper_key;          // non-empty: save {"epoch": 30, wrapper_key: state_dict}
-  std::string key_prefix;           // e.g. "module." as nn.DataParallel saves
+  std::string wrapper_key;                           // non-empty: save {"epoch": 30, wrapper_key: state_dict}
+  std::string key_prefix;                            // e.g. "module." as nn.DataParallel saves
   std::string counter_name = "num_batches_tracked";  // name of the int64 BN counter
 };
 
@@ -194,7 +194,8 @@ class TorchSaver {
     const int64_t n = weight.numel();
     plans_["bn2.weight"] = {s, 3, weight.shape, {1}, false, 0, 0};
     plans_["bn2.bias"] = {s, 3 + n, bias.shape, {1}, false, 0, 0};
-    if (opt_.container == Container::legacy) plans_["bn2.bias"] = {s, 0, bias.shape, {1}, true, uint64_t(3 + n), uint64_t(n)};
+    if (opt_.container == Container::legacy)
+      plans_["bn2.bias"] = {s, 0, bias.shape, {1}, true, uint64_t(3 + n), uint64_t(n)};
     plans_["bn2.running_mean"] = {s, 3 + 2 * n, mean.shape, {1}, false, 0, 0};
   }
 
@@ -215,7 +216,8 @@ class TorchSaver {
     p.mark().str("storage").global("torch", s.is_long ? "LongStorage" : "FloatStorage").str(s.key).str("cpu");
     p.integer(int64_t(s.numel()));
     if (opt_.container == Container::legacy) {
-      if (plan.view) p.mark().str(s.key + "_view").integer(int64_t(plan.view_offset)).integer(int64_t(plan.view_numel)).tuple();
+      if (plan.view)
+        p.mark().str(s.key + "_view").integer(int64_t(plan.view_offset)).integer(int64_t(plan.view_numel)).tuple();
       else p.none();
     }
     p.tuple().put().persid();

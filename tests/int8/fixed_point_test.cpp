@@ -92,7 +92,7 @@ TEST(FixedPoint, MultiplyByQuantizedMultiplier) {
   EXPECT_EQ(k8::multiply_by_quantized_multiplier(45, q.multiplier, q.shift), 23);
   ASSERT_TRUE(k8::quantize_multiplier(0.25, q));  // (2^30, −1): high mul then a rounding shift by 1
   EXPECT_EQ(q.shift, -1);
-  EXPECT_EQ(k8::multiply_by_quantized_multiplier(10, q.multiplier, q.shift), 3);   // 2.5 → 3
+  EXPECT_EQ(k8::multiply_by_quantized_multiplier(10, q.multiplier, q.shift), 3);  // 2.5 → 3
   EXPECT_EQ(k8::multiply_by_quantized_multiplier(-10, q.multiplier, q.shift), -3);
   ASSERT_TRUE(k8::quantize_multiplier(3.0, q));  // (0.75·2^31, 2): a left shift first
   EXPECT_EQ(q.shift, 2);

@@ -147,7 +147,8 @@ TEST(Int8ModelFile, RoundTripsExactly) {
     EXPECT_EQ(a.residual_shift, b.residual_shift);
   }
   // The fields the comparison above is only meaningful with: the small model has them all.
-  EXPECT_TRUE(std::any_of(m.layers.begin(), m.layers.end(), [](const QuantizedLayer& l) { return l.residual_shift != 0; }));
+  EXPECT_TRUE(
+      std::any_of(m.layers.begin(), m.layers.end(), [](const QuantizedLayer& l) { return l.residual_shift != 0; }));
   EXPECT_FALSE(m.layers.back().output_scale.empty());
   EXPECT_FALSE(m.layers.front().weight_scale.empty());
   ASSERT_EQ(r.tensors.size(), m.tensors.size());
@@ -176,7 +177,8 @@ TEST(Int8ModelFile, RejectsTruncatedAndInconsistentFiles) {
   {  // truncated on disk
     auto bytes = serialize_model_file(good);
     bytes.resize(bytes.size() / 2);
-    std::ofstream(dir / "t.grcv", std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    std::ofstream(dir / "t.grcv", std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
     try {
       load_network(dir / "t.grcv");
       ADD_FAILURE() << "truncated file accepted";
@@ -294,7 +296,8 @@ TEST(Int8Executor, KeepIntermediatesGivesEveryTensorAndRejectsBadInput) {
   EXPECT_THROW(ex.run(bad, out), Error);
   // On several threads each task checks its own rows: a value in the last row of the last plane is found.
   Int8Executor threaded(m, k8::int8_kernels(kernels::Isa::scalar), {3, kSize, kSize});
-  for (float non_finite : {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), std::nanf("")}) {
+  for (float non_finite :
+       {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), std::nanf("")}) {
     Tensor last = x;
     last.data.back() = non_finite;
     EXPECT_THROW(threaded.run(last, out), Error);

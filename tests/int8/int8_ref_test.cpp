@@ -115,7 +115,7 @@ TEST(Int8Ref, RequantizeRoundsHalfAwayAndReluClamps) {
   EXPECT_EQ(out.at(0, 0, 0), 26);  // 23 + zero point 3
   EXPECT_EQ(out.at(0, 0, 1), 0);   // −22 + 3 clamps at 0
   k8::conv_ref(l.g, l.packed.get(), in.view, plain_stage(3, /*relu=*/true), out.view, 0, 1, nullptr);
-  EXPECT_EQ(out.at(0, 0, 1), 3);   // ReLU: clamp at the zero point
+  EXPECT_EQ(out.at(0, 0, 1), 3);               // ReLU: clamp at the zero point
   in.at(0, 0, 0) = 255, in.at(0, 0, 1) = 255;  // acc0 = 1276 → 638: saturates at 255
   k8::conv_ref(l.g, l.packed.get(), in.view, plain_stage(3), out.view, 0, 1, nullptr);
   EXPECT_EQ(out.at(0, 0, 0), 255);
@@ -263,15 +263,13 @@ void check_against_float(const Case& c, uint32_t seed) {
   in.fill_random(rng);
   if (c.transposed)
     k8::conv_transpose_ref(l.g, l.packed.get(), in.view, plain_stage(zy), out.view, 0, l.g.out_h, nullptr);
-  else
-    k8::conv_ref(l.g, l.packed.get(), in.view, plain_stage(zy), out.view, 0, l.g.out_h, nullptr);
+  else k8::conv_ref(l.g, l.packed.get(), in.view, plain_stage(zy), out.view, 0, l.g.out_h, nullptr);
 
   // Float reference on dequantized values (CHW), PyTorch weight layouts.
   std::vector<float> xf(size_t(c.in_c * c.in_h * c.in_w));
   for (int ch = 0; ch < c.in_c; ++ch)
     for (int y = 0; y < c.in_h; ++y)
-      for (int x = 0; x < c.in_w; ++x)
-        xf[(size_t(ch) * c.in_h + y) * c.in_w + x] = float(s_x * (in.at(y, x, ch) - zx));
+      for (int x = 0; x < c.in_w; ++x) xf[(size_t(ch) * c.in_h + y) * c.in_w + x] = float(s_x * (in.at(y, x, ch) - zx));
   std::vector<float> wf(l.w.size()), bf(size_t(c.out_c));
   for (int o = 0; o < c.out_c; ++o) {
     bf[size_t(o)] = float(s_x * s_w[size_t(o)] * l.bias[size_t(o)]);
@@ -316,12 +314,12 @@ void check_against_float(const Case& c, uint32_t seed) {
 
 TEST(Int8Ref, ConvWithinOneStepOfFloat) {
   const Case cases[] = {
-      {false, 13, 11, 4, 5, 9, 1, 4, 0},   // conv1-like (9×9, 4 channels)
-      {false, 12, 10, 6, 7, 4, 2, 1, 0},   // conv2/3-like (4×4 stride 2)
-      {false, 9, 9, 12, 8, 3, 1, 1, 0},    // residual 3×3
-      {false, 7, 8, 3, 2, 2, 1, 0, 0},     // heads-like 2×2, 3 channels (padded to 4)
-      {false, 11, 11, 5, 3, 3, 2, 0, 0},   // odd size, stride 2, no padding
-      {false, 10, 9, 17, 9, 5, 3, 2, 0},   // stride 3, odd channel counts
+      {false, 13, 11, 4, 5, 9, 1, 4, 0},  // conv1-like (9×9, 4 channels)
+      {false, 12, 10, 6, 7, 4, 2, 1, 0},  // conv2/3-like (4×4 stride 2)
+      {false, 9, 9, 12, 8, 3, 1, 1, 0},   // residual 3×3
+      {false, 7, 8, 3, 2, 2, 1, 0, 0},    // heads-like 2×2, 3 channels (padded to 4)
+      {false, 11, 11, 5, 3, 3, 2, 0, 0},  // odd size, stride 2, no padding
+      {false, 10, 9, 17, 9, 5, 3, 2, 0},  // stride 3, odd channel counts
   };
   uint32_t seed = 1;
   for (const auto& c : cases) {
@@ -332,11 +330,11 @@ TEST(Int8Ref, ConvWithinOneStepOfFloat) {
 
 TEST(Int8Ref, TransposedWithinOneStepOfFloat) {
   const Case cases[] = {
-      {true, 7, 7, 8, 5, 4, 2, 1, 1},   // conv4 (p 1, output_padding 1): 7 → 15
-      {true, 8, 6, 6, 4, 4, 2, 2, 1},   // conv5 (p 2, output_padding 1)
-      {true, 5, 6, 3, 3, 3, 2, 1, 0},   // k 3 s 2
-      {true, 6, 6, 4, 4, 9, 1, 4, 0},   // conv6 as a transposed conv
-      {true, 4, 5, 5, 2, 3, 3, 0, 2},   // stride 3, output padding 2
+      {true, 7, 7, 8, 5, 4, 2, 1, 1},  // conv4 (p 1, output_padding 1): 7 → 15
+      {true, 8, 6, 6, 4, 4, 2, 2, 1},  // conv5 (p 2, output_padding 1)
+      {true, 5, 6, 3, 3, 3, 2, 1, 0},  // k 3 s 2
+      {true, 6, 6, 4, 4, 9, 1, 4, 0},  // conv6 as a transposed conv
+      {true, 4, 5, 5, 2, 3, 3, 0, 2},  // stride 3, output padding 2
   };
   uint32_t seed = 100;
   for (const auto& c : cases) {
@@ -375,14 +373,14 @@ TEST(Int8Ref, ResultsDoNotDependOnRowSplitOrHaloContents) {
 
 TEST(Int8Ref, GeometryHelpers) {
   // GR-ConvNet3 at 224: the halo each layer needs on its input.
-  EXPECT_EQ(k8::input_halo(conv_geometry(224, 224, 4, 16, 9, 1, 4), false), 4);            // conv1
-  EXPECT_EQ(k8::input_halo(conv_geometry(224, 224, 16, 32, 4, 2, 1), false), 1);           // conv2
-  EXPECT_EQ(k8::input_halo(conv_geometry(56, 56, 64, 64, 3, 1, 1), false), 1);             // residual
-  EXPECT_EQ(k8::input_halo(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1), true), 1);     // conv4 → 113
-  EXPECT_EQ(k8::input_halo(transposed_geometry(113, 113, 32, 16, 4, 2, 2, 1), true), 1);   // conv5 → 225
-  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 16, 9, 1, 4), false), 4);           // conv6 (unfused)
-  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 2, 1, 0), false), 0);            // heads (unfused)
-  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 10, 1, 4), false), 4);           // heads ∘ conv6
+  EXPECT_EQ(k8::input_halo(conv_geometry(224, 224, 4, 16, 9, 1, 4), false), 4);           // conv1
+  EXPECT_EQ(k8::input_halo(conv_geometry(224, 224, 16, 32, 4, 2, 1), false), 1);          // conv2
+  EXPECT_EQ(k8::input_halo(conv_geometry(56, 56, 64, 64, 3, 1, 1), false), 1);            // residual
+  EXPECT_EQ(k8::input_halo(transposed_geometry(56, 56, 64, 32, 4, 2, 1, 1), true), 1);    // conv4 → 113
+  EXPECT_EQ(k8::input_halo(transposed_geometry(113, 113, 32, 16, 4, 2, 2, 1), true), 1);  // conv5 → 225
+  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 16, 9, 1, 4), false), 4);          // conv6 (unfused)
+  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 2, 1, 0), false), 0);           // heads (unfused)
+  EXPECT_EQ(k8::input_halo(conv_geometry(225, 225, 16, 4, 10, 1, 4), false), 4);          // heads ∘ conv6
   // The library's geometry check accepts GR-ConvNet3's output sizes, written out here (not derived by this
   // file's helpers).
   const auto with_output = [](k8::ConvGeometry g, int out) {

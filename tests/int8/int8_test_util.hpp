@@ -56,8 +56,7 @@ struct AlignedBlob {
     void operator()(uint8_t* p) const { ::operator delete(p, std::align_val_t(64)); }
   };
   std::unique_ptr<uint8_t, Free> data;
-  explicit AlignedBlob(size_t n)
-      : data(static_cast<uint8_t*>(::operator new(n < 64 ? 64 : n, std::align_val_t(64)))) {}
+  explicit AlignedBlob(size_t n) : data(static_cast<uint8_t*>(::operator new(n < 64 ? 64 : n, std::align_val_t(64)))) {}
   uint8_t* get() const { return data.get(); }
 };
 

@@ -57,8 +57,8 @@ TEST_P(SimdNetwork, BitExactWithScalarForEveryThreadCount) {
       NetworkOutputs got;
       simd.run(input, got);
       simd.run(input, got);  // a second frame through the same buffers
-      const std::string what = GetParam() + " C=" + std::to_string(c.channels) + " n=" +
-                               std::to_string(c.input_channels) + " " + std::to_string(c.h) + "x" +
+      const std::string what = GetParam() + " C=" + std::to_string(c.channels) +
+                               " n=" + std::to_string(c.input_channels) + " " + std::to_string(c.h) + "x" +
                                std::to_string(c.w) + " threads " + std::to_string(threads);
       for (const auto& name : quant::int8_tensor_names(model.arch))
         ASSERT_EQ(scalar.activation_bytes(name), simd.activation_bytes(name)) << what << ": activation " << name;

@@ -30,7 +30,7 @@ struct ConvCase {
   int out_halo = 1;
   bool relu = true;
   Fence fence = Fence::none;
-  bool sensitive = false;  // small weights and inputs near the zero point, shift 0: no error hides in rounding
+  bool sensitive = false;           // small weights and inputs near the zero point, shift 0: no error hides in rounding
   bool int_min_multiplier = false;  // channel 0 gets multiplier INT32_MIN (the saturating high-multiply path)
 };
 
@@ -39,8 +39,8 @@ std::string describe(const ConvCase& c) {
   const auto& g = c.g;
   s << (c.transposed ? "conv_transpose" : "conv") << " in " << g.in_h << "x" << g.in_w << "x" << g.in_c << " out "
     << g.out_h << "x" << g.out_w << "x" << g.out_c << " k" << g.kernel << " s" << g.stride << " pad " << g.pad_top
-    << "," << g.pad_left << (c.residual ? " +residual" : "") << (c.relu ? " relu" : "")
-    << " in_halo+" << c.extra_in_halo << " out_halo " << c.out_halo;
+    << "," << g.pad_left << (c.residual ? " +residual" : "") << (c.relu ? " relu" : "") << " in_halo+"
+    << c.extra_in_halo << " out_halo " << c.out_halo;
   return s.str();
 }
 
@@ -105,8 +105,7 @@ void run_conv_case(const k8::Int8Kernels& k, const ConvCase& c, uint32_t seed) {
   else k8::conv_ref(g, ref_packed.get(), in.view, stage, expected.view, 0, g.out_h, nullptr);
 
   // SIMD, over a few row ranges (results must not depend on the split).
-  Activation actual(g.out_h, g.out_w, g.out_c, c.out_halo, out_zp,
-                    c.fence == Fence::none ? Fence::none : Fence::after);
+  Activation actual(g.out_h, g.out_w, g.out_c, c.out_halo, out_zp, c.fence == Fence::none ? Fence::none : Fence::after);
   const k8::ConvOp& op = c.transposed ? k.conv_transpose : k.conv;
   Aligned packed(op.packed_size(g));
   op.pack(g, layer.params, packed.get());
@@ -138,8 +137,8 @@ class SimdConv : public ::testing::TestWithParam<std::string> {
   k8::Int8Kernels set_{};
 };
 
-k8::ConvGeometry plain(int in_h, int in_w, int in_c, int out_c, int k, int s, int pad_top, int pad_left,
-                       int pad_bottom, int pad_right) {
+k8::ConvGeometry plain(int in_h, int in_w, int in_c, int out_c, int k, int s, int pad_top, int pad_left, int pad_bottom,
+                       int pad_right) {
   k8::ConvGeometry g;
   g.in_h = in_h, g.in_w = in_w, g.in_c = in_c, g.out_c = out_c, g.kernel = k, g.stride = s;
   g.pad_top = pad_top, g.pad_left = pad_left;
@@ -263,10 +262,10 @@ TEST_P(SimdConv, TransposedEveryStridePaddingAndOutputPadding) {
 TEST_P(SimdConv, SmallAccumulatorsSeeEveryTap) {
   uint32_t seed = 20000;
   std::vector<ConvCase> cases = {
-      {plain(7, 19, 4, 32, 9, 1, 4, 4, 4, 4)},          {plain(8, 14, 16, 32, 4, 2, 1, 1, 1, 1)},
-      {plain(6, 15, 32, 64, 3, 1, 1, 1, 1, 1)},         {plain(5, 17, 16, 16, 9, 1, 4, 4, 4, 4)},
-      {plain(6, 13, 5, 17, 3, 2, 2, 1, 0, 2)},          {transposed(6, 7, 32, 16, 4, 2, 1, 1, 1), true},
-      {transposed(7, 5, 16, 16, 4, 2, 2, 1, 1), true},  {transposed(5, 6, 8, 9, 5, 3, 2, 2, 1), true},
+      {plain(7, 19, 4, 32, 9, 1, 4, 4, 4, 4)},         {plain(8, 14, 16, 32, 4, 2, 1, 1, 1, 1)},
+      {plain(6, 15, 32, 64, 3, 1, 1, 1, 1, 1)},        {plain(5, 17, 16, 16, 9, 1, 4, 4, 4, 4)},
+      {plain(6, 13, 5, 17, 3, 2, 2, 1, 0, 2)},         {transposed(6, 7, 32, 16, 4, 2, 1, 1, 1), true},
+      {transposed(7, 5, 16, 16, 4, 2, 2, 1, 1), true}, {transposed(5, 6, 8, 9, 5, 3, 2, 2, 1), true},
   };
   for (auto& c : cases) {
     c.sensitive = true;
@@ -370,9 +369,9 @@ TEST_P(SimdConv, MatrixMultiplyEveryTileWidthStrideAndPadding) {
 TEST_P(SimdConv, MatrixMultiplySmallAccumulatorsSeeEveryByte) {
   uint32_t seed = 34000;
   std::vector<ConvCase> cases = {
-      {plain(5, 11, 9, 7, 3, 1, 1, 1, 1, 1)},          {plain(6, 13, 17, 12, 4, 2, 1, 1, 1, 1)},
-      {plain(4, 9, 8, 16, 1, 1, 0, 0, 0, 0)},          {plain(5, 7, 20, 9, 5, 2, 2, 2, 2, 2)},
-      {transposed(4, 5, 9, 11, 4, 2, 1, 1, 1), true},  {transposed(3, 7, 17, 8, 3, 2, 1, 0, 1), true},
+      {plain(5, 11, 9, 7, 3, 1, 1, 1, 1, 1)},         {plain(6, 13, 17, 12, 4, 2, 1, 1, 1, 1)},
+      {plain(4, 9, 8, 16, 1, 1, 0, 0, 0, 0)},         {plain(5, 7, 20, 9, 5, 2, 2, 2, 2, 2)},
+      {transposed(4, 5, 9, 11, 4, 2, 1, 1, 1), true}, {transposed(3, 7, 17, 8, 3, 2, 1, 0, 1), true},
       {plain(3, 15, 64, 64, 3, 1, 1, 1, 1, 1)},
   };
   for (auto& c : cases) {
@@ -396,9 +395,8 @@ struct HeadsCase {
 std::string describe(const HeadsCase& c) {
   std::ostringstream s;
   const auto& g = c.g;
-  s << "heads in " << g.in_h << "x" << g.in_w << "x" << g.in_c << " out " << g.out_h << "x" << g.out_w << "x"
-    << g.out_c << " k" << g.kernel << " s" << g.stride << " pad " << g.pad_top << "," << g.pad_left << " halo+"
-    << c.extra_in_halo;
+  s << "heads in " << g.in_h << "x" << g.in_w << "x" << g.in_c << " out " << g.out_h << "x" << g.out_w << "x" << g.out_c
+    << " k" << g.kernel << " s" << g.stride << " pad " << g.pad_top << "," << g.pad_left << " halo+" << c.extra_in_halo;
   return s.str();
 }
 
@@ -431,7 +429,8 @@ void run_heads_case(const k8::Int8Kernels& k, const HeadsCase& c, uint32_t seed)
   op.pack(g, layer.params, packed.get());
   Aligned scratch(op.scratch_size(g));
   std::vector<int> cuts = c.cuts.empty() ? std::vector<int>{0, g.out_h / 2, g.out_h} : c.cuts;
-  for (size_t i = 0; i + 1 < cuts.size(); ++i) op.run(g, packed.get(), in.view, pg, cuts[i], cuts[i + 1], scratch.get());
+  for (size_t i = 0; i + 1 < cuts.size(); ++i)
+    op.run(g, packed.get(), in.view, pg, cuts[i], cuts[i + 1], scratch.get());
   for (int o = 0; o < heads; ++o)
     for (size_t i = 0; i < want[size_t(o)].size(); ++i) {
       uint32_t a, b;
@@ -493,7 +492,8 @@ TEST_P(SimdConv, HeadsEveryKernelAndPadding) {
 TEST_P(SimdConv, HeadsRowSplitsAndTinyImages) {
   uint32_t seed = 15000;
   for (int in_c : {16, 32}) {
-    run_heads_case(set_, {plain(23, 37, in_c, 4, 10, 1, 4, 4, 4, 4), Fence::none, 0, {0, 1, 4, 11, 12, 21, 22}}, seed++);
+    run_heads_case(set_, {plain(23, 37, in_c, 4, 10, 1, 4, 4, 4, 4), Fence::none, 0, {0, 1, 4, 11, 12, 21, 22}},
+                   seed++);
     run_heads_case(set_, {plain(13, 50, in_c, 4, 10, 1, 4, 4, 4, 4), Fence::after, 0, {0, 3, 4, 5, 12}}, seed++);
   }
   run_heads_case(set_, {plain(1, 1, 16, 4, 10, 1, 4, 4, 5, 5), Fence::before}, seed++);
@@ -516,8 +516,8 @@ TEST_P(SimdConv, QuantizeInputMatchesTheReference) {
       for (auto& v : input) v = n(rng);
       for (int ch = 0; ch < c; ++ch) inv_scale[size_t(ch)] = std::ldexp(1.0f, 3 + ch);  // exact products
       // Edge values: exact ties, huge, infinite, signed zero, the clamp itself.
-      const float edges[] = {0.0625f, 0.1875f, -0.0625f, -0.3125f, 1e9f, -1e9f, INFINITY, -INFINITY, -0.0f,
-                             8192.0f, 3.0e38f, 8191.9375f};
+      const float edges[] = {0.0625f,  0.1875f,   -0.0625f, -0.3125f, 1e9f,    -1e9f,
+                             INFINITY, -INFINITY, -0.0f,    8192.0f,  3.0e38f, 8191.9375f};
       for (size_t i = 0; i < std::size(edges) && i < input.size(); ++i) input[i * 7 % input.size()] = edges[i];
       const int32_t zp = int32_t(rng() % 256);
       Activation want(h, w, c, 1, zp), got(h, w, c, 1, zp);
@@ -529,10 +529,11 @@ TEST_P(SimdConv, QuantizeInputMatchesTheReference) {
         int y, x, ch;
         if (a[i] == b[i]) continue;
         if (want.interior_position(i, y, x, ch))
-          FAIL() << GetParam() << " quantize_input c " << c << " w " << w << ": (y " << y << ", x " << x << ", c "
-                 << ch << ") input " << input[size_t(ch) * h * w + size_t(y) * w + x] << " → " << int(b[i])
-                 << ", reference " << int(a[i]);
-        FAIL() << GetParam() << " quantize_input c " << c << " w " << w << ": wrote byte " << i << " outside the interior";
+          FAIL() << GetParam() << " quantize_input c " << c << " w " << w << ": (y " << y << ", x " << x << ", c " << ch
+                 << ") input " << input[size_t(ch) * h * w + size_t(y) * w + x] << " → " << int(b[i]) << ", reference "
+                 << int(a[i]);
+        FAIL() << GetParam() << " quantize_input c " << c << " w " << w << ": wrote byte " << i
+               << " outside the interior";
       }
     }
 }

@@ -76,7 +76,8 @@ TEST_P(SimdFixedPoint, MultiplyByQuantizedMultiplierEveryShift) {
       for (int32_t v : edge_values()) x.push_back(v), m.push_back(mult), s.push_back(shift);
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> shifts(k8::kMinShift, k8::kMaxShift);
-  for (int i = 0; i < 20000; ++i) x.push_back(int32_t(rng())), m.push_back(int32_t(rng() | 0x40000000u) & INT32_MAX), s.push_back(shifts(rng));
+  for (int i = 0; i < 20000; ++i)
+    x.push_back(int32_t(rng())), m.push_back(int32_t(rng() | 0x40000000u) & INT32_MAX), s.push_back(shifts(rng));
   while (x.size() % 16) x.push_back(1), m.push_back(1 << 30), s.push_back(0);
   std::vector<int32_t> out(x.size());
   set_.fixed_point.multiply_by_quantized_multiplier(x.data(), m.data(), s.data(), out.data(), x.size());

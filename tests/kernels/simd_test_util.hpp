@@ -36,16 +36,15 @@ inline std::vector<std::string> built_simd_isa_names() {
 
 // The table's set for `name` (a k8::Int8Kernels), or GTEST_SKIP when the CPU cannot run it (or nothing was
 // built).
-#define GRCONV_REQUIRE_SIMD_SET(name, out_set)                                                          \
-  do {                                                                                                  \
-    const ::grconv::kernels::int8::Int8Kernels* found_ = nullptr;                                       \
-    for (const auto* s_ : ::grconv::kernels::int8::built_kernel_sets())                                 \
-      if (name == ::grconv::kernels::isa_name(s_->isa)) found_ = s_;                                    \
-    if (!found_) GTEST_SKIP() << "no SIMD int8 kernels built";                                          \
-    out_set = *found_;                                                                                  \
-    if (!::grconv::kernels::isa_supported_by_cpu(out_set.isa))                                          \
-      GTEST_SKIP() << name << " is not supported by this CPU (" << ::grconv::kernels::describe_cpu_features() \
-                   << ")";                                                                              \
+#define GRCONV_REQUIRE_SIMD_SET(name, out_set)                                                                        \
+  do {                                                                                                                \
+    const ::grconv::kernels::int8::Int8Kernels* found_ = nullptr;                                                     \
+    for (const auto* s_ : ::grconv::kernels::int8::built_kernel_sets())                                               \
+      if (name == ::grconv::kernels::isa_name(s_->isa)) found_ = s_;                                                  \
+    if (!found_) GTEST_SKIP() << "no SIMD int8 kernels built";                                                        \
+    out_set = *found_;                                                                                                \
+    if (!::grconv::kernels::isa_supported_by_cpu(out_set.isa))                                                        \
+      GTEST_SKIP() << name << " is not supported by this CPU (" << ::grconv::kernels::describe_cpu_features() << ")"; \
   } while (0)
 
 // Bytes that are either a std::vector or a region whose end (fence_end) or start touches a PROT_NONE page, so

@@ -31,7 +31,8 @@ TEST(ThreadPool, EveryTaskRunsExactlyOnce) {
         hits[static_cast<size_t>(task)].fetch_add(1);
         if (worker < 0 || worker >= threads) bad_worker.fetch_add(1);
       });
-      for (int t = 0; t < tasks; ++t) ASSERT_EQ(hits[static_cast<size_t>(t)].load(), 1) << "task " << t << " threads " << threads;
+      for (int t = 0; t < tasks; ++t)
+        ASSERT_EQ(hits[static_cast<size_t>(t)].load(), 1) << "task " << t << " threads " << threads;
       EXPECT_EQ(bad_worker.load(), 0);
     }
   }

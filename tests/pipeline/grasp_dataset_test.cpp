@@ -47,7 +47,7 @@ TEST(CornellDataset, ListsSortedFilesAndLoadsTheReferenceCrop) {
   EXPECT_EQ(ex.gt[0].points[0].row, 200 - 103);
   EXPECT_EQ(ex.gt[0].points[0].col, 300 - 213);
   EXPECT_EQ(ex.frame.rgb.at<cv::Vec3b>(0, 0), cv::Vec3b(255, 128, 0));  // stored BGR → RGB
-  const Example corner = ds.load(1);  // clamped into the frame
+  const Example corner = ds.load(1);                                    // clamped into the frame
   EXPECT_EQ(corner.crop.top, 480 - 224);
   EXPECT_EQ(corner.crop.left, 640 - 224);
 }

@@ -123,9 +123,9 @@ struct PeakCase {
 
 TEST(FindPeaks, ExcludesTheBorderAndKeepsTheBestInterior) {
   PeakCase c;
-  c.at(5, 30) = 0.9f;    // in the 20-px border: excluded (as golden input 2's global max)
+  c.at(5, 30) = 0.9f;  // in the 20-px border: excluded (as golden input 2's global max)
   c.at(30, 30) = 0.5f;
-  c.at(30, 43) = 0.4f;   // within 20 px of a higher pixel: not a 41×41 local max
+  c.at(30, 43) = 0.4f;  // within 20 px of a higher pixel: not a 41×41 local max
   auto p = c.peaks(5);
   // (5,30) is 25 rows from (30,30), outside its 41×41 window, so (30,30) is a local maximum.
   ASSERT_EQ(p.size(), 1u);

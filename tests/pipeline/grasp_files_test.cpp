@@ -60,11 +60,11 @@ TEST(CornellGrasps, ReportsEveryMalformedCaseWithFileAndLine) {
   const Case cases[] = {
       {"", 0, "empty file", 0},
       {"\n\n", 0, "empty file", 0},
-      {"1 2\n3 4\n5 6\n7 8\n9 10\n11 12\n", 5, "odd number", 1},     // 6 lines: a trailing half rectangle
-      {"1 2\n3 4\n5 6\n", 1, "odd number", 0},                       // 3 lines only
-      {"1 2\nNaN NaN\n5 6\n7 8\n", 2, "NaN", 0},                     // NaN corner
-      {"1 2\n3 inf\n5 6\n7 8\n", 2, "NaN", 0},                       // infinite corner
-      {"1 2\n3 4 5\n5 6\n7 8\n", 2, "number pair", 0},               // three numbers
+      {"1 2\n3 4\n5 6\n7 8\n9 10\n11 12\n", 5, "odd number", 1},            // 6 lines: a trailing half rectangle
+      {"1 2\n3 4\n5 6\n", 1, "odd number", 0},                              // 3 lines only
+      {"1 2\nNaN NaN\n5 6\n7 8\n", 2, "NaN", 0},                            // NaN corner
+      {"1 2\n3 inf\n5 6\n7 8\n", 2, "NaN", 0},                              // infinite corner
+      {"1 2\n3 4 5\n5 6\n7 8\n", 2, "number pair", 0},                      // three numbers
       {"1 2\nabc 4\n5 6\n7 8\n1 2\n3 4\n5 6\n7 8\n", 2, "number pair", 1},  // text; the next group still counts
   };
   for (const auto& c : cases) {
@@ -145,7 +145,7 @@ TEST(ImageFiles, ReadDepthTiffAndRgbPngOrDescribeTheProblem) {
   cv::Mat bgr(2, 2, CV_8UC3, cv::Scalar(10, 20, 30));  // B, G, R
   ASSERT_TRUE(cv::imwrite(dir / "r.png", bgr));
   EXPECT_EQ(read_rgb_image(dir / "r.png").at<cv::Vec3b>(0, 0), cv::Vec3b(30, 20, 10));  // R, G, B
-  EXPECT_THROW(read_depth_tiff(dir / "r.png"), Error);  // not float32
+  EXPECT_THROW(read_depth_tiff(dir / "r.png"), Error);                                  // not float32
   EXPECT_THROW(read_depth_tiff(dir / "none.tiff"), Error);
   write_text(dir / "bad.png", "not a png");
   EXPECT_THROW(read_rgb_image(dir / "bad.png"), Error);

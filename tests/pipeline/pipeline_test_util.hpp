@@ -31,9 +31,24 @@ inline std::vector<double> to_doubles(const NpyArray& a) {
     const uint8_t* p = a.bytes.data() + i * a.item_size();
     switch (a.dtype) {
       case NpyDtype::f64: std::memcpy(&out[i], p, 8); break;
-      case NpyDtype::f32: { float f; std::memcpy(&f, p, 4); out[i] = f; break; }
-      case NpyDtype::i64: { int64_t v; std::memcpy(&v, p, 8); out[i] = double(v); break; }
-      case NpyDtype::i32: { int32_t v; std::memcpy(&v, p, 4); out[i] = double(v); break; }
+      case NpyDtype::f32: {
+        float f;
+        std::memcpy(&f, p, 4);
+        out[i] = f;
+        break;
+      }
+      case NpyDtype::i64: {
+        int64_t v;
+        std::memcpy(&v, p, 8);
+        out[i] = double(v);
+        break;
+      }
+      case NpyDtype::i32: {
+        int32_t v;
+        std::memcpy(&v, p, 4);
+        out[i] = double(v);
+        break;
+      }
       case NpyDtype::u8: out[i] = double(*p); break;
       default: throw Error("to_doubles: unsupported dtype");
     }

@@ -47,7 +47,8 @@ TEST(Inpaint, MatchesTheReferenceDepthImageInpaint) {
   // NaN counts as missing too.
   cv::Mat nan_holes = holes.clone();
   for (int i = 0; i < nan_holes.rows * nan_holes.cols; ++i)
-    if (nan_holes.at<float>(i / nan_holes.cols, i % nan_holes.cols) == 0) nan_holes.at<float>(i / nan_holes.cols, i % nan_holes.cols) = NAN;
+    if (nan_holes.at<float>(i / nan_holes.cols, i % nan_holes.cols) == 0)
+      nan_holes.at<float>(i / nan_holes.cols, i % nan_holes.cols) = NAN;
   cv::Mat out2;
   inpaint_depth(nan_holes, out2);
   EXPECT_EQ(cv::norm(out, out2, cv::NORM_INF), 0.0);
@@ -160,9 +161,9 @@ TEST(Preprocessor, RejectsBadFramesAndWindows) {
   cv::Mat rgb(100, 100, CV_8UC3), depth(100, 100, CV_32FC1, cv::Scalar(1));
   Tensor x;
   Preprocessor pre;
-  EXPECT_THROW(pre.run({rgb, depth}, {0, 0, 224}, x), Error);                 // window larger than the frame
-  EXPECT_THROW(pre.run({rgb, depth}, {-1, 0, 50}, x), Error);                 // negative offset
-  EXPECT_THROW(pre.run({cv::Mat(), depth}, {0, 0, 100}, x), Error);           // no RGB for rgbd
+  EXPECT_THROW(pre.run({rgb, depth}, {0, 0, 224}, x), Error);                        // window larger than the frame
+  EXPECT_THROW(pre.run({rgb, depth}, {-1, 0, 50}, x), Error);                        // negative offset
+  EXPECT_THROW(pre.run({cv::Mat(), depth}, {0, 0, 100}, x), Error);                  // no RGB for rgbd
   EXPECT_THROW(pre.run({rgb, cv::Mat(100, 100, CV_16UC1)}, {0, 0, 100}, x), Error);  // depth not float
   EXPECT_THROW(centre_crop(100, 100, 224), Error);
   EXPECT_THROW(full_frame(480, 640), Error);
@@ -180,9 +181,9 @@ TEST(Preprocessor, ResizesALargeWindowToTheOutputSize) {
   Tensor x;
   Preprocessor().run({rgb, depth}, full_frame(448, 448), x);
   ASSERT_EQ(x.shape, (Shape{4, 224, 224}));
-  EXPECT_NEAR(x.data[10 * 224 + 10], -0.5f, 1e-6f);   // left half 1 m, mean 1.5
+  EXPECT_NEAR(x.data[10 * 224 + 10], -0.5f, 1e-6f);  // left half 1 m, mean 1.5
   EXPECT_NEAR(x.data[10 * 224 + 200], 0.5f, 1e-6f);
-  EXPECT_GT(x.data[10 * 224 + 112], -0.5f);           // anti-aliased edge
+  EXPECT_GT(x.data[10 * 224 + 112], -0.5f);  // anti-aliased edge
   EXPECT_LT(x.data[10 * 224 + 112], 0.5f);
   cv::Mat small;
   reference_resize(rgb, 224, 224, small);

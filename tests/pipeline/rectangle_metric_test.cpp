@@ -28,7 +28,7 @@ TEST(PyMod, IsFloorModuloNotFmod) {
   EXPECT_DOUBLE_EQ(py_mod(1.0, std::numbers::pi), 1.0);
   EXPECT_DOUBLE_EQ(py_mod(-2 * std::numbers::pi, std::numbers::pi), 0.0);
   EXPECT_DOUBLE_EQ(py_mod(-4.0, std::numbers::pi), 2 * std::numbers::pi - 4.0);  // where fmod gives -0.858
-  EXPECT_DOUBLE_EQ(py_mod(1.0, -std::numbers::pi), 1.0 - std::numbers::pi);  // the divisor's sign, as Python
+  EXPECT_DOUBLE_EQ(py_mod(1.0, -std::numbers::pi), 1.0 - std::numbers::pi);      // the divisor's sign, as Python
 }
 
 TEST(Rasterise, IncludesEdgesAndVertices) {
@@ -51,7 +51,7 @@ TEST(Rasterise, IncludesEdgesAndVertices) {
 }
 
 TEST(RectangleIou, HandComputedCases) {
-  const GraspRectangle a = rect({{0, 0}, {0, 9}, {9, 9}, {9, 0}});   // 100 px, angle 0
+  const GraspRectangle a = rect({{0, 0}, {0, 9}, {9, 9}, {9, 0}});    // 100 px, angle 0
   const GraspRectangle b = rect({{0, 5}, {0, 14}, {9, 14}, {9, 5}});  // shifted 5 cols: overlap 10×5 = 50
   EXPECT_DOUBLE_EQ(rectangle_iou(a, a), 1.0);
   EXPECT_DOUBLE_EQ(rectangle_iou(a, b), 50.0 / 150.0);

@@ -119,8 +119,9 @@ class Ros1System : public ::testing::Test {
                  "controller");
   }
   std::unique_ptr<ChildProcess> start_edge() {
-    return start(program("grconv-edge"), {"--source", "cornell:" + source("scenes"), "--model",
-                                          source("models/default_int8.grcv"), "--rate", "2", "--frames", "1000"},
+    return start(program("grconv-edge"),
+                 {"--source", "cornell:" + source("scenes"), "--model", source("models/default_int8.grcv"), "--rate",
+                  "2", "--frames", "1000"},
                  "edge");
   }
   std::unique_ptr<ChildProcess> rostopic(std::vector<std::string> args, const std::string& tag) {
@@ -196,8 +197,8 @@ TEST_F(Ros1System, PickAndPlaceCompletesWithTheGripperIdFromItsState) {
   auto closed = std::find_if(rec.begin(), rec.end(), [](const Sample& s) { return s.gripper_target == 0.0; });
   ASSERT_NE(closed, rec.end()) << "the gripper never closed";
   EXPECT_NE(std::find_if(closed, rec.end(), [](const Sample& s) { return s.gripper_target == 100.0; }), rec.end());
-  for (const char* s : {"robot enabled", "descend:", "close gripper", "lift:", "place:", "open gripper",
-                        "pick-and-place 1 done"})
+  for (const char* s :
+       {"robot enabled", "descend:", "close gripper", "lift:", "place:", "open gripper", "pick-and-place 1 done"})
     EXPECT_NE(log.find(s), std::string::npos) << s << "\n" << log;
 }
 
@@ -238,7 +239,8 @@ TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
   const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
   ASSERT_GT(rec.size(), 10u);
   EXPECT_FALSE(rec.back().enabled);
-  EXPECT_NE(controller->err().find("joint sink fault, stopping: the robot is e-stopped"), std::string::npos) << controller->err();
+  EXPECT_NE(controller->err().find("joint sink fault, stopping: the robot is e-stopped"), std::string::npos)
+      << controller->err();
 }
 
 TEST_F(Ros1System, JointStatesThatStopMakeTheArmHold) {
@@ -289,11 +291,11 @@ TEST_F(Ros1System, SimulatedRobotIgnoresCommandsWhileDisabledAndWrongGripperIds)
     EXPECT_EQ(p->wait(60s), 0) << p->err();
   };
   // Disabled: a joint command is ignored.
-  pub("/robot/limb/left/joint_command", "baxter_core_msgs/JointCommand",
-      "{mode: 1, command: [0.3], names: [left_s0]}", "pub1");
+  pub("/robot/limb/left/joint_command", "baxter_core_msgs/JointCommand", "{mode: 1, command: [0.3], names: [left_s0]}",
+      "pub1");
   // A gripper command with another id than the state's is ignored, whatever it says.
-  pub("/robot/end_effector/left_gripper/command", "baxter_core_msgs/EndEffectorCommand",
-      "{id: 5, command: calibrate}", "pub2");
+  pub("/robot/end_effector/left_gripper/command", "baxter_core_msgs/EndEffectorCommand", "{id: 5, command: calibrate}",
+      "pub2");
   sim->signal(SIGTERM);
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();
   const std::string err = sim->err();

@@ -25,8 +25,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 bool same_mat(const cv::Mat& a, const cv::Mat& b) {
-  return a.size() == b.size() && a.type() == b.type() &&
-         std::equal(a.datastart, a.dataend, b.datastart, b.dataend);
+  return a.size() == b.size() && a.type() == b.type() && std::equal(a.datastart, a.dataend, b.datastart, b.dataend);
 }
 
 TEST(SceneRandom, IsDefinedByTheSeedAloneAndInRange) {
@@ -73,8 +72,8 @@ TEST(SceneRandom, MomentsOfTheDistributions) {
 TEST(SceneCamera, PoseLooksDownAtTheTableAndRoundTrips) {
   SceneCamera cam;
   const Eigen::Matrix4d w = cam.world_from_camera();
-  EXPECT_NEAR(w(2, 3), cam.pose.height_m, 1e-12);       // camera centre height
-  EXPECT_LT(w(2, 2), -0.9);                              // optical axis points down
+  EXPECT_NEAR(w(2, 3), cam.pose.height_m, 1e-12);  // camera centre height
+  EXPECT_LT(w(2, 2), -0.9);                        // optical axis points down
   EXPECT_NEAR((w * cam.camera_from_world() - Eigen::Matrix4d::Identity()).norm(), 0.0, 1e-12);
   // The world origin projects to the principal point (the camera aims at it).
   const Eigen::Vector4d o = cam.camera_from_world() * Eigen::Vector4d(0, 0, 0, 1);
@@ -126,7 +125,8 @@ TEST(SceneCamera, RefusesImageSizesThatAreNotIntegersInRange) {
   EXPECT_THAT(error_for("width", std::numeric_limits<uint64_t>::max()),
               ::testing::HasSubstr("'width' = 18446744073709551615 is outside [32, 8192]"));
   EXPECT_THAT(error_for("height", -224), ::testing::HasSubstr("'height' = -224 is outside"));
-  EXPECT_THAT(error_for("width", "224"), ::testing::HasSubstr("'width' must be an integer in [32, 8192], not a string"));
+  EXPECT_THAT(error_for("width", "224"),
+              ::testing::HasSubstr("'width' must be an integer in [32, 8192], not a string"));
   EXPECT_EQ(error_for("width", 320), "accepted");
 }
 
@@ -181,7 +181,7 @@ TEST_F(SceneSample, EveryObjectKindAppearsAndScenesHaveGrasps) {
     for (const auto& g : s.grasps) ++per_object[g.object];
     for (const auto& [object, n] : per_object) with_several += n >= 2;
   }
-  EXPECT_GE(kinds.size(), 6u);       // boxes, cylinders, L/T shapes, mugs, tools in 24 scenes
+  EXPECT_GE(kinds.size(), 6u);               // boxes, cylinders, L/T shapes, mugs, tools in 24 scenes
   EXPECT_GE(with_several, size_t(kScenes));  // several rectangles per grasped object, typically
 }
 
@@ -235,7 +235,9 @@ TEST_F(SceneSample, AnAngleOfTheClosingAxisMatchesTheObjectOnScreen) {
   const SceneGenerator gen(2024);
   const SceneCamera& cam = gen.config().camera;
   const Eigen::Matrix4d c = cam.camera_from_world();
-  auto screen = [&](const Eigen::Vector3d& p) { return cam.project(c.topLeftCorner<3, 3>() * p + c.topRightCorner<3, 1>()); };
+  auto screen = [&](const Eigen::Vector3d& p) {
+    return cam.project(c.topLeftCorner<3, 3>() * p + c.topRightCorner<3, 1>());
+  };
   int checked = 0;
   for (const auto& s : scenes())
     for (const auto& g : s.grasps) {

@@ -162,7 +162,8 @@ TEST_F(TinySynthetic, SamplesHaveTheNetworkShapeAndTargetsInRange) {
       on += t.pos.data[size_t(i)];
       ASSERT_GE(t.width.data[size_t(i)], 0.0f);
       ASSERT_LE(t.width.data[size_t(i)], 1.0f);
-      ASSERT_NEAR(t.cos.data[size_t(i)] * t.cos.data[size_t(i)] + t.sin.data[size_t(i)] * t.sin.data[size_t(i)], 1.0, 1e-5);
+      ASSERT_NEAR(t.cos.data[size_t(i)] * t.cos.data[size_t(i)] + t.sin.data[size_t(i)] * t.sin.data[size_t(i)], 1.0,
+                  1e-5);
     }
     EXPECT_GT(on, 0) << "some grasp pixels inside the crop";
   }

@@ -67,14 +67,14 @@ std::vector<double> gaussian_kernel(double sigma, double truncate) {
   return phi;
 }
 
-void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std::vector<double>& kernel,
-                           float* scratch, double* line) {
+void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std::vector<double>& kernel, float* scratch,
+                           double* line) {
   gaussian_blur_rows_pass(in, scratch, h, w, kernel, 0, h, line);
   gaussian_blur_columns_pass(scratch, out, w, kernel, 0, h, line);
 }
 
-void gaussian_blur_rows_pass(const float* in, float* scratch, int h, int w, const std::vector<double>& kernel,
-                             int y0, int y1, double* line) {
+void gaussian_blur_rows_pass(const float* in, float* scratch, int h, int w, const std::vector<double>& kernel, int y0,
+                             int y1, double* line) {
   const int r = kernel_radius(kernel);
   const double* wk = kernel.data() + r;  // wk[k], k ∈ [−r, r]
   // Along axis 0 (down each column), vectorised across columns: line holds one output row in double.
@@ -98,8 +98,8 @@ void gaussian_blur_columns_pass(const float* scratch, float* out, int w, const s
   const int r = kernel_radius(kernel);
   const double* wk = kernel.data() + r;
   // Along axis 1: a replicated-border padded line in double, then the same symmetric sum.
-  double* padded = line;            // w + 2r values
-  double* acc = line + w + 2 * r;   // w values
+  double* padded = line;           // w + 2r values
+  double* acc = line + w + 2 * r;  // w values
   for (int y = y0; y < y1; ++y) {
     const float* src = scratch + size_t(y) * size_t(w);
     for (int i = 0; i < r; ++i) padded[i] = double(src[0]);
@@ -116,9 +116,7 @@ void gaussian_blur_columns_pass(const float* scratch, float* out, int w, const s
   }
 }
 
-size_t find_peaks_scratch_size(int h, int w, int min_distance) {
-  return 2 * size_t(h + 2 * min_distance) * size_t(w);
-}
+size_t find_peaks_scratch_size(int h, int w, int min_distance) { return 2 * size_t(h + 2 * min_distance) * size_t(w); }
 
 void find_peaks(const float* q, int h, int w, int min_distance, float threshold, int max_peaks, float* scratch,
                 std::vector<int32_t>& candidates, std::vector<int32_t>& peaks_out) {
@@ -137,7 +135,7 @@ void find_peaks(const float* q, int h, int w, int min_distance, float threshold,
   // zero-padded column (blocks of 2d+1 rows: prefix maxima G, suffix maxima H, window max = max(H[y], G[y+2d]),
   // three max operations per pixel, vectorised across the row); rows second, only at candidate pixels.
   const int k = 2 * d + 1, padded_h = h + 2 * d;
-  float* g = scratch;                           // [p, w] prefix maxima
+  float* g = scratch;                                  // [p, w] prefix maxima
   float* hm = scratch + size_t(padded_h) * size_t(w);  // [padded_h, w] suffix maxima
   auto padded_row = [&](int t) -> const float* {
     const int y = t - d;
@@ -202,12 +200,11 @@ void find_peaks(const float* q, int h, int w, int min_distance, float threshold,
   }
 }
 
-GraspDecoder::GraspDecoder(DecodeOptions options, int height, int width)
-    : options_(options), h_(height), w_(width) {
+GraspDecoder::GraspDecoder(DecodeOptions options, int height, int width) : options_(options), h_(height), w_(width) {
   if (h_ < 1 || w_ < 1 || h_ > 8192 || w_ > 8192) throw Error("GraspDecoder: bad map size");
   if (options_.max_grasps < 1) throw Error("GraspDecoder: max_grasps must be at least 1");
   if (options_.min_distance < 1) throw Error("GraspDecoder: min_distance must be at least 1");
-  width_scale_ = options_.width_scale > 0 ? options_.width_scale
+  width_scale_ = options_.width_scale > 0              ? options_.width_scale
                  : options_.mode == DecodeMode::parity ? 150.0f
                                                        : float(std::min(h_, w_) / 2);
   q_kernel_ = gaussian_kernel(options_.q_sigma);
@@ -237,7 +234,8 @@ float blur_at(const Raw& raw, int h, int w, int row, int col, const std::vector<
   for (int j = -r; j <= r; ++j) {
     const int x = std::clamp(col + j, 0, w - 1);
     double acc = double(raw(row, x)) * wk[0];
-    for (int k = r; k >= 1; --k) acc += (double(raw(std::max(row - k, 0), x)) + double(raw(std::min(row + k, h - 1), x))) * wk[k];
+    for (int k = r; k >= 1; --k)
+      acc += (double(raw(std::max(row - k, 0), x)) + double(raw(std::min(row + k, h - 1), x))) * wk[k];
     line[j + r] = double(float(acc));  // the row pass is stored as float32
   }
   const double* c = line + r;
@@ -253,7 +251,10 @@ float GraspDecoder::angle_at(const NetworkOutputs& o, int row, int col) const {
   const float* sinp = o.sin.ptr();
   const int w = w_;
   if (options_.mode == DecodeMode::parity) {
-    auto raw = [&](int y, int x) { const size_t i = size_t(y) * size_t(w) + size_t(x); return std::atan2(sinp[i], cosp[i]) / 2.0f; };
+    auto raw = [&](int y, int x) {
+      const size_t i = size_t(y) * size_t(w) + size_t(x);
+      return std::atan2(sinp[i], cosp[i]) / 2.0f;
+    };
     return blur_at(raw, h_, w_, row, col, angle_kernel_, line_.data());
   }
   auto rc = [&](int y, int x) { return cosp[size_t(y) * size_t(w) + size_t(x)]; };
@@ -339,16 +340,15 @@ void GraspDecoder::decode(const NetworkOutputs& outputs, std::vector<Grasp>& out
   const size_t n = size_t(h_) * size_t(w_);
   const Tensor* maps[4] = {&outputs.pos, &outputs.cos, &outputs.sin, &outputs.width};
   for (const Tensor* m : maps) {
-    if (size_t(m->numel()) != n || m->shape.size() < 2 || m->shape[m->shape.size() - 2] != h_ ||
-        m->shape.back() != w_)
+    if (size_t(m->numel()) != n || m->shape.size() < 2 || m->shape[m->shape.size() - 2] != h_ || m->shape.back() != w_)
       throw Error("GraspDecoder: network map of shape " + shape_to_string(m->shape) + ", expected [" +
                   std::to_string(h_) + ", " + std::to_string(w_) + "]");
   }
   last_ = &outputs;
   full_maps_valid_ = false;
   blur_quality(outputs.pos.ptr(), pool);
-  find_peaks(q_.ptr(), h_, w_, options_.min_distance, options_.quality_threshold, options_.max_grasps,
-             scratch_.data(), candidates_, peaks_);
+  find_peaks(q_.ptr(), h_, w_, options_.min_distance, options_.quality_threshold, options_.max_grasps, scratch_.data(),
+             candidates_, peaks_);
   out.clear();
   if (out.capacity() < size_t(options_.max_grasps)) out.reserve(size_t(options_.max_grasps));
   for (int32_t p : peaks_) {

@@ -30,11 +30,11 @@ const char* to_string(DecodeMode mode);
 
 struct DecodeOptions {
   DecodeMode mode = DecodeMode::parity;
-  int max_grasps = 1;               // N best peaks
-  int min_distance = 20;            // px: peak window half-size, border exclusion and spacing
-  float quality_threshold = 0.2f;   // strict >
+  int max_grasps = 1;              // N best peaks
+  int min_distance = 20;           // px: peak window half-size, border exclusion and spacing
+  float quality_threshold = 0.2f;  // strict >
   double q_sigma = 2.0, angle_sigma = 2.0, width_sigma = 1.0;
-  float width_scale = 0;            // px per raw width unit; 0 = the mode's (parity 150, corrected min(H, W)/2)
+  float width_scale = 0;  // px per raw width unit; 0 = the mode's (parity 150, corrected min(H, W)/2)
 };
 
 class GraspDecoder {
@@ -87,12 +87,12 @@ std::vector<double> gaussian_kernel(double sigma, double truncate = 4.0);
 // scipy.ndimage.gaussian_filter(img, sigma, mode='nearest', truncate=4) for a float32 [H, W] image: rows pass
 // (axis 0) then columns (axis 1), each output accumulated in double as scipy's correlate1d does and stored float32.
 // `scratch` (H*W floats) and `line` (max(H, W) + kernel size doubles) are caller-provided.
-void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std::vector<double>& kernel,
-                           float* scratch, double* line);
+void gaussian_blur_nearest(const float* in, float* out, int h, int w, const std::vector<double>& kernel, float* scratch,
+                           double* line);
 // Its two passes over output rows [y0, y1): rows (in → scratch; reads every row of `in`) and columns
 // (scratch → out; reads only rows [y0, y1) of scratch). Bands of rows are independent within a pass.
-void gaussian_blur_rows_pass(const float* in, float* scratch, int h, int w, const std::vector<double>& kernel,
-                             int y0, int y1, double* line);
+void gaussian_blur_rows_pass(const float* in, float* scratch, int h, int w, const std::vector<double>& kernel, int y0,
+                             int y1, double* line);
 void gaussian_blur_columns_pass(const float* scratch, float* out, int w, const std::vector<double>& kernel, int y0,
                                 int y1, double* line);
 

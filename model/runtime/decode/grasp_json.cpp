@@ -9,14 +9,10 @@ namespace grconv {
 nlohmann::json grasp_to_json(const Grasp& g) {
   nlohmann::json corners = nlohmann::json::array();
   for (const auto& p : rectangle_from_detection(g).points) corners.push_back({p.row, p.col});
-  return {{"row", g.row},
-          {"col", g.col},
-          {"angle", g.angle},
-          {"angle_deg", double(g.angle) * 180.0 / std::numbers::pi},
-          {"length", g.length},
-          {"width", g.width},
-          {"quality", g.quality},
-          {"corners", corners}};
+  return {{"row", g.row},         {"col", g.col},
+          {"angle", g.angle},     {"angle_deg", double(g.angle) * 180.0 / std::numbers::pi},
+          {"length", g.length},   {"width", g.width},
+          {"quality", g.quality}, {"corners", corners}};
 }
 
 nlohmann::json grasps_to_json(const std::vector<Grasp>& grasps) {

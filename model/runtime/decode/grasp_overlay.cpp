@@ -29,10 +29,8 @@ cv::Mat draw_grasp_overlay(const cv::Mat& rgb_view, const Tensor& q_map, const s
   const int h = int(q_map.shape[0]), w = int(q_map.shape[1]);
   if (rgb_view.empty() || rgb_view.type() != CV_8UC3) throw Error("draw_grasp_overlay: CV_8UC3 image expected");
   cv::Mat view;
-  if (rgb_view.rows != h || rgb_view.cols != w)
-    cv::resize(rgb_view, view, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  else
-    view = rgb_view;
+  if (rgb_view.rows != h || rgb_view.cols != w) cv::resize(rgb_view, view, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  else view = rgb_view;
   cv::Mat bgr;
   cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
   if (ground_truth)

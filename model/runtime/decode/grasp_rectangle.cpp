@@ -56,8 +56,9 @@ GraspRectangle rectangle_from_detection(const Grasp& g) {
   const double row = g.row, col = g.col, length = g.length, width = double(g.length) / 2;
   const double y1 = row + length / 2 * yo, x1 = col - length / 2 * xo;
   const double y2 = row - length / 2 * yo, x2 = col + length / 2 * xo;
-  return {RectCorners{Point2{y1 - width / 2 * xo, x1 - width / 2 * yo}, Point2{y2 - width / 2 * xo, x2 - width / 2 * yo},
-                      Point2{y2 + width / 2 * xo, x2 + width / 2 * yo}, Point2{y1 + width / 2 * xo, x1 + width / 2 * yo}}};
+  return {
+      RectCorners{Point2{y1 - width / 2 * xo, x1 - width / 2 * yo}, Point2{y2 - width / 2 * xo, x2 - width / 2 * yo},
+                  Point2{y2 + width / 2 * xo, x2 + width / 2 * yo}, Point2{y1 + width / 2 * xo, x1 + width / 2 * yo}}};
 }
 
 PixelIndex rectangles_center(const GraspRectangles& rects) {

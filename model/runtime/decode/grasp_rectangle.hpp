@@ -18,9 +18,9 @@ struct PixelIndex {
 struct GraspRectangle {
   RectCorners points;
 
-  double angle() const;     // (atan2(−dy, dx) + π/2) mod π − π/2, in [−π/2, π/2) (Python floor modulo)
-  double length() const;    // |p1 − p0|
-  double width() const;     // |p2 − p1|
+  double angle() const;       // (atan2(−dy, dx) + π/2) mod π − π/2, in [−π/2, π/2) (Python floor modulo)
+  double length() const;      // |p1 − p0|
+  double width() const;       // |p2 − p1|
   PixelIndex center() const;  // mean of the corners, truncated toward zero (numpy astype(int))
 };
 

@@ -29,7 +29,9 @@ struct Writer {
   }
   void align() { bytes.resize((bytes.size() + kAlign - 1) / kAlign * kAlign, 0); }
   template <typename T>
-  void patch(size_t at, T v) { std::memcpy(bytes.data() + at, &v, sizeof(T)); }
+  void patch(size_t at, T v) {
+    std::memcpy(bytes.data() + at, &v, sizeof(T));
+  }
 };
 
 struct Reader {
@@ -38,8 +40,7 @@ struct Reader {
   const std::string& what;
   template <typename T>
   T get(const char* field) {
-    if (bytes.size() - pos < sizeof(T) || pos > bytes.size())
-      throw Error(what + ": truncated while reading " + field);
+    if (bytes.size() - pos < sizeof(T) || pos > bytes.size()) throw Error(what + ": truncated while reading " + field);
     T v;
     std::memcpy(&v, bytes.data() + pos, sizeof(T));
     pos += sizeof(T);
@@ -132,8 +133,7 @@ ModelFile parse_model_file(std::span<const uint8_t> bytes, const std::string& wh
   const auto data_offset = r.get<uint64_t>("data offset");
   const auto file_size = r.get<uint64_t>("file size");
   if (bytes.size() < file_size)
-    throw Error(what + ": truncated (" + std::to_string(bytes.size()) + " of " + std::to_string(file_size) +
-                " bytes)");
+    throw Error(what + ": truncated (" + std::to_string(bytes.size()) + " of " + std::to_string(file_size) + " bytes)");
   if (bytes.size() > file_size)
     throw Error(what + ": " + std::to_string(bytes.size() - file_size) + " trailing bytes after the model");
   uint32_t stored_crc;

@@ -22,7 +22,8 @@ std::pair<Tensor, Tensor> fold_batch_norm(const Tensor& weight, const Tensor& bi
   const int64_t in_channels = transposed ? weight.dim(0) : weight.dim(1);
   for (int64_t o = 0; o < out_channels; ++o) {
     const double scale = double(bn.gamma->data[size_t(o)]) / std::sqrt(double(bn.var->data[size_t(o)]) + kBatchNormEps);
-    b.data[size_t(o)] = float((double(bias.data[size_t(o)]) - bn.mean->data[size_t(o)]) * scale + bn.beta->data[size_t(o)]);
+    b.data[size_t(o)] = float((double(bias.data[size_t(o)]) - bn.mean->data[size_t(o)]) * scale +
+                              bn.beta->data[size_t(o)]);
     for (int64_t i = 0; i < in_channels; ++i) {
       const int64_t base = transposed ? (i * out_channels + o) * kk : (o * in_channels + i) * kk;
       for (int64_t k = 0; k < kk; ++k) w.data[size_t(base + k)] = float(double(w.data[size_t(base + k)]) * scale);

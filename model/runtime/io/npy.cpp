@@ -18,8 +18,8 @@ struct DtypeName {
   NpyDtype dtype;
   const char* descr;
 };
-constexpr DtypeName kDtypes[] = {{NpyDtype::f32, "<f4"}, {NpyDtype::f64, "<f8"}, {NpyDtype::u8, "|u1"},
-                                 {NpyDtype::i8, "|i1"},  {NpyDtype::i32, "<i4"}, {NpyDtype::i64, "<i8"},
+constexpr DtypeName kDtypes[] = {{NpyDtype::f32, "<f4"}, {NpyDtype::f64, "<f8"},    {NpyDtype::u8, "|u1"},
+                                 {NpyDtype::i8, "|i1"},  {NpyDtype::i32, "<i4"},    {NpyDtype::i64, "<i8"},
                                  {NpyDtype::u16, "<u2"}, {NpyDtype::boolean, "|b1"}};
 
 const char* descr_of(NpyDtype dtype) {
@@ -162,8 +162,10 @@ NpyHeader parse_header(std::string_view text, const std::string& what) { return 
 
 size_t npy_item_size(NpyDtype dtype) {
   switch (dtype) {
-    case NpyDtype::f32: case NpyDtype::i32: return 4;
-    case NpyDtype::f64: case NpyDtype::i64: return 8;
+    case NpyDtype::f32:
+    case NpyDtype::i32: return 4;
+    case NpyDtype::f64:
+    case NpyDtype::i64: return 8;
     case NpyDtype::u16: return 2;
     default: return 1;
   }
@@ -187,7 +189,8 @@ Tensor NpyArray::to_float() const {
       if (n) std::memcpy(t.data.data(), bytes.data(), n * 4);  // an empty array has no buffer to copy into
       break;
     case NpyDtype::f64: convert(double{}); break;
-    case NpyDtype::u8: case NpyDtype::boolean: convert(uint8_t{}); break;
+    case NpyDtype::u8:
+    case NpyDtype::boolean: convert(uint8_t{}); break;
     case NpyDtype::i8: convert(int8_t{}); break;
     case NpyDtype::i32: convert(int32_t{}); break;
     case NpyDtype::i64: convert(int64_t{}); break;
@@ -206,8 +209,7 @@ struct NpyLayout {
 
 NpyLayout describe_npy(std::span<const uint8_t> data, const std::string& what) {
   static const uint8_t kMagic[6] = {0x93, 'N', 'U', 'M', 'P', 'Y'};
-  if (data.size() < 10 || std::memcmp(data.data(), kMagic, 6) != 0)
-    throw Error(what + ": not a .npy file (bad magic)");
+  if (data.size() < 10 || std::memcmp(data.data(), kMagic, 6) != 0) throw Error(what + ": not a .npy file (bad magic)");
   const int major = data[6];
   size_t header_len = 0, preamble = 0;
   if (major == 1) {
@@ -346,7 +348,8 @@ std::map<std::string, NpyArray> read_npz(const std::string& path) {
       const zip_int64_t got = zip_fread(file.get(), chunk.data(), chunk.size());
       if (got < 0) throw Error(path + ": cannot read member '" + name + "'");
       if (got == 0) break;
-      if (bytes.size() + size_t(got) > st.size) throw Error(path + ": member '" + name + "' longer than its header says");
+      if (bytes.size() + size_t(got) > st.size)
+        throw Error(path + ": member '" + name + "' longer than its header says");
       bytes.insert(bytes.end(), chunk.begin(), chunk.begin() + got);
       if (!sized && bytes.size() >= std::min<zip_uint64_t>(st.size, 12 + kMaxNpyHeaderBytes)) {
         sized = true;

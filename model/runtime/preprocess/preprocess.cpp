@@ -46,15 +46,15 @@ const char* to_string(InputMode mode) {
 
 CropWindow centre_crop(int height, int width, int size) {
   if (size < 1 || height < size || width < size)
-    throw Error("centre_crop: a " + std::to_string(size) + " px window does not fit a " + std::to_string(width) +
-                "x" + std::to_string(height) + " frame");
+    throw Error("centre_crop: a " + std::to_string(size) + " px window does not fit a " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame");
   return {(height - size) / 2, (width - size) / 2, size};
 }
 
 CropWindow crop_around(int centre_row, int centre_col, int height, int width, int size) {
   if (size < 1 || height < size || width < size)
-    throw Error("crop_around: a " + std::to_string(size) + " px window does not fit a " + std::to_string(width) +
-                "x" + std::to_string(height) + " frame");
+    throw Error("crop_around: a " + std::to_string(size) + " px window does not fit a " + std::to_string(width) + "x" +
+                std::to_string(height) + " frame");
   // Python floor division for size // 2 (size > 0) equals C division.
   const int left = std::max(0, std::min(centre_col - size / 2, width - size));
   const int top = std::max(0, std::min(centre_row - size / 2, height - size));

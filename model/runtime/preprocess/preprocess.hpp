@@ -26,7 +26,7 @@ struct CropWindow {
 
 enum class InputMode { depth, rgb, rgbd };
 
-int input_channels(InputMode mode);       // 1, 3, 4
+int input_channels(InputMode mode);        // 1, 3, 4
 InputMode input_mode_for_channels(int n);  // throws grconv::Error for anything but 1, 3, 4
 const char* to_string(InputMode mode);
 

@@ -49,7 +49,8 @@ float numpy_mean_f32(const cv::Mat& img, bool contiguous) {
     // numpy's reduction hands its inner loop at most one buffer (8192 elements) at a time.
     constexpr size_t kNumpyBufferSize = 8192;
     const float* p = img.ptr<float>(0);
-    for (size_t i = 0; i < n; i += kNumpyBufferSize) sum += numpy_pairwise_sum_f32(p + i, std::min(kNumpyBufferSize, n - i));
+    for (size_t i = 0; i < n; i += kNumpyBufferSize)
+      sum += numpy_pairwise_sum_f32(p + i, std::min(kNumpyBufferSize, n - i));
   } else {
     for (int y = 0; y < img.rows; ++y) sum += numpy_pairwise_sum_f32(img.ptr<float>(y), row_len);
   }

@@ -276,7 +276,8 @@ void Int8Executor::run(const Tensor& input, NetworkOutputs& out) {
   // Shape checks without building strings unless something is wrong (no allocation per frame).
   const size_t rank = input.shape.size();
   const bool batched = rank == 4 && input.shape[0] == 1;
-  if (!(rank == 3 || batched)) throw Error("int8 network input: shape " + shape_to_string(input.shape) + " is not [n, H, W]");
+  if (!(rank == 3 || batched))
+    throw Error("int8 network input: shape " + shape_to_string(input.shape) + " is not [n, H, W]");
   const int64_t n = input.shape[rank - 3], h = input.shape[rank - 2], w = input.shape[rank - 1];
   if (n != model_.arch.input_channels)
     throw Error("int8 network input: " + std::to_string(n) + " channels, the model takes " +
@@ -323,7 +324,8 @@ std::vector<uint8_t> Int8Executor::activation_bytes(const std::string& tensor) c
     const k8::ActivationView& v = views_[t];
     std::vector<uint8_t> bytes;
     bytes.reserve(size_t(v.h) * v.w * v.pixel_stride);
-    for (int y = 0; y < v.h; ++y) bytes.insert(bytes.end(), v.pixel(y, 0), v.pixel(y, 0) + size_t(v.w) * v.pixel_stride);
+    for (int y = 0; y < v.h; ++y)
+      bytes.insert(bytes.end(), v.pixel(y, 0), v.pixel(y, 0) + size_t(v.w) * v.pixel_stride);
     return bytes;
   }
   throw Error("int8 executor: no tensor '" + tensor + "'");

@@ -68,8 +68,7 @@ ModelFile make_int8_model_file(const QuantizedModel& model) {
   q["tensors"] = tensors;
   nlohmann::json residual = nlohmann::json::object();
   for (const auto& l : model.layers)
-    if (!l.residual.empty())
-      residual[l.name] = {{"multiplier", l.residual_multiplier}, {"shift", l.residual_shift}};
+    if (!l.residual.empty()) residual[l.name] = {{"multiplier", l.residual_multiplier}, {"shift", l.residual_shift}};
   q["residual"] = residual;
   q["calibration"] = model.provenance;
   f.metadata["int8"] = q;

@@ -96,7 +96,9 @@ namespace {
 
 void fail(const std::string& where, const std::string& what) { throw Error("int8 model: " + where + ": " + what); }
 
-bool close_relative(double a, double b, double tol) { return std::fabs(a - b) <= tol * std::max(std::fabs(a), std::fabs(b)) + 1e-30; }
+bool close_relative(double a, double b, double tol) {
+  return std::fabs(a - b) <= tol * std::max(std::fabs(a), std::fabs(b)) + 1e-30;
+}
 
 void check_multiplier(const std::string& where, int32_t m, int32_t shift, double expected) {
   if (m != 0 && (m < (int32_t(1) << 30)))
@@ -125,8 +127,8 @@ void validate_quantized_model(const QuantizedModel& model) {
     const std::string where = "tensor " + name;
     const auto& q = tensor_or_fail(model, name, where);
     if (q.scale.size() != size_t(int8_tensor_channels(model.arch, name)))
-      fail(where, std::to_string(q.scale.size()) + " scales for " + std::to_string(int8_tensor_channels(model.arch, name)) +
-                      " channels");
+      fail(where, std::to_string(q.scale.size()) + " scales for " +
+                      std::to_string(int8_tensor_channels(model.arch, name)) + " channels");
     for (double s : q.scale)
       if (!std::isfinite(s) || s <= 0) fail(where, "scale " + std::to_string(s) + " is not a positive number");
     if (q.zero_point < 0 || q.zero_point > 255) fail(where, "zero point out of [0, 255]");
@@ -161,7 +163,8 @@ void validate_quantized_model(const QuantizedModel& model) {
     const auto bounds = accumulator_bounds(l);
     const double acc_limit = double(int64_t(1) << 31) - 1;
     for (size_t o = 0; o < out; ++o)
-      if (double(bounds[o]) > acc_limit) fail(where, "channel " + std::to_string(o) + " can overflow the int32 accumulator");
+      if (double(bounds[o]) > acc_limit)
+        fail(where, "channel " + std::to_string(o) + " can overflow the int32 accumulator");
 
     if (l.kind == QLayerKind::heads) {
       if (l.output_scale.size() != out) fail(where, "output scale size");

@@ -35,20 +35,20 @@ struct QuantizedLayer {
   std::string residual;       // tensor added in the output stage ("" = none)
 
   // Numbers (from the quantizer or the model file).
-  std::vector<int8_t> weights;        // [out][k][k][in], in [−127, 127]
-  std::vector<int32_t> bias;          // [out], accumulator units
-  std::vector<int32_t> multiplier;    // [out] (conv, conv_transpose)
-  std::vector<int32_t> shift;         // [out]
-  std::vector<float> weight_scale;    // [out]: real accumulator of channel o = weight_scale[o] · acc
-                                      // (the weights with the input's per-channel scales folded in)
-  std::vector<float> output_scale;    // [out] (heads): real output = output_scale · acc (= weight_scale)
+  std::vector<int8_t> weights;      // [out][k][k][in], in [−127, 127]
+  std::vector<int32_t> bias;        // [out], accumulator units
+  std::vector<int32_t> multiplier;  // [out] (conv, conv_transpose)
+  std::vector<int32_t> shift;       // [out]
+  std::vector<float> weight_scale;  // [out]: real accumulator of channel o = weight_scale[o] · acc
+                                    // (the weights with the input's per-channel scales folded in)
+  std::vector<float> output_scale;  // [out] (heads): real output = output_scale · acc (= weight_scale)
   int32_t residual_multiplier = 0, residual_shift = 0;  // per tensor (residual scale[c] / out scale[c] × 2^8)
 };
 
 struct QuantizedModel {
   Architecture arch;
-  std::map<std::string, TensorQuant> tensors;  // every int8 activation, "input" included
-  std::vector<QuantizedLayer> layers;          // execution order
+  std::map<std::string, TensorQuant> tensors;            // every int8 activation, "input" included
+  std::vector<QuantizedLayer> layers;                    // execution order
   nlohmann::json provenance = nlohmann::json::object();  // calibration method, source, frames, float model
 };
 

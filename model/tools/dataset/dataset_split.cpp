@@ -33,8 +33,7 @@ std::vector<size_t> numpy_legacy_shuffled_range(size_t n, uint32_t seed) {
   for (size_t i = n; i-- > 1;) {
     // random_interval(max = i): the smallest all-ones mask ≥ i, redraw until ≤ i.
     uint64_t mask = i;
-    mask |= mask >> 1, mask |= mask >> 2, mask |= mask >> 4, mask |= mask >> 8, mask |= mask >> 16,
-        mask |= mask >> 32;
+    mask |= mask >> 1, mask |= mask >> 2, mask |= mask >> 4, mask |= mask >> 8, mask |= mask >> 16, mask |= mask >> 32;
     uint64_t value;
     do value = uint64_t(gen()) & mask;
     while (value > i);

@@ -25,8 +25,8 @@ struct SplitOptions {
   SplitKind kind = SplitKind::all;
   double train_fraction = 0.9;  // used when folds <= 1
   int folds = 1;
-  int fold = 0;                 // 0-based, < folds
-  uint32_t seed = 123;          // the reference's --random-seed
+  int fold = 0;         // 0-based, < folds
+  uint32_t seed = 123;  // the reference's --random-seed
 };
 
 struct DatasetSplit {

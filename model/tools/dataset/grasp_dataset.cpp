@@ -58,7 +58,8 @@ void list_cornell(const fs::path& root, std::vector<DatasetItem>& items) {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string name = e.path().filename().string();
-      if (e.is_regular_file() && name.starts_with("pcd") && ends_with(name, "cpos.txt")) files.push_back(e.path().string());
+      if (e.is_regular_file() && name.starts_with("pcd") && ends_with(name, "cpos.txt"))
+        files.push_back(e.path().string());
     }
   };
   scan(root);
@@ -134,10 +135,8 @@ GraspDataset::GraspDataset(DatasetKind kind, const std::string& root, int output
     : kind_(kind), root_(root), output_size_(output_size) {
   if (output_size_ < 8 || output_size_ > 4096) throw Error("dataset: output size out of range");
   if (!fs::is_directory(root_)) throw Error(root_ + ": not a folder");
-  if (kind_ == DatasetKind::cornell)
-    list_cornell(root_, items_);
-  else
-    list_jacquard(root_, items_);
+  if (kind_ == DatasetKind::cornell) list_cornell(root_, items_);
+  else list_jacquard(root_, items_);
   if (items_.empty())
     throw Error(root_ + ": no " + std::string(to_string(kind_)) + " grasp files found (" +
                 (kind_ == DatasetKind::cornell ? "pcd*cpos.txt in it or its sub-folders" : "*/*_grasps.txt") + ")");
@@ -173,13 +172,14 @@ Example GraspDataset::load(size_t i, bool strict) const {
   if (strict && !problems.empty()) throw Error("malformed ground truth: " + join_problems(problems));
   if (ex.gt.empty()) throw Error(it.grasp_path + ": no usable grasp rectangle");
   if (kind_ == DatasetKind::cornell) {
-    ex.frame.depth = ends_with(it.depth_path, ".txt") ? read_cornell_pcd_depth(it.depth_path) : read_depth_tiff(it.depth_path);
+    ex.frame.depth = ends_with(it.depth_path, ".txt") ? read_cornell_pcd_depth(it.depth_path)
+                                                      : read_depth_tiff(it.depth_path);
     ex.frame.rgb = read_rgb_image(it.rgb_path);
     const GraspFileContent raw = read_cornell_grasps(it.grasp_path);
     const PixelIndex center = rectangles_center(raw.rects);
     if (ex.frame.rgb.rows != 480 || ex.frame.rgb.cols != 640)
-      throw Error(it.rgb_path + ": Cornell images are 640x480, this one is " + std::to_string(ex.frame.rgb.cols) +
-                  "x" + std::to_string(ex.frame.rgb.rows));
+      throw Error(it.rgb_path + ": Cornell images are 640x480, this one is " + std::to_string(ex.frame.rgb.cols) + "x" +
+                  std::to_string(ex.frame.rgb.rows));
     ex.crop = crop_around(int(center.row), int(center.col), 480, 640, output_size_);
   } else {
     ex.frame.depth = read_depth_tiff(it.depth_path);

@@ -144,7 +144,9 @@ GraspFileContent parse_cornell_grasps(const std::string& text, const std::string
   return content;
 }
 
-GraspFileContent read_cornell_grasps(const std::string& path) { return parse_cornell_grasps(read_text_file(path), path); }
+GraspFileContent read_cornell_grasps(const std::string& path) {
+  return parse_cornell_grasps(read_text_file(path), path);
+}
 
 GraspFileContent parse_jacquard_grasps(const std::string& text, const std::string& name, double scale) {
   GraspFileContent content;

@@ -12,14 +12,58 @@ namespace {
 
 // Opcodes (CPython Lib/pickle.py names).
 enum Op : uint8_t {
-  MARK = '(', STOP = '.', POP = '0', POP_MARK = '1', DUP = '2', BININT = 'J', BININT1 = 'K', BININT2 = 'M',
-  NONE = 'N', BINPERSID = 'Q', REDUCE = 'R', BINSTRING = 'T', SHORT_BINSTRING = 'U', BINUNICODE = 'X',
-  APPEND = 'a', BUILD = 'b', GLOBAL = 'c', DICT = 'd', EMPTY_DICT = '}', APPENDS = 'e', BINGET = 'h',
-  LONG_BINGET = 'j', LIST = 'l', EMPTY_LIST = ']', BINPUT = 'q', LONG_BINPUT = 'r', SETITEM = 's', TUPLE = 't',
-  EMPTY_TUPLE = ')', SETITEMS = 'u', BINFLOAT = 'G', BINBYTES = 'B', SHORT_BINBYTES = 'C',
-  PROTO = 0x80, NEWOBJ = 0x81, TUPLE1 = 0x85, TUPLE2 = 0x86, TUPLE3 = 0x87, NEWTRUE = 0x88, NEWFALSE = 0x89,
-  LONG1 = 0x8a, LONG4 = 0x8b, SHORT_BINUNICODE = 0x8c, BINUNICODE8 = 0x8d, BINBYTES8 = 0x8e, EMPTY_SET = 0x8f,
-  ADDITEMS = 0x90, FROZENSET = 0x91, NEWOBJ_EX = 0x92, STACK_GLOBAL = 0x93, MEMOIZE = 0x94, FRAME = 0x95,
+  MARK = '(',
+  STOP = '.',
+  POP = '0',
+  POP_MARK = '1',
+  DUP = '2',
+  BININT = 'J',
+  BININT1 = 'K',
+  BININT2 = 'M',
+  NONE = 'N',
+  BINPERSID = 'Q',
+  REDUCE = 'R',
+  BINSTRING = 'T',
+  SHORT_BINSTRING = 'U',
+  BINUNICODE = 'X',
+  APPEND = 'a',
+  BUILD = 'b',
+  GLOBAL = 'c',
+  DICT = 'd',
+  EMPTY_DICT = '}',
+  APPENDS = 'e',
+  BINGET = 'h',
+  LONG_BINGET = 'j',
+  LIST = 'l',
+  EMPTY_LIST = ']',
+  BINPUT = 'q',
+  LONG_BINPUT = 'r',
+  SETITEM = 's',
+  TUPLE = 't',
+  EMPTY_TUPLE = ')',
+  SETITEMS = 'u',
+  BINFLOAT = 'G',
+  BINBYTES = 'B',
+  SHORT_BINBYTES = 'C',
+  PROTO = 0x80,
+  NEWOBJ = 0x81,
+  TUPLE1 = 0x85,
+  TUPLE2 = 0x86,
+  TUPLE3 = 0x87,
+  NEWTRUE = 0x88,
+  NEWFALSE = 0x89,
+  LONG1 = 0x8a,
+  LONG4 = 0x8b,
+  SHORT_BINUNICODE = 0x8c,
+  BINUNICODE8 = 0x8d,
+  BINBYTES8 = 0x8e,
+  EMPTY_SET = 0x8f,
+  ADDITEMS = 0x90,
+  FROZENSET = 0x91,
+  NEWOBJ_EX = 0x92,
+  STACK_GLOBAL = 0x93,
+  MEMOIZE = 0x94,
+  FRAME = 0x95,
 };
 
 // Opcodes we deliberately do not implement, named for the error message.
@@ -28,10 +72,19 @@ const char* refused_opcode_name(uint8_t op) {
     case 'i': return "INST (calls a class by name)";
     case 'o': return "OBJ (calls a class)";
     case 'P': return "PERSID (text persistent id)";
-    case 0x82: case 0x83: case 0x84: return "EXT1/EXT2/EXT4 (copyreg extension registry)";
-    case 'I': case 'L': case 'F': case 'S': case 'V': return "protocol-0 text literal";
-    case 'g': case 'p': return "protocol-0 text memo (GET/PUT)";
-    case 0x96: case 0x97: case 0x98: return "protocol-5 out-of-band buffer";
+    case 0x82:
+    case 0x83:
+    case 0x84: return "EXT1/EXT2/EXT4 (copyreg extension registry)";
+    case 'I':
+    case 'L':
+    case 'F':
+    case 'S':
+    case 'V': return "protocol-0 text literal";
+    case 'g':
+    case 'p': return "protocol-0 text memo (GET/PUT)";
+    case 0x96:
+    case 0x97:
+    case 0x98: return "protocol-5 out-of-band buffer";
     default: return nullptr;
   }
 }
@@ -94,7 +147,8 @@ class Machine {
 
   // ---- graph ---------------------------------------------------------------------------------------
   ValueId make(Value v) {
-    if (graph_.values.size() >= limits_.max_values) fail("too many values (limit " + std::to_string(limits_.max_values) + ")");
+    if (graph_.values.size() >= limits_.max_values)
+      fail("too many values (limit " + std::to_string(limits_.max_values) + ")");
     graph_.values.push_back(std::move(v));
     return ValueId(graph_.values.size() - 1);
   }
@@ -277,7 +331,8 @@ class Machine {
       }
 
       case NONE: push(make(Kind::none)); return false;
-      case NEWTRUE: case NEWFALSE: {
+      case NEWTRUE:
+      case NEWFALSE: {
         Value v;
         v.kind = Kind::boolean;
         v.boolean = op == NEWTRUE;
@@ -322,7 +377,9 @@ class Machine {
       case EMPTY_LIST: push(make(Kind::list)); return false;
       case EMPTY_DICT: push(make(Kind::dict)); return false;
       case EMPTY_SET: push(make(Kind::set)); return false;
-      case TUPLE1: case TUPLE2: case TUPLE3: {
+      case TUPLE1:
+      case TUPLE2:
+      case TUPLE3: {
         const size_t n = size_t(op - TUPLE1 + 1);
         if (stack_.size() < floor() + n) fail("stack underflow");
         std::vector<ValueId> items(stack_.end() - long(n), stack_.end());
@@ -345,7 +402,8 @@ class Machine {
         append_to(top(), {v}, "APPEND");
         return false;
       }
-      case APPENDS: case ADDITEMS: {
+      case APPENDS:
+      case ADDITEMS: {
         auto items = pop_mark();
         append_to(top(), items, op == APPENDS ? "APPENDS" : "ADDITEMS");
         return false;
@@ -465,7 +523,8 @@ const char* kind_name(Kind kind) {
   switch (kind) {
     case Kind::none: return "None";
     case Kind::boolean: return "bool";
-    case Kind::integer: case Kind::big_integer: return "int";
+    case Kind::integer:
+    case Kind::big_integer: return "int";
     case Kind::floating: return "float";
     case Kind::string: return "str";
     case Kind::bytes: return "bytes";

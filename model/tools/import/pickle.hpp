@@ -22,16 +22,16 @@ enum class Kind : uint8_t {
   integer,      // fits int64
   big_integer,  // LONG1/LONG4 wider than 64 bits: `text` holds the little-endian two's-complement bytes
   floating,
-  string,       // text: UTF-8 as stored
-  bytes,        // text: raw bytes (BINSTRING / BINBYTES)
-  tuple,        // items
-  list,         // items
-  dict,         // items: key0, value0, key1, value1, ... (later duplicates win on lookup)
-  set,          // items
-  global,       // text: "module.name"; global_kind says what it may do
-  object,       // an instance of an allowed class: items = {class, args}; state = BUILD argument
-  call,         // an allowed function applied: items = {function, args tuple}
-  persistent,   // BINPERSID: items = {persistent id}
+  string,      // text: UTF-8 as stored
+  bytes,       // text: raw bytes (BINSTRING / BINBYTES)
+  tuple,       // items
+  list,        // items
+  dict,        // items: key0, value0, key1, value1, ... (later duplicates win on lookup)
+  set,         // items
+  global,      // text: "module.name"; global_kind says what it may do
+  object,      // an instance of an allowed class: items = {class, args}; state = BUILD argument
+  call,        // an allowed function applied: items = {function, args tuple}
+  persistent,  // BINPERSID: items = {persistent id}
 };
 
 const char* kind_name(Kind kind);

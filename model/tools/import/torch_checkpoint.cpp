@@ -43,7 +43,7 @@ constexpr uint8_t kLegacyMagic[10] = {0x6c, 0xfc, 0x9c, 0x46, 0xf9, 0x20, 0x6a, 
 constexpr int64_t kLegacyProtocolVersion = 1001;
 // Per storage and tensor: what the largest tensor of a supported GR-ConvNet3 can need (model/core/tensor.hpp).
 constexpr uint64_t kMaxElements = uint64_t(kMaxTensorElements);
-constexpr size_t kMaxEntries = 100000;                 // state_dict entries
+constexpr size_t kMaxEntries = 100000;  // state_dict entries
 constexpr size_t kMaxModules = 10000;
 constexpr int kMaxModuleDepth = 32;
 constexpr uint64_t kMaxPickleBytes = uint64_t(1) << 30;
@@ -199,7 +199,8 @@ class Reader {
     const std::string& f = at(v.items.at(0)).text;
     const auto& args = as_tuple(v.items.at(1), "arguments of " + f);
     if (f == "torch._utils._rebuild_parameter") {
-      if (args.size() < 1 || args.size() > 3) fail("'" + key + "': _rebuild_parameter takes (tensor, requires_grad, hooks)");
+      if (args.size() < 1 || args.size() > 3)
+        fail("'" + key + "': _rebuild_parameter takes (tensor, requires_grad, hooks)");
       return tensor_ref(args[0], key, depth + 1);
     }
     if (f != "torch._utils._rebuild_tensor_v2") fail("entry '" + key + "' is built by " + f + ", not a tensor");
@@ -222,7 +223,8 @@ class Reader {
     if (t.offset < 0) fail("'" + key + "': negative storage offset");
     uint64_t numel = 1, last = uint64_t(t.offset);
     for (size_t d = 0; d < t.size.size(); ++d) {
-      if (t.size[d] < 0 || uint64_t(t.size[d]) > kMaxElements || t.stride[d] < 0 || uint64_t(t.stride[d]) > kMaxElements)
+      if (t.size[d] < 0 || uint64_t(t.size[d]) > kMaxElements || t.stride[d] < 0 ||
+          uint64_t(t.stride[d]) > kMaxElements)
         fail("'" + key + "': bad size/stride " + std::to_string(t.size[d]) + "/" + std::to_string(t.stride[d]));
       numel *= uint64_t(t.size[d]);
       if (numel > kMaxElements) fail("'" + key + "': too many elements");
@@ -260,7 +262,8 @@ class Reader {
   void add_entry(const std::string& key, ValueId value) {
     if (key.empty() || key.size() > 255) fail("state_dict key of length " + std::to_string(key.size()));
     if (at(value).kind == Kind::none) return;  // e.g. a Conv2d without bias
-    if (out_.tensors.size() + out_.skipped.size() >= kMaxEntries) fail("more than " + std::to_string(kMaxEntries) + " tensors");
+    if (out_.tensors.size() + out_.skipped.size() >= kMaxEntries)
+      fail("more than " + std::to_string(kMaxEntries) + " tensors");
     const TensorRef t = tensor_ref(value, key);
     if (t.storage.info.element == Element::i64) {
       if (!key.ends_with("num_batches_tracked"))
@@ -287,7 +290,8 @@ class Reader {
   void walk_module(ValueId id, const std::string& prefix, int depth) {
     if (depth > kMaxModuleDepth) fail("modules nested deeper than " + std::to_string(kMaxModuleDepth));
     if (++modules_visited_ > kMaxModules) fail("more than " + std::to_string(kMaxModules) + " modules");
-    const std::string where = prefix.empty() ? "the root module" : "module '" + prefix.substr(0, prefix.size() - 1) + "'";
+    const std::string where = prefix.empty() ? "the root module"
+                                             : "module '" + prefix.substr(0, prefix.size() - 1) + "'";
     const Value& m = at(id);
     if (m.kind != Kind::object) fail(where + " is a " + pickle::kind_name(m.kind) + ", not an nn.Module");
     if (m.state == kNoValue || at(m.state).kind != Kind::dict) fail(where + " has no attribute dict");
@@ -508,7 +512,8 @@ TorchCheckpoint parse_zip(std::span<const uint8_t> bytes, const std::string& wha
   }
   if (zip.has(folder + "byteorder")) {
     const std::string order = trimmed(zip.read(folder + "byteorder", 64));
-    if (order != "little") throw Error(what + ": byte order '" + order.substr(0, 16) + "' is not supported (little only)");
+    if (order != "little")
+      throw Error(what + ": byte order '" + order.substr(0, 16) + "' is not supported (little only)");
   }
 
   const std::vector<uint8_t> pkl = zip.read(folder + "data.pkl", kMaxPickleBytes);

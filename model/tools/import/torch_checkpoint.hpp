@@ -18,10 +18,10 @@
 namespace grconv {
 
 struct TorchCheckpoint {
-  std::string container;                  // "pytorch-legacy" or "pytorch-zip"
-  std::string content;                    // "module <class>" or "state_dict"
-  std::map<std::string, Tensor> tensors;  // float32 state_dict entries, contiguous C order
-  std::vector<std::string> skipped;       // entries deliberately not imported (*.num_batches_tracked)
+  std::string container;                              // "pytorch-legacy" or "pytorch-zip"
+  std::string content;                                // "module <class>" or "state_dict"
+  std::map<std::string, Tensor> tensors;              // float32 state_dict entries, contiguous C order
+  std::vector<std::string> skipped;                   // entries deliberately not imported (*.num_batches_tracked)
   nlohmann::json details = nlohmann::json::object();  // container facts kept as provenance
 };
 

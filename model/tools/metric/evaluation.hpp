@@ -15,8 +15,8 @@ namespace grconv {
 
 struct EvalOptions {
   DecodeMode decode = DecodeMode::parity;
-  int grasps = 1;                // detections per image (evaluate.py --n-grasps)
-  double iou_threshold = 0.25;   // strict >
+  int grasps = 1;                   // detections per image (evaluate.py --n-grasps)
+  double iou_threshold = 0.25;      // strict >
   bool strict_ground_truth = true;  // skip images whose grasp file has any malformed line (false: reference leniency)
 };
 
@@ -33,7 +33,7 @@ struct ImageResult {
 };
 
 struct EvalSummary {
-  int n = 0;        // evaluated images (skipped ones excluded)
+  int n = 0;  // evaluated images (skipped ones excluded)
   int correct = 0;
   int skipped = 0;
   double success_rate = 0;

@@ -45,8 +45,7 @@ std::vector<std::string> list_npy(const std::string& dir) {
 
 }  // namespace
 
-FrameSource::FrameSource(const std::string& dir, const Architecture& arch, const std::string& kind_hint,
-                         int max_frames)
+FrameSource::FrameSource(const std::string& dir, const Architecture& arch, const std::string& kind_hint, int max_frames)
     : dir_(dir), arch_(arch) {
   if (!fs::is_directory(dir)) throw Error("calibration folder '" + dir + "' does not exist");
   if (kind_hint != "auto" && kind_hint != "npy" && kind_hint != "cornell" && kind_hint != "jacquard")

@@ -24,7 +24,8 @@ std::vector<float> to_ohwi(const FoldedLayer& l, bool flip) {
       for (int ky = 0; ky < k; ++ky)
         for (int kx = 0; kx < k; ++kx) {
           const int sy = flip ? k - 1 - ky : ky, sx = flip ? k - 1 - kx : kx;
-          const size_t src = transposed ? ((size_t(i) * out + o) * k + sy) * k + sx : ((size_t(o) * in + i) * k + sy) * k + sx;
+          const size_t src = transposed ? ((size_t(i) * out + o) * k + sy) * k + sx
+                                        : ((size_t(o) * in + i) * k + sy) * k + sx;
           w[((size_t(o) * k + ky) * k + kx) * in + i] = l.weight.data[src];
         }
   return w;
@@ -198,7 +199,8 @@ QuantizedModel quantize_model(const ModelWeights& weights, const CalibrationResu
     auto it = ranges.tensors.find(name);
     if (it == ranges.tensors.end()) throw Error("quantize: calibration has no range for tensor '" + name + "'");
     const size_t channels = size_t(int8_tensor_channels(m.arch, name));
-    if (it->second.channels.size() != channels) throw Error("quantize: calibration of '" + name + "' has the wrong channel count");
+    if (it->second.channels.size() != channels)
+      throw Error("quantize: calibration of '" + name + "' has the wrong channel count");
     const bool relu = int8_tensor_is_relu(m.arch, name);
     if (!options.per_channel_activations) {
       m.tensors[name] = tensor_quant_from_ranges(std::vector<TensorRange>(channels, it->second.tensor), relu);

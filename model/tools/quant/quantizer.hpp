@@ -29,6 +29,7 @@ TensorQuant tensor_quant_from_ranges(const std::vector<TensorRange>& channels, b
 
 // Throws grconv::Error when a range is unusable or a layer cannot be represented (accumulator bounds).
 QuantizedModel quantize_model(const ModelWeights& weights, const CalibrationResult& ranges,
-                              nlohmann::json provenance = nlohmann::json::object(), const QuantizeOptions& options = {});
+                              nlohmann::json provenance = nlohmann::json::object(),
+                              const QuantizeOptions& options = {});
 
 }  // namespace grconv::quant

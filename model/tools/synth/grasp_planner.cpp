@@ -35,7 +35,8 @@ std::vector<GraspCandidate> part_grasp_candidates(const Part& p, const GripperMo
     case PartShape::box:
       // Closing along local y (between the ±y faces) at positions along x, and the other way round.
       if (2 * p.b <= g.max_contact)
-        for (double x : positions_along(p.a, fh, g.spacing)) out.push_back(at_local(p, x, 0, p.z1, std::numbers::pi / 2, 2 * p.b));
+        for (double x : positions_along(p.a, fh, g.spacing))
+          out.push_back(at_local(p, x, 0, p.z1, std::numbers::pi / 2, 2 * p.b));
       if (2 * p.a <= g.max_contact)
         for (double y : positions_along(p.b, fh, g.spacing)) out.push_back(at_local(p, 0, y, p.z1, 0.0, 2 * p.a));
       break;
@@ -46,7 +47,8 @@ std::vector<GraspCandidate> part_grasp_candidates(const Part& p, const GripperMo
       break;
     case PartShape::lying_cylinder:
       if (2 * p.b <= g.max_contact)
-        for (double x : positions_along(p.a, fh, g.spacing)) out.push_back(at_local(p, x, 0, p.z1, std::numbers::pi / 2, 2 * p.b));
+        for (double x : positions_along(p.a, fh, g.spacing))
+          out.push_back(at_local(p, x, 0, p.z1, std::numbers::pi / 2, 2 * p.b));
       break;
   }
   return out;

@@ -12,14 +12,14 @@
 namespace grconv::synth {
 
 struct GripperModel {
-  double max_contact = 0.08;       // widest part the jaws can close on (m)
-  double margin = 0.01;            // opening beyond the contact on each side: rectangle length = contact + 2·margin
-  double finger_gap = 0.004;       // clearance between a finger and the part before closing
-  double finger_thickness = 0.012; // finger size along the closing axis
-  double finger_width = 0.02;      // finger size across the closing axis
-  double spacing = 0.018;          // between grasp positions along a part
-  int angle_steps = 12;            // grasp directions through a cylinder's axis (every 180°/12 = 15°)
-  double min_height = 0.008;       // parts lower than this are not grasped
+  double max_contact = 0.08;        // widest part the jaws can close on (m)
+  double margin = 0.01;             // opening beyond the contact on each side: rectangle length = contact + 2·margin
+  double finger_gap = 0.004;        // clearance between a finger and the part before closing
+  double finger_thickness = 0.012;  // finger size along the closing axis
+  double finger_width = 0.02;       // finger size across the closing axis
+  double spacing = 0.018;           // between grasp positions along a part
+  int angle_steps = 12;             // grasp directions through a cylinder's axis (every 180°/12 = 15°)
+  double min_height = 0.008;        // parts lower than this are not grasped
 };
 
 struct GraspCandidate {

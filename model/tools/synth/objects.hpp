@@ -17,11 +17,11 @@ const char* object_kind_name(ObjectKind kind);
 
 struct SynthObject {
   ObjectKind kind = ObjectKind::box;
-  std::vector<Part> parts;         // world placement once placed (local, centred at the origin, before)
+  std::vector<Part> parts;                // world placement once placed (local, centred at the origin, before)
   Eigen::Vector3d albedo{0.5, 0.5, 0.5};  // linear RGB in [0, 1]
-  bool dark_to_ir = false;         // absorbs the depth sensor's light: extra missing pixels
-  double radius = 0;               // of its footprint around its centre (placement spacing)
-  double x = 0, y = 0, yaw = 0;    // placement
+  bool dark_to_ir = false;                // absorbs the depth sensor's light: extra missing pixels
+  double radius = 0;                      // of its footprint around its centre (placement spacing)
+  double x = 0, y = 0, yaw = 0;           // placement
 };
 
 // A random object of the given kind in its local frame (centred at the origin, yaw 0).

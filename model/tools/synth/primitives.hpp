@@ -17,7 +17,7 @@ struct Part {
   // box: half extents along local x / y; upright cylinder: radius = a; lying cylinder: half length
   // along local x = a, radius = b.
   double a = 0, b = 0;
-  double z0 = 0, z1 = 0;         // bottom and top heights above the table (lying cylinder: z1 = z0 + 2b)
+  double z0 = 0, z1 = 0;  // bottom and top heights above the table (lying cylinder: z1 = z0 + 2b)
 };
 
 struct Ray {
@@ -43,6 +43,7 @@ std::array<Eigen::Vector3d, 8> part_bounding_corners(const Part& part);
 bool convex_polygons_overlap(const std::vector<Eigen::Vector2d>& p, const std::vector<Eigen::Vector2d>& q);
 
 // Convenience: a yawed rectangle (centre, half extents along its own axes) as a CCW polygon.
-std::vector<Eigen::Vector2d> oriented_rectangle(const Eigen::Vector2d& centre, double yaw, double half_x, double half_y);
+std::vector<Eigen::Vector2d> oriented_rectangle(const Eigen::Vector2d& centre, double yaw, double half_x,
+                                                double half_y);
 
 }  // namespace grconv::synth

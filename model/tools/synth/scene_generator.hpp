@@ -26,10 +26,10 @@ struct SceneConfig {
   SceneCamera camera;
   GripperModel gripper;
   int min_objects = 1, max_objects = 3;
-  double placement_radius = 0.11;  // object centres within this distance (m) of the scene centre
-  double centre_jitter = 0.05;     // scene centre drawn within ±this (m) of the camera's aim point
-  bool depth_noise = true;         // axial + lateral noise and 1 mm quantisation
-  bool missing_depth = true;       // projector shadows, edge / random / dark-surface dropouts
+  double placement_radius = 0.11;    // object centres within this distance (m) of the scene centre
+  double centre_jitter = 0.05;       // scene centre drawn within ±this (m) of the camera's aim point
+  bool depth_noise = true;           // axial + lateral noise and 1 mm quantisation
+  bool missing_depth = true;         // projector shadows, edge / random / dark-surface dropouts
   double projector_baseline = 0.05;  // m along the camera x axis (structured-light / stereo emitter)
 };
 
@@ -43,7 +43,7 @@ struct SceneGrasp {
   double length = 0;    // px: gripper opening (contact + 2 margins)
   double width = 0;     // px: jaw size = length / 2
   std::array<Eigen::Vector2d, 4> corners;
-  double depth = 0;     // camera z of the grasp centre (m)
+  double depth = 0;  // camera z of the grasp centre (m)
   int object = -1;
 };
 

@@ -28,8 +28,7 @@ Eigen::Vector3d surface_albedo(const SyntheticScene& s, const SurfaceHit& hit, u
   const double x = hit.point.x(), y = hit.point.y();
   if (hit.object == kSurfaceFloor) return a.floor_albedo * (1.0 + 0.15 * grain(x, y, salt ^ 0xF1));
   double k = 1.0 + 0.02 * grain(x, y, salt);
-  for (const auto& g : a.texture)
-    k += g.z() * std::sin(2 * kPi * g.x() * (x * std::cos(g.y()) + y * std::sin(g.y())));
+  for (const auto& g : a.texture) k += g.z() * std::sin(2 * kPi * g.x() * (x * std::cos(g.y()) + y * std::sin(g.y())));
   return a.table_albedo * k;
 }
 
@@ -50,7 +49,8 @@ void SceneGenerator::render(const SyntheticScene& s, cv::Mat& rgb, cv::Mat& dept
   SceneRandom noise(seed_ ^ 0xD1B54A32D192ED03ull, uint64_t(s.index));
   const uint64_t salt = mix_seed(seed_ * 31 + uint64_t(s.index));
   const auto& a = s.appearance;
-  const Eigen::Vector3d projector = tracer.camera_centre() + config_.projector_baseline * tracer.camera_rotation().col(0);
+  const Eigen::Vector3d projector = tracer.camera_centre() +
+                                    config_.projector_baseline * tracer.camera_rotation().col(0);
   const Eigen::Vector3d light = a.light_dir.normalized();
 
   cv::Mat colour(h, w, CV_32FC3);
@@ -84,11 +84,9 @@ void SceneGenerator::render(const SyntheticScene& s, cv::Mat& rgb, cv::Mat& dept
         const Eigen::Vector3d ray = (d.point - tracer.camera_centre()).normalized();
         const double theta = std::acos(std::clamp(-ray.dot(d.normal), 0.0, 1.0));
         const bool dark = d.object >= 0 && s.objects[size_t(d.object)].dark_to_ir && noise.chance(0.2);
-        if (theta > 80.0 * kPi / 180.0 || dark ||
-            tracer.occluded(d.point + 1e-5 * d.normal, projector - d.point, 1.0))
+        if (theta > 80.0 * kPi / 180.0 || dark || tracer.occluded(d.point + 1e-5 * d.normal, projector - d.point, 1.0))
           z = 0;
-        else if (config_.depth_noise)
-          z += noise.normal(0.0, axial_sigma(z, theta));
+        else if (config_.depth_noise) z += noise.normal(0.0, axial_sigma(z, theta));
       } else if (d.object != kSurfaceNone && config_.depth_noise) {
         z += noise.normal(0.0, axial_sigma(z, 0.0));
       }

@@ -25,13 +25,15 @@ SceneTracer::SceneTracer(const SyntheticScene& scene, const SceneCamera& camera)
         ref.v1 = std::max(ref.v1, px.y() + 2);
         ref.sphere_centre += corner / 8.0;
       }
-      for (const auto& corner : corners) ref.sphere_radius = std::max(ref.sphere_radius, (corner - ref.sphere_centre).norm());
+      for (const auto& corner : corners)
+        ref.sphere_radius = std::max(ref.sphere_radius, (corner - ref.sphere_centre).norm());
       parts_.push_back(ref);
     }
 }
 
 SurfaceHit SceneTracer::trace_pixel(double u, double v) const {
-  const Eigen::Vector3d dir = rotation_ * Eigen::Vector3d((u - camera_.cx) / camera_.fx, (v - camera_.cy) / camera_.fy, 1.0);
+  const Eigen::Vector3d dir = rotation_ *
+                              Eigen::Vector3d((u - camera_.cx) / camera_.fx, (v - camera_.cy) / camera_.fy, 1.0);
   const Ray ray{centre_, dir};
   SurfaceHit best;
   best.t = std::numeric_limits<double>::infinity();

@@ -14,9 +14,9 @@ namespace grconv::synth {
 inline constexpr int kSurfaceTable = -1, kSurfaceFloor = -2, kSurfaceNone = -3;
 
 struct SurfaceHit {
-  double t = 0;             // camera z of the hit (camera rays have unit z in the camera frame)
-  Eigen::Vector3d point;    // world
-  Eigen::Vector3d normal;   // world, unit, facing the ray origin's side
+  double t = 0;            // camera z of the hit (camera rays have unit z in the camera frame)
+  Eigen::Vector3d point;   // world
+  Eigen::Vector3d normal;  // world, unit, facing the ray origin's side
   int object = kSurfaceNone, part = -1;
 };
 
@@ -37,7 +37,7 @@ class SceneTracer {
   struct PartRef {
     const Part* part;
     int object, index;
-    double u0, u1, v0, v1;        // image bounding box
+    double u0, u1, v0, v1;  // image bounding box
     Eigen::Vector3d sphere_centre;
     double sphere_radius;
   };

@@ -70,7 +70,8 @@ GrConvNetImpl::GrConvNetImpl(const Architecture& arch, double dropout_prob) : ar
   conv6 = register_module("conv6", conv(c, c, 9, 1, 9 - 1 - 4));
   for (size_t h = 0; h < 4; ++h) {
     heads[h] = register_module(kHeadNames[h], conv(c, 1, 2, 1, 0));
-    dropouts[h] = register_module(std::string("dropout_") + kHeadNames[h], nn::Dropout(nn::DropoutOptions(dropout_prob)));
+    dropouts[h] = register_module(std::string("dropout_") + kHeadNames[h],
+                                  nn::Dropout(nn::DropoutOptions(dropout_prob)));
   }
 }
 
@@ -102,8 +103,8 @@ ModelWeights GrConvNetImpl::export_weights() const {
 
 void GrConvNetImpl::import_weights(const ModelWeights& weights) {
   if (!(weights.arch == arch_))
-    throw Error("weights: architecture C=" + std::to_string(weights.arch.channels) + " n=" +
-                std::to_string(weights.arch.input_channels) + " does not match the network C=" +
+    throw Error("weights: architecture C=" + std::to_string(weights.arch.channels) +
+                " n=" + std::to_string(weights.arch.input_channels) + " does not match the network C=" +
                 std::to_string(arch_.channels) + " n=" + std::to_string(arch_.input_channels));
   validate_weights(weights);
   for (auto& item : named_parameters(true)) {

@@ -39,8 +39,12 @@ StepLosses losses_from_json(const nlohmann::json& j) {
           j.at("width").get<double>()};
 }
 nlohmann::json to_json(const EpochRecord& r) {
-  return {{"epoch", r.epoch},           {"steps", r.steps},           {"train_loss", to_json(r.train_loss)},
-          {"val_loss", r.val_loss},     {"val_success", r.val_success}, {"val_images", r.val_images},
+  return {{"epoch", r.epoch},
+          {"steps", r.steps},
+          {"train_loss", to_json(r.train_loss)},
+          {"val_loss", r.val_loss},
+          {"val_success", r.val_success},
+          {"val_images", r.val_images},
           {"seconds", r.seconds}};
 }
 EpochRecord record_from_json(const nlohmann::json& j) {
@@ -206,7 +210,7 @@ Validation validate(GrConvNet& net, const GraspDataset& dataset, const std::vect
       NetworkOutputs maps{head_map(out[0], b), head_map(out[1], b), head_map(out[2], b), head_map(out[3], b)};
       decoder.decode(maps, grasps);
       correct += match_detections(grasps, batch.gt[size_t(b)]).success ? 1 : 0;
-      Batch one{batch.x.narrow(0, b, 1), batch.pos.narrow(0, b, 1), batch.cos.narrow(0, b, 1),
+      Batch one{batch.x.narrow(0, b, 1),   batch.pos.narrow(0, b, 1),   batch.cos.narrow(0, b, 1),
                 batch.sin.narrow(0, b, 1), batch.width.narrow(0, b, 1), {}};
       v.loss += compute_loss({out[0].narrow(0, b, 1), out[1].narrow(0, b, 1), out[2].narrow(0, b, 1),
                               out[3].narrow(0, b, 1)},
@@ -233,7 +237,8 @@ void validate_train_options(const TrainOptions& o) {
   if (o.root.empty()) throw Error("train: no training data folder given");
   if (o.channels < 1 || o.channels > 256) throw Error("train: channel size C must be in [1, 256]");
   for (int size : {o.input_size, o.val_input_size > 0 ? o.val_input_size : o.input_size})
-    if (size < 16 || size % 4 != 0 || size > 1024) throw Error("train: input sizes must be multiples of 4 in [16, 1024]");
+    if (size < 16 || size % 4 != 0 || size > 1024)
+      throw Error("train: input sizes must be multiples of 4 in [16, 1024]");
   if (o.epochs < 1) throw Error("train: epochs must be >= 1");
   if (o.steps_per_epoch < 1) throw Error("train: steps per epoch must be >= 1");
   if (o.batch_size < 1 || o.batch_size > 256) throw Error("train: batch size must be in [1, 256]");
@@ -248,9 +253,8 @@ void validate_train_options(const TrainOptions& o) {
 
 std::string format_progress(const TrainProgress& p) {
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "epoch %d/%d step %d/%d loss %.4f (pos %.4f cos %.4f sin %.4f width %.4f) %.2f s/step", p.epoch,
-                p.epochs, p.step, p.steps, p.loss.total, p.loss.pos, p.loss.cos, p.loss.sin, p.loss.width,
+  std::snprintf(buf, sizeof buf, "epoch %d/%d step %d/%d loss %.4f (pos %.4f cos %.4f sin %.4f width %.4f) %.2f s/step",
+                p.epoch, p.epochs, p.step, p.steps, p.loss.total, p.loss.pos, p.loss.cos, p.loss.sin, p.loss.width,
                 p.seconds_per_step);
   return buf;
 }
@@ -356,9 +360,8 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
     }
     if (record.steps == 0) throw Error("train: no readable training example");
 
-    const Validation v =
-        validate(net, val_data, val_indices, o.mode, val_size, o.width_norm, std::max(1, o.batch_size),
-                 result.skipped_images);
+    const Validation v = validate(net, val_data, val_indices, o.mode, val_size, o.width_norm, std::max(1, o.batch_size),
+                                  result.skipped_images);
     record.val_success = v.success;
     record.val_loss = v.loss;
     record.val_images = v.images;
@@ -374,7 +377,8 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
       torch::save(optimizer, (ckpt / (epoch_stem(epoch) + ".optim.pt")).string());
       net->eval();
       write_model(net, ckpt / (epoch_stem(epoch) + ".grcv"),
-                  {{"training", {{"epoch", epoch}, {"val_success", record.val_success}, {"options", options_json(o)}}}});
+                  {{"training",
+                    {{"epoch", epoch}, {"val_success", record.val_success}, {"options", options_json(o)}}}});
       net->train();
       nlohmann::json history = nlohmann::json::array();
       for (const auto& r : result.history) history.push_back(to_json(r));
@@ -387,8 +391,14 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
                                                   {"seconds_total", seconds_before + since(run_start)}});
     }
     if (progress) {
-      TrainProgress p{epoch, o.epochs, record.steps, steps, record.train_loss, record.seconds / std::max(1, record.steps),
-                      &result.history.back(), best};
+      TrainProgress p{epoch,
+                      o.epochs,
+                      record.steps,
+                      steps,
+                      record.train_loss,
+                      record.seconds / std::max(1, record.steps),
+                      &result.history.back(),
+                      best};
       progress(p);
     }
   }
@@ -396,7 +406,8 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
 
   if (!o.out.empty()) {
     // The best validation epoch (the reference keeps the best-IoU checkpoint); without checkpoints, the last.
-    if (!o.checkpoint_dir.empty() && result.best_epoch > 0 && fs::exists(ckpt / (epoch_stem(result.best_epoch) + ".pt")))
+    if (!o.checkpoint_dir.empty() && result.best_epoch > 0 &&
+        fs::exists(ckpt / (epoch_stem(result.best_epoch) + ".pt")))
       torch::load(net, (ckpt / (epoch_stem(result.best_epoch) + ".pt")).string());
     net->eval();
     nlohmann::json history = nlohmann::json::array();

@@ -20,29 +20,29 @@ namespace grconv::train {
 
 struct TrainOptions {
   DatasetKind dataset = DatasetKind::cornell;
-  std::string root;          // training data (Cornell layout also for synthetic scenes)
-  std::string val_root;      // separate validation set (same kind); empty: split `root` with `split`
+  std::string root;      // training data (Cornell layout also for synthetic scenes)
+  std::string val_root;  // separate validation set (same kind); empty: split `root` with `split`
   SplitOptions split{SplitKind::image, 0.9, 1, 0, 123};
   InputMode mode = InputMode::rgbd;
-  int channels = 32;         // C
-  int input_size = 224;      // S (training and validation crops)
-  int val_input_size = 0;    // validation crop size (0 = input_size): e.g. 224 while training on smaller crops
-  double width_norm = 112;   // width target = clip(length, 0, norm)/norm: the reference's S/2 at S = 224
+  int channels = 32;        // C
+  int input_size = 224;     // S (training and validation crops)
+  int val_input_size = 0;   // validation crop size (0 = input_size): e.g. 224 while training on smaller crops
+  double width_norm = 112;  // width target = clip(length, 0, norm)/norm: the reference's S/2 at S = 224
   int epochs = 50;
   int steps_per_epoch = 1000;
   int batch_size = 8;
   double learning_rate = 1e-3;
-  double dropout = 0.1;      // before each head while training (reference --use-dropout 1 --dropout-prob 0.1)
-  bool augment = true;       // random rotation and zoom
+  double dropout = 0.1;  // before each head while training (reference --use-dropout 1 --dropout-prob 0.1)
+  bool augment = true;   // random rotation and zoom
   double zoom_min = 0.5;
-  int val_limit = 0;         // validation images per epoch (0 = all)
-  int threads = 1;           // LibTorch intra-op threads (1: OpenMP spin-waits badly on a shared, busy machine)
-  uint64_t seed = 1;         // initialisation, sampling order, augmentation, dropout
-  double time_limit_s = 0;   // > 0: end the running epoch early once training has used this long
-  std::string init_model;    // optional float model file to start from (fine-tuning)
+  int val_limit = 0;        // validation images per epoch (0 = all)
+  int threads = 1;          // LibTorch intra-op threads (1: OpenMP spin-waits badly on a shared, busy machine)
+  uint64_t seed = 1;        // initialisation, sampling order, augmentation, dropout
+  double time_limit_s = 0;  // > 0: end the running epoch early once training has used this long
+  std::string init_model;   // optional float model file to start from (fine-tuning)
   std::string checkpoint_dir;
-  bool resume = false;       // continue from checkpoint_dir/state.json
-  std::string out;           // the trained model file (best validation epoch)
+  bool resume = false;                                   // continue from checkpoint_dir/state.json
+  std::string out;                                       // the trained model file (best validation epoch)
   nlohmann::json provenance = nlohmann::json::object();  // e.g. the command line, stored in the model file
 };
 
@@ -53,21 +53,21 @@ struct StepLosses {
 };
 
 struct EpochRecord {
-  int epoch = 0;              // 1-based
+  int epoch = 0;  // 1-based
   int steps = 0;
-  StepLosses train_loss;      // mean over the epoch's steps
-  double val_loss = 0;        // mean total loss over the validation images
-  double val_success = 0;     // rectangle-metric success rate
+  StepLosses train_loss;   // mean over the epoch's steps
+  double val_loss = 0;     // mean total loss over the validation images
+  double val_success = 0;  // rectangle-metric success rate
   int val_images = 0;
-  double seconds = 0;         // wall time of the epoch (training + validation)
+  double seconds = 0;  // wall time of the epoch (training + validation)
 };
 
 struct TrainProgress {
   int epoch = 0, epochs = 0, step = 0, steps = 0;
-  StepLosses loss;            // running mean of the epoch so far
+  StepLosses loss;  // running mean of the epoch so far
   double seconds_per_step = 0;
   const EpochRecord* finished = nullptr;  // set once per epoch, after validation
-  bool best = false;          // finished epoch is the best so far
+  bool best = false;                      // finished epoch is the best so far
 };
 using ProgressSink = std::function<void(const TrainProgress&)>;
 
@@ -75,7 +75,7 @@ struct TrainResult {
   std::vector<EpochRecord> history;
   int best_epoch = 0;
   double best_success = -1;
-  double seconds = 0;         // wall time of this run (not counting earlier runs before a resume)
+  double seconds = 0;  // wall time of this run (not counting earlier runs before a resume)
   int train_images = 0, val_images = 0, skipped_images = 0;
 };
 
