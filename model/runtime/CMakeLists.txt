@@ -12,7 +12,7 @@ if(GRCONV_KERNELS_ONLY)
   return()
 endif()
 
-# cv::inpaint (depth inpainting) lives in OpenCV's photo module; libzip reads .npz.
+# OpenCV's photo module holds cv::inpaint, the tests' oracle for DepthInpainter; libzip reads .npz.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs photo)
 file(GLOB_RECURSE runtime_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(TRANSFORM runtime_core_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

@@ -2,8 +2,6 @@
 // allocates nothing once warm, counted through operator new and OpenCV's cv::fastMalloc, on frames with depth
 // holes so that inpainting runs. The network here is a stand-in that writes fixed maps, so the count covers
 // exactly the edge node's own code and the pipeline stages it calls (the executors have their own tests).
-// The one exception is cv::inpaint itself, which creates its work images on every call: the test requires
-// exactly its own count per frame and nothing else.
 #include <gtest/gtest.h>
 
 #include <opencv2/core.hpp>
@@ -74,34 +72,21 @@ TEST(PipelineAllocations, NoneOnceWarm) {
   }
   ASSERT_EQ(out.grasps.size(), 2u);
 
-  // What cv::inpaint allocates inside itself for this crop (its C implementation creates its work images and
-  // queues on every call; there is no way to hand it buffers), measured on the crop the pipeline inpaints.
-  cv::Mat padded, mask, inpainted(226, 226, CV_32FC1);
-  cv::copyMakeBorder(frame.image.depth(cv::Rect(frame.crop.left, frame.crop.top, 224, 224)), padded, 1, 1, 1, 1,
-                     cv::BORDER_REFLECT_101);
-  padded.setTo(0.f, padded != padded);
-  mask = padded == 0;
-  long inpaint_own = allocation_count();
-  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);
-  inpaint_own = allocation_count() - inpaint_own;
-  ASSERT_GT(inpaint_own, 0);
-
   const long before = allocation_count(), opencv_before = opencv_allocation_count();
   for (int i = 0; i < 10; ++i) {
     frame.sequence = uint64_t(i);
     pipeline.run(frame, out);
     T::encode(out, c, scratch);
   }
-  const long allocated = allocation_count() - before;
-  std::printf("  10 warm frames: %ld allocations (%ld by OpenCV); cv::inpaint alone makes %ld per call\n", allocated,
-              opencv_allocation_count() - opencv_before, inpaint_own);
-  // Nothing of the pipeline's own; what remains is cv::inpaint's internals, once per frame (docs/safety.md).
-  EXPECT_EQ(allocated, 10 * inpaint_own) << "allocations in 10 warm frames beyond cv::inpaint's own";
+  const long allocated = allocation_count() - before, by_opencv = opencv_allocation_count() - opencv_before;
+  std::printf("  10 warm frames: %ld allocations (%ld by OpenCV)\n", allocated, by_opencv);
+  EXPECT_EQ(allocated, 0) << "allocations in 10 warm frames (operator new and cv::fastMalloc)";
+  EXPECT_EQ(by_opencv, 0) << "cv::fastMalloc in 10 warm frames";
   EXPECT_EQ(out.grasps.size(), 2u);
 }
 
-// The counter sees OpenCV's own allocator too (cv::Mat data, the C API inpainting uses): without this the
-// test above could pass while OpenCV allocated on every frame.
+// The counter sees OpenCV's own allocator too (cv::Mat data, the C API work images of cv::inpaint): without
+// this the test above could pass while OpenCV allocated on every frame.
 TEST(PipelineAllocations, CounterSeesOpenCvBuffers) {
   long before = opencv_allocation_count();
   { cv::Mat m(64, 64, CV_32FC1); }

@@ -225,6 +225,9 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   cv::Mat rgb(480, 640, CV_8UC3, cv::Scalar(30, 60, 90));
   cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(0.7));
   for (int y = 0; y < 480; ++y) depth.at<float>(y, y % 640) = 0.75f;
+  // Holes inside the crop (0 and NaN, as a depth sensor marks them): inpainting runs on every frame.
+  for (int y = 150; y < 340; y += 7) depth.at<float>(y, 230 + (y * 13) % 180) = (y % 2) ? 0.0f : std::nanf("");
+  depth(cv::Rect(300, 200, 12, 9)).setTo(0.0f);
   const RgbdFrame frame{rgb, depth};
   Preprocessor pre;
   Tensor x;
@@ -241,7 +244,7 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   kernels::ThreadPool pool(2);
   pre.run(frame, crop, x, &pool);
   decoder.decode(o, grasps, &pool);
-  const long before = testing::allocation_count();
+  const long before = testing::allocation_count(), opencv_before = testing::opencv_allocation_count();
   for (int i = 0; i < 3; ++i) {
     pre.run(frame, crop, x);
     decoder.decode(o, grasps);
@@ -249,6 +252,7 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
     decoder.decode(o, grasps, &pool);
   }
   EXPECT_EQ(testing::allocation_count() - before, 0);
+  EXPECT_EQ(testing::opencv_allocation_count() - opencv_before, 0);
   EXPECT_EQ(grasps.size(), 1u);
 }
 

@@ -70,7 +70,8 @@ CropWindow full_frame(int height, int width) {
 
 void inpaint_depth(const cv::Mat& depth, cv::Mat& out) {
   cv::Mat padded, mask, result;
-  inpaint_depth_into(depth, out, padded, mask, result);
+  DepthInpainter inpainter;
+  inpaint_depth_into(depth, out, padded, mask, result, inpainter);
 }
 
 Preprocessor::Preprocessor(PreprocessOptions options) : options_(options) {
@@ -156,7 +157,7 @@ void Preprocessor::depth_channel(const cv::Mat& depth, const CropWindow& crop, f
   cv::Mat source = view;
   bool contiguous = view.isContinuous();
   if (options_.inpaint && has_missing_depth(view)) {
-    inpaint_depth_into(view, depth_crop_, inpaint_padded_, inpaint_mask_, inpaint_result_);
+    inpaint_depth_into(view, depth_crop_, inpaint_padded_, inpaint_mask_, inpaint_result_, inpainter_);
     source = depth_crop_;
     contiguous = true;
   }

@@ -53,8 +53,7 @@ class Preprocessor {
   // Writes the network input into `network_input` (reshaped to output_shape() if it differs; a tensor of the
   // right shape is reused without allocating). The frame must hold the images the mode needs, the crop must lie
   // inside them. Scratch buffers are kept between frames: no allocation per frame after the first frame of a
-  // given size, except inside cv::inpaint (OpenCV allocates its own work images), which only runs when the crop
-  // actually has missing depth. Throws grconv::Error on a bad frame or window.
+  // given size, inpainting of missing depth included. Throws grconv::Error on a bad frame or window.
   // With a pool of ≥ 2 threads (the network's, between its runs) an RGB-D frame's depth and colour channels
   // are prepared side by side; the result is the same to the bit.
   void run(const RgbdFrame& frame, const CropWindow& crop, Tensor& network_input, kernels::ThreadPool* pool = nullptr);
@@ -67,6 +66,7 @@ class Preprocessor {
   PreprocessOptions options_;
   cv::Mat depth_crop_, depth_work_, depth_resized_, rgb_work_, rgb_resized_;
   cv::Mat inpaint_padded_, inpaint_mask_, inpaint_result_;
+  DepthInpainter inpainter_;
   ResizeScratch depth_resize_, rgb_resize_;  // one each: the two channels may run at once
 };
 
@@ -82,7 +82,7 @@ CropWindow crop_around(int centre_row, int centre_col, int height, int width, in
 CropWindow full_frame(int height, int width);  // throws grconv::Error when the frame is not square
 
 // Depth inpainting exactly as the reference DepthImage.inpaint: reflect-101 1-px border, mask = (d == 0 or NaN),
-// scale by max |d|, cv::inpaint(radius 1, Navier-Stokes) in float32, unpad, scale back. An image without
+// scale by max |d|, Navier-Stokes inpainting (radius 1) in float32 with the bits of cv::inpaint, unpad, scale back. An image without
 // missing pixels is returned unchanged (copied); an image with only missing pixels throws grconv::Error.
 void inpaint_depth(const cv::Mat& depth, cv::Mat& out);
 

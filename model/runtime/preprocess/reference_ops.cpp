@@ -11,7 +11,6 @@
 #include <limits>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/photo.hpp>
 
 #include "model/base/error.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
@@ -56,7 +55,8 @@ float numpy_mean_f32(const cv::Mat& img, bool contiguous) {
   return float(double(sum) / double(n));
 }
 
-void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv::Mat& mask, cv::Mat& result) {
+void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv::Mat& mask, cv::Mat& result,
+                        DepthInpainter& inpainter) {
   if (depth.type() != CV_32FC1 || depth.empty()) throw Error("inpaint_depth: CV_32FC1 depth expected");
   cv::copyMakeBorder(depth, padded, 1, 1, 1, 1, cv::BORDER_REFLECT_101);
   mask.create(padded.size(), CV_8UC1);
@@ -91,7 +91,7 @@ void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv:
     float* p = padded.ptr<float>(y);
     for (int x = 0; x < padded.cols; ++x) p[x] = p[x] / scale;
   }
-  cv::inpaint(padded, mask, result, 1.0, cv::INPAINT_NS);
+  inpainter.inpaint(padded, mask, result, 1.0);  // the same bits as cv::inpaint(…, 1.0, INPAINT_NS)
   out.create(depth.size(), CV_32FC1);
   for (int y = 0; y < depth.rows; ++y) {
     const float* r = result.ptr<float>(y + 1) + 1;

@@ -6,6 +6,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "model/runtime/preprocess/depth_inpainter.hpp"
+
 namespace grconv {
 
 // numpy's float32 pairwise summation (np.add.reduce over one contiguous inner loop of n values).
@@ -16,8 +18,10 @@ float numpy_pairwise_sum_f32(const float* a, size_t n);
 // whose inner loop is one row); then float32(sum / n). Checked against preproc_case / golden_0 bit for bit.
 float numpy_mean_f32(const cv::Mat& img, bool contiguous);
 
-// DepthImage.inpaint with caller-owned scratch (see inpaint_depth in preprocess.hpp).
-void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv::Mat& mask, cv::Mat& result);
+// DepthImage.inpaint with caller-owned scratch (see inpaint_depth in preprocess.hpp): nothing is allocated once
+// the buffers and the inpainter have seen an image of this size.
+void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv::Mat& mask, cv::Mat& result,
+                        DepthInpainter& inpainter);
 
 // Scratch for reference_resize_into, reused between calls (no allocation once sized).
 struct ResizeScratch {
