@@ -29,8 +29,7 @@ float solve_eikonal(const uint8_t* flags, const float* times, int a, int b) {
   if (flags[a] != kUnknown) {
     if (flags[b] != kUnknown)
       sol = std::fabs(ta - tb) >= 1.0 ? 1 + m : (ta + tb + std::sqrt(2 - (ta - tb) * (ta - tb))) * 0.5;
-    else
-      sol = 1 + ta;
+    else sol = 1 + ta;
   } else if (flags[b] != kUnknown) {
     sol = 1 + tb;
   } else {
@@ -163,16 +162,14 @@ void DepthInpainter::inpaint(const cv::Mat& src, const cv::Mat& mask, cv::Mat& d
           if (flags[n + ecols] != kUnknown) {
             if (flags[n - ecols] != kUnknown)
               gx = std::abs(out(kp + 1, lm) - out(kp, lm)) + std::abs(out(kp, lm) - out(km - 1, lm));
-            else
-              gx = std::abs(out(kp + 1, lm) - out(kp, lm)) * 2.0f;
+            else gx = std::abs(out(kp + 1, lm) - out(kp, lm)) * 2.0f;
           } else {
             gx = flags[n - ecols] != kUnknown ? std::abs(out(kp, lm) - out(km - 1, lm)) * 2.0f : 0.0f;
           }
           if (flags[n + 1] != kUnknown) {
             if (flags[n - 1] != kUnknown)
               gy = std::abs(out(km, lp + 1) - out(km, lm)) + std::abs(out(km, lm) - out(km, lm - 1));
-            else
-              gy = std::abs(out(km, lp + 1) - out(km, lm)) * 2.0f;
+            else gy = std::abs(out(km, lp + 1) - out(km, lm)) * 2.0f;
           } else {
             gy = flags[n - 1] != kUnknown ? std::abs(out(km, lm) - out(km, lm - 1)) * 2.0f : 0.0f;
           }

@@ -33,8 +33,8 @@ class DepthInpainter {
   int32_t pop();
 
   int rows_ = 0, cols_ = 0;
-  std::vector<uint8_t> flags_;  // extended grid: 2 = still unknown, otherwise known
-  std::vector<float> times_;    // extended grid: arrival time of the front
+  std::vector<uint8_t> flags_;   // extended grid: 2 = still unknown, otherwise known
+  std::vector<float> times_;     // extended grid: arrival time of the front
   std::vector<BandEntry> heap_;  // binary min-heap, capacity = extended grid size
   size_t heap_size_ = 0;
   uint32_t next_order_ = 0;
