@@ -228,20 +228,10 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   cv::Mat rgb(480, 640, CV_8UC3, cv::Scalar(30, 60, 90));
   cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(0.7));
   for (int y = 0; y < 480; ++y) depth.at<float>(y, y % 640) = 0.75f;
-  // Holes in the crop (zeros and NaN, as a sensor gives), so inpainting runs on every frame.
-  for (int i = 0; i < 12; ++i) depth.at<float>(140 + 15 * i, 220 + 16 * i) = i % 2 ? 0.f : std::nanf("");
+  // Holes inside the crop (0 and NaN, as a depth sensor marks them): inpainting runs on every frame.
+  for (int y = 150; y < 340; y += 7) depth.at<float>(y, 230 + (y * 13) % 180) = (y % 2) ? 0.0f : std::nanf("");
+  depth(cv::Rect(300, 200, 12, 9)).setTo(0.0f);
   const RgbdFrame frame{rgb, depth};
-  // cv::inpaint creates its work images on every call (its C implementation takes no buffers): measured here
-  // on the crop, then allowed once per frame and nothing else (docs/safety.md).
-  cv::Mat padded, inpainted(226, 226, CV_32FC1);
-  cv::copyMakeBorder(depth(cv::Rect(208, 128, 224, 224)), padded, 1, 1, 1, 1, cv::BORDER_REFLECT_101);
-  padded.setTo(0.f, padded != padded);
-  const cv::Mat mask = padded == 0;
-  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);  // OpenCV's one-time set-up is not per frame
-  long inpaint_own = testing::allocation_count();
-  cv::inpaint(padded, mask, inpainted, 1, cv::INPAINT_NS);
-  inpaint_own = testing::allocation_count() - inpaint_own;
-  ASSERT_GT(inpaint_own, 0) << "cv::fastMalloc is counted";
   Preprocessor pre;
   Tensor x;
   const CropWindow crop = centre_crop(480, 640);
@@ -257,14 +247,15 @@ TEST(HotPath, PreprocessAndDecodeAllocateNothingPerFrame) {
   kernels::ThreadPool pool(2);
   pre.run(frame, crop, x, &pool);
   decoder.decode(o, grasps, &pool);
-  const long before = testing::allocation_count();
+  const long before = testing::allocation_count(), opencv_before = testing::opencv_allocation_count();
   for (int i = 0; i < 3; ++i) {
     pre.run(frame, crop, x);
     decoder.decode(o, grasps);
     pre.run(frame, crop, x, &pool);
     decoder.decode(o, grasps, &pool);
   }
-  EXPECT_EQ(testing::allocation_count() - before, 6 * inpaint_own) << "6 frames: beyond cv::inpaint's own, per frame";
+  EXPECT_EQ(testing::allocation_count() - before, 0);
+  EXPECT_EQ(testing::opencv_allocation_count() - opencv_before, 0);
   EXPECT_EQ(grasps.size(), 1u);
 }
 
