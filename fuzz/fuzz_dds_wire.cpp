@@ -65,7 +65,7 @@ void accepted(const msg::JointState& m) {
   static robot::LimbJoints limb(kin::Limb::left);  // kept across inputs: exercises its name-index cache
   kin::JointVector q = kin::JointVector::Constant(7.0);
   std::string why;
-  if (limb.extract(m, q, &why)) require(q.allFinite());
+  if (limb.extract(m.name, m.position, q, &why)) require(q.allFinite());
   else require(!why.empty());
 }
 
