@@ -13,6 +13,7 @@
 
 #include "calib/task/grasp_plan.hpp"
 #include "calib/task/pick_place_config.hpp"
+#include "drivers/dds/camera_grasps.hpp"
 #include "drivers/dds/json.hpp"
 #include "drivers/dds/received.hpp"
 #include "drivers/robot/limb_joints.hpp"
@@ -37,20 +38,13 @@ void accepted(const msg::GraspArray& m) {
   require(m.grasps.size() <= msg::kMaxGrasps && m.header.stamp.nanosec < 1'000'000'000u);
   static const task::PickPlaceConfig config;
   static const task::GraspPlanner planner(config);
-  std::vector<task::CameraGrasp> grasps;
   for (const msg::Grasp& g : m.grasps) {
     require(std::isfinite(g.u) && std::isfinite(g.v) && std::isfinite(g.quality) &&
             std::abs(g.angle) <= std::numbers::pi / 2 + 1e-6);
     if (g.depth_valid) require(std::isfinite(g.x) && std::isfinite(g.y) && g.z > 0 && std::isfinite(g.z));
-    task::CameraGrasp c;  // as grconv-controller converts them
-    c.u = g.u;
-    c.v = g.v;
-    c.angle = g.angle;
-    c.quality = g.quality;
-    c.p_camera = Eigen::Vector3d(g.x, g.y, g.z);
-    c.depth_valid = g.depth_valid;
-    grasps.push_back(c);
   }
+  std::vector<task::CameraGrasp> grasps;
+  msg::to_camera_grasps(m, grasps);  // as grconv-controller converts them
   const task::PlanResult r = planner.plan(grasps, planner.config().home_rad);
   if (r.plan) {
     for (const auto& q : r.plan->approach) require(q.allFinite());
