@@ -326,7 +326,10 @@ TEST_F(Ros1BaxterTest, ReadAndWriteAllocateNothingInTheSteadyState) {
   // Only this thread's allocations: roscpp's threads deserialise and serialise (and allocate) meanwhile.
   {
     const long probe = t_allocations;
-    delete new int(1);
+    // A direct call of the replaceable ::operator new: clang may elide a paired new-expression and delete.
+    void* p = ::operator new(sizeof(int));
+    asm volatile("" : : "g"(p) : "memory");
+    ::operator delete(p);
     ASSERT_EQ(t_allocations - probe, 1) << "the allocation counter is not counting";
   }
   const long before = t_allocations;
