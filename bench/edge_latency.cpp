@@ -34,6 +34,7 @@ int main() {
 
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/camera/frame_source.hpp"
+#include "drivers/camera/synthetic/synthetic_source.hpp"
 #include "drivers/dds/domain_lease.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
@@ -78,7 +79,7 @@ std::vector<grconv::camera::Frame> bench_frames() {
   std::unique_ptr<grconv::camera::FrameSource> source;
   o.max_frames = 8;
   if (fs::exists(cornell)) source = grconv::camera::open_source("cornell:" + cornell, o);
-  else source = grconv::camera::open_source("synthetic:1", o);
+  else source = grconv::camera::make_synthetic_source(1, o);
   std::vector<grconv::camera::Frame> frames;
   grconv::camera::Frame f;
   while (source->next(f)) {

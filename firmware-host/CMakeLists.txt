@@ -13,8 +13,14 @@ if(GRCONV_WITH_TRAINING)
   list(APPEND grconv_libs grconv::train)
 endif()
 
-# grconv_program(<name> SOURCES ... [LIBS ...]): the executable, its warnings and its install rule. Every program
-# lands in this folder's build directory (tests run them from there), wherever it is defined.
+# Two packages (packaging/Packaging.cmake): grconv-edge, what runs on the board next to the camera, and
+# grconv-tools, the offline CLI, the host controller and the simulators. The edge programs link the runtime
+# only: the check at the end of this file fails the configure step when one of them reaches an offline tool.
+set(GRCONV_EDGE_PROGRAMS grconv-edge grconv-bench grconv-echo)
+
+# grconv_program(<name> SOURCES ... [LIBS ...]): the executable, its warnings and its install rule (into the
+# edge or the tools package). Every program lands in this folder's build directory (tests run them from there),
+# wherever it is defined.
 set(GRCONV_PROGRAM_DIR ${CMAKE_CURRENT_BINARY_DIR})
 function(grconv_program program)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
@@ -23,7 +29,11 @@ function(grconv_program program)
   target_link_libraries(${program} PRIVATE ${ARG_LIBS})
   target_include_directories(${program} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   grconv_warnings(${program})
-  install(TARGETS ${program} RUNTIME DESTINATION bin)
+  if(program IN_LIST GRCONV_EDGE_PROGRAMS)
+    install(TARGETS ${program} RUNTIME DESTINATION bin COMPONENT edge)
+  else()
+    install(TARGETS ${program} RUNTIME DESTINATION bin COMPONENT tools)
+  endif()
 endfunction()
 
 foreach(dir IN LISTS program_dirs)
@@ -51,5 +61,10 @@ foreach(dir IN LISTS program_dirs)
   endif()
 endforeach()
 if(TARGET grconv)  # only the CLI links the offline tools
-  target_link_libraries(grconv PRIVATE ${grconv_libs} grconv::bench_peak)  # `grconv bench` reports % of the measured peak
+  target_link_libraries(grconv PRIVATE ${grconv_libs} grconv::bench_command)
 endif()
+foreach(program IN LISTS GRCONV_EDGE_PROGRAMS)
+  if(TARGET ${program})
+    grconv_assert_links_none(${program} grconv_tools grconv_scenes grconv_quantizer grconv_train)
+  endif()
+endforeach()

@@ -1,7 +1,7 @@
-// Cornell pcdNNNNcpos.txt ground truth (model/tools/dataset/grasp_files): groups of four "x y" corner lines.
+// Cornell pcdNNNNcpos.txt ground truth (model/runtime/io/grasp_files): groups of four "x y" corner lines.
 #include "fuzz/fuzz_support.hpp"
 #include "model/base/error.hpp"
-#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/grasp_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the grconv-edge .deb for this machine's architecture (amd64 here; arm64 when run on an arm64 board
+# Builds the grconv-edge .deb (and grconv-tools on amd64) for this machine's architecture (amd64 here; arm64 when run on an arm64 board
 # or container: the package needs the target's OpenCV and Cyclone DDS, so it is built natively) and
 # smoke-tests it: `dpkg-deb -x` into a scratch root, the expected files are there, the unit points at the
 # installed binary, and the installed `grconv-edge --help` runs and finds the installed data folder.
@@ -36,6 +36,12 @@ unit="$root/usr/lib/systemd/system/grconv-edge.service"
 [[ -f "$unit" ]] || unit="$root/lib/systemd/system/grconv-edge.service"
 exec_path=$(sed -n 's/^ExecStart=\([^ ]*\).*/\1/p' "$unit" 2>/dev/null || true)
 check "edge node installed" test -x "$root/usr/bin/grconv-edge"
+check "grconv-bench and grconv-echo installed" test -x "$root/usr/bin/grconv-bench" -a -x "$root/usr/bin/grconv-echo"
+check "no offline tools in the edge package (grconv, controller, simulators)" bash -c \
+  "! ls '$root/usr/bin' | grep -qv -e '^grconv-edge$' -e '^grconv-bench$' -e '^grconv-echo$'"
+check "installed grconv-bench lists its ISAs" bash -c "${runner[*]} '$root/usr/bin/grconv-bench' --list-isas | grep -qx scalar"
+check "sample scenes in share/grconv/scenes" test -f "$root/usr/share/grconv/scenes/camera.json" -a \
+  -f "$root/usr/share/grconv/scenes/pcd0000r.png"
 check "systemd unit installed" test -f "$unit"
 check "unit runs the installed binary ($exec_path)" test -x "$root$exec_path"
 check "loopback DDS configuration in share/grconv/dds" test -f "$root/usr/share/grconv/dds/loopback.xml"
@@ -54,8 +60,14 @@ models=$(find "$root/usr/share/grconv/models" -name 'default*.grcv' | wc -l)
 check "default model bundled (float and int8)" test "$models" -ge 2
 run_log="$root/run.log"
 CYCLONEDDS_URI="file://$root/usr/share/grconv/dds/loopback.xml" timeout 120 \
-  "${runner[@]}" "$root/usr/bin/grconv-edge" --source synthetic:1 --frames 1 >"$run_log" 2>&1 && run_rc=0 || run_rc=$?
+  "${runner[@]}" "$root/usr/bin/grconv-edge" --source "cornell:$root/usr/share/grconv/scenes" --frames 1 >"$run_log" 2>&1 && run_rc=0 || run_rc=$?
 check "installed node runs one frame with the bundled model" test "$run_rc" = 0
 check "it loaded the installed model" grep -q "$root/usr/share/grconv/models/default_int8.grcv" "$run_log"
+tools_deb=$(ls -t "$build"/grconv-tools_*.deb 2>/dev/null | head -1 || true)
+if [[ "$(dpkg-deb --field "$deb" Architecture)" == amd64 ]]; then
+  check "grconv-tools package built ($tools_deb)" test -n "$tools_deb"
+  check "the CLI and the controller are in grconv-tools" bash -c \
+    "dpkg-deb -c '$tools_deb' | grep -q ' ./usr/bin/grconv$' && dpkg-deb -c '$tools_deb' | grep -q ' ./usr/bin/grconv-controller$'"
+fi
 [[ $fail == 0 ]] && echo "build_deb: package smoke test passed"
 exit $fail

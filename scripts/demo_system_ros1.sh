@@ -38,13 +38,8 @@ for _ in $(seq 120); do
   sleep 0.5
 done
 
-if [[ -f "$scene/camera.json" ]]; then
-  source_arg="cornell:$scene"
-  camera_args=(--scene-camera "$scene/camera.json")
-else
-  source_arg="synthetic:7"
-  camera_args=()
-fi
+source_arg="cornell:$scene"
+camera_args=(--scene-camera "$scene/camera.json")
 echo "== system: grconv-sim-baxter --ros1, grconv-controller --joint-sink ros1, grconv-edge ($source_arg)"
 "$bin/grconv-sim-baxter" --ros1 --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)
 "$bin/grconv-controller" --joint-sink ros1 --cycles 1 --timeout 240 --grasp-timeout 30 \

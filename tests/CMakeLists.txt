@@ -1,7 +1,7 @@
 # One GoogleTest binary per sub-folder (tests/<area>/*.cpp -> test_<area>).
 include(GoogleTest)
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-set(libs grconv::tools grconv::calib grconv::robot grconv::camera grconv::can GTest::gtest_main GTest::gmock
+set(libs grconv::tools grconv::calib grconv::robot grconv::camera grconv::camera_synthetic grconv::can GTest::gtest_main GTest::gmock
   nlohmann_json::nlohmann_json)
 if(GRCONV_WITH_DDS)
   list(APPEND libs grconv::dds grconv::edge_node grconv::controller)

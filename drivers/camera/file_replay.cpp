@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "model/base/error.hpp"
-#include "model/tools/dataset/grasp_dataset.hpp"
-#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_files.hpp"
 #include "model/runtime/io/npy.hpp"
 
 namespace grconv::camera {

@@ -4,7 +4,6 @@
 #include <cstdio>
 
 #include "drivers/camera/file_replay.hpp"
-#include "drivers/camera/synthetic_source.hpp"
 #include "drivers/camera/v4l2_source.hpp"
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
@@ -103,22 +102,12 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
                                                : ReplayKind::files;
     return std::make_unique<FileReplaySource>(rk, arg, options);
   }
-  if (kind == "synthetic") {
-    uint64_t seed = 0;
-    if (!arg.empty()) {
-      size_t used = 0;
-      try {
-        seed = std::stoull(arg, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != arg.size()) throw Error("source '" + spec + "': the seed must be a non-negative integer");
-    }
-    return make_synthetic_source(seed, options);
-  }
+  if (kind == "synthetic")  // the scene generator is an offline tool, not part of the edge node
+    throw Error("source '" + spec +
+                "': synthetic scenes are not a live source of the edge node; render them with "
+                "`grconv synth --seed S --count N --out DIR` and replay them with --source cornell:DIR");
   if (kind == "v4l2") return std::make_unique<V4l2Source>(arg.empty() ? "/dev/video0" : arg, options);
-  throw Error("source '" + spec +
-              "': expected cornell:DIR, jacquard:DIR, replay:DIR, synthetic[:SEED] or v4l2[:DEVICE]");
+  throw Error("source '" + spec + "': expected cornell:DIR, jacquard:DIR, replay:DIR or v4l2[:DEVICE]");
 }
 
 }  // namespace grconv::camera

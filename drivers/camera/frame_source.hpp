@@ -1,7 +1,7 @@
 #pragma once
-// Where frames come from: dataset or file-sequence replay at a set rate, the synthetic scene generator as a
-// live source, or a V4L2 colour camera. A corrupt frame (unreadable image, wrong size, no valid depth) is
-// logged, counted and skipped: next() moves on to the following frame.
+// Where frames come from: dataset or file-sequence replay at a set rate, or a V4L2 colour camera. A corrupt
+// frame (unreadable image, wrong size, no valid depth) is logged, counted and skipped: next() moves on to the
+// following frame.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -86,7 +86,8 @@ std::string frame_problem(const RgbdFrame& frame, int expected_width, int expect
 CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int crop_size,
                        const std::optional<CropWindow>& dataset_window);
 
-// "cornell:DIR", "jacquard:DIR", "replay:DIR", "synthetic[:SEED]", "v4l2[:/dev/videoN]".
+// "cornell:DIR", "jacquard:DIR", "replay:DIR", "v4l2[:/dev/videoN]". (The synthetic scene generator is
+// drivers/camera/synthetic, for tests and benchmarks: make_synthetic_source.)
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options);
 
 }  // namespace grconv::camera

@@ -21,7 +21,7 @@
 namespace grconv::edge {
 
 struct EdgeOptions {
-  std::string source = "synthetic";  // camera::open_source spec
+  std::string source;  // camera::open_source spec, e.g. "cornell:DIR"
   camera::SourceOptions source_options;
   std::string model_path;  // empty: the bundled default model
   NetworkOptions network;

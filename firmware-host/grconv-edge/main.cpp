@@ -41,11 +41,10 @@ int main(int argc, char** argv) {
   bool once = false, loop = false;
   int domain = -1;
   app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
-  app.add_option("--source", o.source,
-                 "cornell:DIR | jacquard:DIR | replay:DIR | synthetic[:SEED] | v4l2[:/dev/videoN[@WxH]]")
+  app.add_option("--source", o.source, "cornell:DIR | jacquard:DIR | replay:DIR | v4l2[:/dev/videoN[@WxH]]")
       ->required();
   app.add_option("--model", o.model_path, "Model file (default: the bundled default model, int8 when present)");
-  app.add_option("--rate", o.source_options.rate_hz, "Camera frame rate in Hz (replay and synthetic)")
+  app.add_option("--rate", o.source_options.rate_hz, "Camera frame rate in Hz (replay)")
       ->check(CLI::Range(0.01, 1000.0))
       ->capture_default_str();
   app.add_option("--frames", frames, "Stop after this many frames (replay then loops unless --once)");

@@ -13,7 +13,7 @@
 
 #include "grconv/command.hpp"
 #include "model/base/error.hpp"
-#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/grasp_files.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
 #include "model/runtime/decode/grasp_json.hpp"
 #include "model/runtime/decode/grasp_overlay.hpp"

@@ -3,8 +3,9 @@
 # Two parts are libraries of their own because something other than the tools needs them:
 #   grconv::quantizer  the quantizer and calibration (standard library only): the kernels-only cross build's
 #                      int8 tests quantize a model with it;
-#   grconv::scenes     the Cornell/Jacquard readers and the synthetic scene generator: the edge node's camera
-#                      sources (cornell:, jacquard:, synthetic) read and render frames with them.
+#   grconv::scenes     the synthetic scene generator (synth/): `grconv synth`, training, and the tests' and
+#                      benchmarks' synthetic camera (drivers/camera/synthetic). The edge node does not link it.
+# The Cornell/Jacquard file readers are runtime (model/runtime/io/): the edge node replays dataset folders.
 set(quantizer_sources quant/calibration.cpp quant/quantizer.cpp)
 add_library(grconv_quantizer STATIC ${quantizer_sources})
 add_library(grconv::quantizer ALIAS grconv_quantizer)
@@ -15,7 +16,6 @@ if(GRCONV_KERNELS_ONLY)
 endif()
 
 file(GLOB scenes_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp)
-list(APPEND scenes_sources dataset/grasp_files.cpp dataset/grasp_dataset.cpp)
 add_library(grconv_scenes STATIC ${scenes_sources})
 add_library(grconv::scenes ALIAS grconv_scenes)
 target_link_libraries(grconv_scenes PUBLIC grconv::runtime Eigen3::Eigen ${OpenCV_LIBS})

@@ -28,15 +28,17 @@ class Arm64Edge : public ::testing::Test {
   std::string model = std::string(GRCONV_SOURCE_DIR) + "/models/default_int8.grcv";
 
   // Runs one edge node (argv0 = the program, or the qemu wrapper then the program) on the same synthetic
-  // scenes, with an x86-64 grconv-echo subscribed first; returns the arrays received and the node's log.
+  // sample scenes (scenes/, seed 7), with an x86-64 grconv-echo subscribed first; returns the arrays received and the
+  // node's log.
   std::vector<json> run_node(std::vector<std::string> command, const std::string& tag, std::string* log) {
     const std::string base = dir / tag;
     Process echo({program("grconv-echo"), "rt/grconv/grasps", "--count", "2", "--timeout", "600"}, base + "_echo.out",
                  base + "_echo.err");
     std::this_thread::sleep_for(1s);  // subscribed before the publisher starts
     // A slow camera (0.05 Hz) so that even an emulated core finishes each frame before the next: no drops.
-    for (const char* a : {"--source", "synthetic:7", "--frames", "2", "--rate", "0.05", "--grasps", "3", "--model"})
-      command.emplace_back(a);
+    command.push_back("--source");
+    command.push_back(std::string("cornell:") + GRCONV_SOURCE_DIR + "/scenes");
+    for (const char* a : {"--frames", "2", "--rate", "0.05", "--grasps", "3", "--model"}) command.emplace_back(a);
     command.push_back(model);
     Process edge(command, base + ".out", base + ".err");
     const int code = edge.wait(600s);

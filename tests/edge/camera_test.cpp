@@ -17,6 +17,7 @@
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/intrinsics_lookup.hpp"
+#include "drivers/camera/synthetic/synthetic_source.hpp"
 #include "drivers/camera/v4l2_source.hpp"
 #include "edge_test_support.hpp"
 #include "model/base/error.hpp"
@@ -212,7 +213,13 @@ TEST(FrameReplay, EmptyFolderAndBadSpecs) {
   EXPECT_THROW(camera::list_frame_pairs(dir / "missing"), Error);
   EXPECT_THROW(camera::open_source("replay:", quiet()), Error);
   EXPECT_THROW(camera::open_source("webcam", quiet()), Error);
-  EXPECT_THROW(camera::open_source("synthetic:abc", quiet()), Error);
+  // The scene generator is not an edge-node source: the message says how to replay its scenes instead.
+  try {
+    camera::open_source("synthetic:3", quiet());
+    ADD_FAILURE() << "synthetic: opened";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--source cornell:DIR"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(camera::parse_crop_mode("middle"), Error);
   auto o = quiet();
   o.rate_hz = -1;
@@ -303,7 +310,7 @@ TEST(JacquardReplay, SharedSamplesUseTheFullFrame) {
 TEST(SyntheticSource, RendersScenesWithTheGeneratorsCamera) {
   auto o = quiet(100);
   o.max_frames = 2;
-  auto source = camera::open_source("synthetic:3", o);
+  auto source = camera::make_synthetic_source(3, o);
   camera::Frame f;
   ASSERT_TRUE(source->next(f));
   EXPECT_EQ(f.sequence, 0u);
@@ -317,7 +324,7 @@ TEST(SyntheticSource, RendersScenesWithTheGeneratorsCamera) {
   EXPECT_EQ(f.name, "scene1");
   EXPECT_FALSE(source->next(f));
   // Deterministic: the same seed renders the same scene.
-  auto again = camera::open_source("synthetic:3", o);
+  auto again = camera::make_synthetic_source(3, o);
   ASSERT_TRUE(again->next(f));
   EXPECT_EQ(cv::norm(first, f.image.depth, cv::NORM_INF), 0.0);
 }

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 #include "model/runtime/format/model_file.hpp"
 #include "model/tools/metric/evaluation.hpp"
 #include "model/runtime/network.hpp"

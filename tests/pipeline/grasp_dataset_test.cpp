@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "model/tools/dataset/dataset_split.hpp"
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

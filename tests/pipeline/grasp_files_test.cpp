@@ -6,7 +6,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/grasp_files.hpp"
 #include "pipeline_test_util.hpp"
 
 namespace grconv {

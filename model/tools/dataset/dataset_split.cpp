@@ -6,7 +6,7 @@
 #include <random>
 
 #include "model/base/error.hpp"
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 
 namespace grconv {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
 #include "model/runtime/network.hpp"
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "model/base/error.hpp"
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 #include "model/runtime/io/npy.hpp"
 #include "model/runtime/preprocess/preprocess.hpp"
 

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "model/tools/dataset/dataset_split.hpp"
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 #include "model/runtime/preprocess/preprocess.hpp"
 
 namespace grconv::train {

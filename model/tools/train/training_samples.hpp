@@ -8,7 +8,7 @@
 // the width target is clip(length, 0, width_norm) / width_norm with width_norm = 112 px whatever the crop
 // size S (the reference uses S/2, i.e. 112 at S = 224), so a network trained on smaller crops predicts the
 // same width scale that the decoder (× 150) expects at 224.
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 #include "model/tools/dataset/grasp_maps.hpp"
 #include "model/runtime/preprocess/preprocess.hpp"
 

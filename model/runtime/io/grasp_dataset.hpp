@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/grasp_files.hpp"
 #include "model/runtime/preprocess/preprocess.hpp"
 
 namespace grconv {

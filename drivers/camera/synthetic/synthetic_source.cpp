@@ -1,4 +1,4 @@
-#include "drivers/camera/synthetic_source.hpp"
+#include "drivers/camera/synthetic/synthetic_source.hpp"
 
 #include <climits>
 #include <cstdio>

@@ -2,7 +2,7 @@
 #pragma GCC optimize("fp-contract=off")  // reproduce the reference's rounding: no fused multiply-add
 #endif
 
-#include "model/tools/dataset/grasp_files.hpp"
+#include "model/runtime/io/grasp_files.hpp"
 
 #include <algorithm>
 #include <charconv>

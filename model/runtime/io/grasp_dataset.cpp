@@ -1,4 +1,4 @@
-#include "model/tools/dataset/grasp_dataset.hpp"
+#include "model/runtime/io/grasp_dataset.hpp"
 
 #include <algorithm>
 #include <filesystem>
