@@ -66,8 +66,9 @@ check "it loaded the installed model" grep -q "$root/usr/share/grconv/models/def
 tools_deb=$(ls -t "$build"/grconv-tools_*.deb 2>/dev/null | head -1 || true)
 if [[ "$(dpkg-deb --field "$deb" Architecture)" == amd64 ]]; then
   check "grconv-tools package built ($tools_deb)" test -n "$tools_deb"
+  tools_files=$(dpkg-deb -c "$tools_deb")
   check "the CLI and the controller are in grconv-tools" bash -c \
-    "dpkg-deb -c '$tools_deb' | grep -q ' ./usr/bin/grconv$' && dpkg-deb -c '$tools_deb' | grep -q ' ./usr/bin/grconv-controller$'"
+    "grep -q ' ./usr/bin/grconv$' <<<'$tools_files' && grep -q ' ./usr/bin/grconv-controller$' <<<'$tools_files'"
 fi
 [[ $fail == 0 ]] && echo "build_deb: package smoke test passed"
 exit $fail

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -69,16 +70,64 @@ RgbdFrame synthetic_frame(int height = 480, int width = 640) {
 }
 
 struct StageStats {
-  double median_ms = 0, p99_ms = 0;
+  double median_ms = 0, p99_ms = 0, p999_ms = 0, max_ms = 0;
 };
 
 StageStats stats(std::vector<double> ms) {
   std::sort(ms.begin(), ms.end());
   StageStats s;
   const size_t n = ms.size();
+  auto rank = [&](double q) { return ms[std::min(n - 1, size_t(std::ceil(q * double(n))) - 1)]; };  // nearest rank
   s.median_ms = n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
-  s.p99_ms = ms[std::min(n - 1, size_t(std::ceil(0.99 * double(n))) - 1)];  // nearest rank
+  s.p99_ms = rank(0.99);
+  s.p999_ms = rank(0.999);
+  s.max_ms = ms.back();
   return s;
+}
+
+// What the process did during one frame, from getrusage: page faults and context switches are the usual
+// causes of a slow frame on a CPU (a fault stalls a thread; an involuntary switch means another task took its
+// core; a voluntary one, a worker that went to sleep and had to be woken).
+struct FrameEvents {
+  long faults = 0, voluntary_switches = 0, involuntary_switches = 0;
+};
+
+rusage usage_now() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u;
+}
+
+FrameEvents events_between(const rusage& a, const rusage& b) {
+  return {(b.ru_minflt - a.ru_minflt) + (b.ru_majflt - a.ru_majflt), b.ru_nvcsw - a.ru_nvcsw,
+          b.ru_nivcsw - a.ru_nivcsw};
+}
+
+// The frames at or above the p99 of the total against all frames: how many of each had a fault or a switch.
+nlohmann::json tail_report(const std::vector<double>& total_ms, const std::vector<FrameEvents>& events,
+                           const StageStats& total) {
+  auto share = [&](bool tail_only, auto has) {
+    size_t n = 0, with = 0;
+    for (size_t i = 0; i < total_ms.size(); ++i) {
+      if (tail_only && total_ms[i] < total.p99_ms) continue;
+      ++n;
+      with += has(events[i]) ? 1 : 0;
+    }
+    return n ? double(with) / double(n) : 0.0;
+  };
+  auto faulted = [](const FrameEvents& e) { return e.faults > 0; };
+  auto preempted = [](const FrameEvents& e) { return e.involuntary_switches > 0; };
+  auto slept = [](const FrameEvents& e) { return e.voluntary_switches > 0; };
+  long faults = 0, voluntary = 0, involuntary = 0;
+  for (const FrameEvents& e : events)
+    faults += e.faults, voluntary += e.voluntary_switches, involuntary += e.involuntary_switches;
+  return {{"p99_over_median", total.median_ms > 0 ? total.p99_ms / total.median_ms : 0.0},
+          {"page_faults", faults},
+          {"voluntary_switches", voluntary},
+          {"involuntary_switches", involuntary},
+          {"share_with_page_faults", {{"all", share(false, faulted)}, {"tail", share(true, faulted)}}},
+          {"share_preempted", {{"all", share(false, preempted)}, {"tail", share(true, preempted)}}},
+          {"share_with_sleeps", {{"all", share(false, slept)}, {"tail", share(true, slept)}}}};
 }
 
 std::unique_ptr<Network> make_network(const BenchArgs& args, std::string& source) {
@@ -129,6 +178,10 @@ void run_bench(const BenchArgs& args) {
   double load_before[1] = {0};
   if (getloadavg(load_before, 1) != 1) load_before[0] = -1;
   std::vector<double> pre_ms, net_ms, dec_ms, total_ms, net_cpu_ms;
+  std::vector<FrameEvents> frame_events;
+  pre_ms.reserve(size_t(args.frames)), net_ms.reserve(size_t(args.frames)), dec_ms.reserve(size_t(args.frames));
+  total_ms.reserve(size_t(args.frames)), net_cpu_ms.reserve(size_t(args.frames));
+  frame_events.reserve(size_t(args.frames));
   // The machine's int8 peak is sampled every 25 frames on the same threads (this machine's speed drifts: a
   // peak from another moment would not be comparable); its median is the denominator of pct_of_peak.
   kernels::ThreadPool pool(args.threads);
@@ -160,7 +213,9 @@ void run_bench(const BenchArgs& args) {
   const auto warm_start = clock::now();
   for (int i = 0; i < args.warmup || (args.warmup > 0 && ms_since(warm_start) < 1000.0); ++i) run_frame();
   for (int timed = 0; timed < args.frames; ++timed) {
+    const rusage before = usage_now();
     run_frame();
+    frame_events.push_back(events_between(before, usage_now()));
     if (have_machine_loop && timed % 25 == 0)
       peak_samples.push_back(bench::measure_peak(machine_loop_id, pool, 0.01, 3));
     pre_ms.push_back(a), net_ms.push_back(b), dec_ms.push_back(c), total_ms.push_back(a + b + c);
@@ -205,6 +260,9 @@ void run_bench(const BenchArgs& args) {
       {"frames", args.frames},
       {"median_ms", stage_json([](const StageStats& s) { return s.median_ms; })},
       {"p99_ms", stage_json([](const StageStats& s) { return s.p99_ms; })},
+      {"p999_ms", stage_json([](const StageStats& s) { return s.p999_ms; })},
+      {"max_ms", stage_json([](const StageStats& s) { return s.max_ms; })},
+      {"tail", tail_report(total_ms, frame_events, tot)},
       {"gmac_per_frame", gmacs},
       {"gmac_per_s", gmac_per_s},
       {"model_gmac_per_frame", model_gmacs},
@@ -223,10 +281,19 @@ void run_bench(const BenchArgs& args) {
   };
 
   std::printf("%s, %s\n", description.c_str(), source.c_str());
-  std::printf("%-11s %10s %10s\n", "stage", "median ms", "p99 ms");
+  std::printf("%-11s %10s %10s %10s %10s\n", "stage", "median ms", "p99 ms", "p99.9 ms", "max ms");
   const std::pair<const char*, StageStats> rows[] = {
       {"preprocess", pre}, {"network", net}, {"decode", dec}, {"total", tot}};
-  for (const auto& [name, s] : rows) std::printf("%-11s %10.3f %10.3f\n", name, s.median_ms, s.p99_ms);
+  for (const auto& [name, s] : rows)
+    std::printf("%-11s %10.3f %10.3f %10.3f %10.3f\n", name, s.median_ms, s.p99_ms, s.p999_ms, s.max_ms);
+  const nlohmann::json& tail = j["tail"];
+  std::printf(
+      "tail: p99 = %.2f x median; frames at or above p99 with a page fault %.0f %% (all frames %.0f %%), "
+      "preempted %.0f %% (%.0f %%), with a sleeping worker %.0f %% (%.0f %%)\n",
+      tail["p99_over_median"].get<double>(), 100 * tail["share_with_page_faults"]["tail"].get<double>(),
+      100 * tail["share_with_page_faults"]["all"].get<double>(), 100 * tail["share_preempted"]["tail"].get<double>(),
+      100 * tail["share_preempted"]["all"].get<double>(), 100 * tail["share_with_sleeps"]["tail"].get<double>(),
+      100 * tail["share_with_sleeps"]["all"].get<double>());
   std::printf(
       "network %.2f GMAC/frame executed (%.2f as specified): %.1f GMAC/s = %.1f %% of the %s peak (%.1f GMAC/s on %d "
       "thread%s); "

@@ -40,13 +40,29 @@ TEST(GrconvBench, JsonReportHasEveryStageAndConsistentNumbers) {
   EXPECT_FALSE(j["isa"].get<std::string>().empty());
   EXPECT_EQ(j["threads"], 2);
   EXPECT_EQ(j["channels"], 16);
-  for (const char* table : {"median_ms", "p99_ms"})
+  for (const char* table : {"median_ms", "p99_ms", "p999_ms", "max_ms"})
     for (const char* stage : {"preprocess", "network", "decode", "total"}) {
       ASSERT_TRUE(j[table].contains(stage)) << table << "." << stage;
       EXPECT_GT(j[table][stage].get<double>(), 0.0) << table << "." << stage;
     }
-  for (const char* stage : {"preprocess", "network", "decode", "total"})
+  for (const char* stage : {"preprocess", "network", "decode", "total"}) {
     EXPECT_LE(j["median_ms"][stage].get<double>(), j["p99_ms"][stage].get<double>()) << stage;
+    EXPECT_LE(j["p99_ms"][stage].get<double>(), j["p999_ms"][stage].get<double>()) << stage;
+    EXPECT_LE(j["p999_ms"][stage].get<double>(), j["max_ms"][stage].get<double>()) << stage;
+  }
+  // With 3 frames the nearest-rank p99 and p99.9 are the slowest frame.
+  EXPECT_EQ(j["p99_ms"]["total"].get<double>(), j["max_ms"]["total"].get<double>());
+  // The tail report: p99 over the median, and shares (0..1) of frames with page faults, preemptions, sleeps.
+  const nlohmann::json& tail = j["tail"];
+  EXPECT_NEAR(tail["p99_over_median"].get<double>(),
+              j["p99_ms"]["total"].get<double>() / j["median_ms"]["total"].get<double>(), 1e-9);
+  for (const char* key : {"share_with_page_faults", "share_preempted", "share_with_sleeps"})
+    for (const char* part : {"all", "tail"}) {
+      EXPECT_GE(tail[key][part].get<double>(), 0.0) << key;
+      EXPECT_LE(tail[key][part].get<double>(), 1.0) << key;
+    }
+  for (const char* key : {"page_faults", "voluntary_switches", "involuntary_switches"})
+    EXPECT_GE(tail[key].get<long>(), 0) << key;
   // Every frame's total is the sum of its stages, so the median total is at least the median network time.
   EXPECT_GE(j["median_ms"]["total"].get<double>(), j["median_ms"]["network"].get<double>());
   // GMAC/s counts what the int8 executor runs: the C = 16 network as specified (2.87 GMAC) with conv6 and
@@ -96,6 +112,26 @@ TEST(GrconvBench, ListIsasNamesWhatThisMachineRuns) {
   EXPECT_EQ(listed, expected);
   ASSERT_FALSE(listed.empty());
   EXPECT_EQ(listed.front(), "scalar");
+}
+
+// The edge package's grconv-bench is the same command: the same ISA list and the same report keys.
+TEST(GrconvBench, EdgePackageProgramIsTheSameCommand) {
+  if (!fs::exists(GRCONV_BIN_DIR "/grconv-bench")) GTEST_SKIP() << "grconv-bench is not built";
+  testing::TempDir dir;
+  const std::string isas = dir / "isas.txt", cli_isas = dir / "cli_isas.txt", out = dir / "bench.json";
+  ASSERT_EQ(std::system((std::string(GRCONV_BIN_DIR "/grconv-bench --list-isas >") + isas).c_str()), 0);
+  ASSERT_EQ(std::system((std::string(GRCONV_BIN_DIR "/grconv bench --list-isas >") + cli_isas).c_str()), 0);
+  std::ifstream a(isas), b(cli_isas);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+  ASSERT_EQ(std::system((std::string(GRCONV_BIN_DIR "/grconv-bench --channels 8 --frames 2 --warmup 0 --json ") + out +
+                         " > /dev/null")
+                            .c_str()),
+            0);
+  const nlohmann::json j = read_json(out);
+  EXPECT_EQ(j["channels"], 8);
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_TRUE(j.contains("tail"));
+  EXPECT_NE(std::system((std::string(GRCONV_BIN_DIR "/grconv-bench --channels 0 > /dev/null 2>&1")).c_str()), 0);
 }
 
 }  // namespace
