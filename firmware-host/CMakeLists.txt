@@ -63,6 +63,17 @@ endforeach()
 if(TARGET grconv)  # only the CLI links the offline tools
   target_link_libraries(grconv PRIVATE ${grconv_libs} grconv::bench_command)
 endif()
+# The programs of the packages this build makes (a cross build packages the edge only): packaging/build_deb.sh
+# builds these.
+set(packaged_programs "")
+foreach(dir IN LISTS program_dirs)
+  get_filename_component(program ${dir} NAME)
+  if(TARGET ${program} AND (NOT CMAKE_CROSSCOMPILING OR program IN_LIST GRCONV_EDGE_PROGRAMS))
+    list(APPEND packaged_programs ${program})
+  endif()
+endforeach()
+list(JOIN packaged_programs "\n" packaged_programs)
+file(WRITE ${PROJECT_BINARY_DIR}/packaging/programs.txt "${packaged_programs}\n")
 foreach(program IN LISTS GRCONV_EDGE_PROGRAMS)
   if(TARGET ${program})
     grconv_assert_links_none(${program} grconv_tools grconv_scenes grconv_quantizer grconv_train)

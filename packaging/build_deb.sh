@@ -13,12 +13,9 @@ jobs=${GRCONV_JOBS:-2}
 read -r -a runner <<<"${GRCONV_DEB_RUNNER:-}"
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX=/usr -DGRCONV_WITH_DDS=ON >/dev/null
-# Every program the install rules name (firmware-host/<program>/), without the tests and benchmarks.
-programs=()
-for dir in firmware-host/*/; do
-  name=$(basename "$dir")
-  compgen -G "$dir*.cpp" >/dev/null && programs+=("$name")
-done
+# The programs of the packages this build makes (firmware-host/CMakeLists.txt writes the list; a cross build
+# packages the edge programs only), without the tests and benchmarks.
+mapfile -t programs < "$build/packaging/programs.txt"
 cmake --build "$build" -j "$jobs" --target "${programs[@]}"
 (cd "$build" && cpack -G DEB >/dev/null)
 deb=$(ls -t "$build"/grconv-edge_*.deb | head -1)

@@ -7,7 +7,7 @@ set -euo pipefail
 build_dir=$1
 shift || true
 # --robot dds (default): the simulated arm over DDS; --robot ros1: the ROS 1 simulated Baxter on a real roscore,
-# driven exactly as a real Baxter (scripts/demo_system_ros1.sh).
+# driven exactly as a real Baxter (scripts/demo_system.sh).
 robot=dds
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -34,7 +34,4 @@ echo "== grconv infer: $(basename "$model") on $(basename "$frame_rgb")"
 cat "$out/grasps.json"
 echo
 
-if [[ $robot == ros1 ]]; then
-  exec "$root/scripts/demo_system_ros1.sh" "$build_dir" "$model" "$scene"
-fi
-exec "$root/scripts/demo_system.sh" "$build_dir" "$model" "$scene"
+exec "$root/scripts/demo_system.sh" "$build_dir" "$model" "$scene" "$robot"

@@ -1,34 +1,66 @@
 #!/usr/bin/env bash
-# Second half of the demo: the whole system as separate processes over Cyclone DDS on loopback.
+# Second half of the demo: the whole system as separate processes on loopback.
 #   grconv-sim-baxter (simulated arm) ← grconv-controller (grasps → hand-eye → IK → pick-and-place)
-#   ← grconv-edge (camera frames → network → grasps), with grconv-echo printing one GraspArray.
+#   ← grconv-edge (camera frames → network → grasps over Cyclone DDS), with grconv-echo printing one GraspArray.
+# Usage: demo_system.sh BUILD_DIR MODEL SCENE [dds|ros1]
+#   dds (default): the simulated arm on Baxter's topics over DDS;
+#   ros1: a real ROS 1 master (Debian's roscore) on a free loopback port, the simulated Baxter on the Baxter SDK's
+#         ROS 1 topics, and the controller driving it as it drives a real Baxter (--joint-sink ros1). The
+#         grasps still reach the controller over DDS.
 set -euo pipefail
-build_dir=$1 model=$2 scene=$3
+build_dir=$1 model=$2 scene=$3 robot=${4:-dds}
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$build_dir/firmware-host"
 export GRCONV_DDS_DOMAIN=${GRCONV_DDS_DOMAIN:-$((40 + RANDOM % 150))}  # keep demos apart from tests
 log="$root/out/demo/logs"
 mkdir -p "$log"
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
+core_pid=""
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  [[ -n $core_pid ]] && kill -INT -- "-$core_pid" 2>/dev/null || true  # roscore and its children
+  wait 2>/dev/null || true
+}
 trap cleanup EXIT
 
-source_arg="cornell:$scene"
-camera_args=(--scene-camera "$scene/camera.json")
+sim_args=() controller_args=() over=""
+if [[ $robot == ros1 ]]; then
+  if [[ ! -x "$bin/grconv-controller" ]] || ! "$bin/grconv-sim-baxter" --help | grep -q -- --ros1; then
+    echo "demo: this build has no ROS 1 support (configure with GRCONV_WITH_ROS1=ON)" >&2
+    exit 1
+  fi
+  command -v roscore >/dev/null || { echo "demo: roscore is missing (scripts/setup.sh installs ros-core)" >&2; exit 1; }
+  port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_IP=127.0.0.1
+  unset ROS_HOSTNAME
+  export ROS_HOME="$root/out/demo/ros" ROS_LOG_DIR="$root/out/demo/ros/log"
+  mkdir -p "$ROS_LOG_DIR"
+  echo "== ROS 1: roscore on $ROS_MASTER_URI"
+  setsid roscore -p "$port" > "$log/roscore.log" 2>&1 &
+  core_pid=$!
+  for _ in $(seq 120); do
+    /usr/bin/python3 -c "import socket; socket.create_connection(('127.0.0.1', $port), 0.2)" 2>/dev/null && break
+    sleep 0.5
+  done
+  sim_args=(--ros1) controller_args=(--joint-sink ros1) over=" over ROS 1"
+fi
 
-echo "== system: grconv-sim-baxter, grconv-controller, grconv-edge ($source_arg) on DDS domain $GRCONV_DDS_DOMAIN"
-"$bin/grconv-sim-baxter" --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)
-"$bin/grconv-controller" --cycles 1 --timeout 240 --grasp-timeout 30 --plot "$root/out/demo/joints.png" "${camera_args[@]}" > "$log/controller.log" 2>&1 &
+source_arg="cornell:$scene"
+echo "== system: grconv-sim-baxter ${sim_args[*]}, grconv-controller ${controller_args[*]}, grconv-edge ($source_arg)" \
+  "on DDS domain $GRCONV_DDS_DOMAIN"
+"$bin/grconv-sim-baxter" "${sim_args[@]}" --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)
+"$bin/grconv-controller" "${controller_args[@]}" --cycles 1 --timeout 240 --grasp-timeout 30 \
+  --plot "$root/out/demo/joints.png" --scene-camera "$scene/camera.json" > "$log/controller.log" 2>&1 &
 controller=$!
 "$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 > "$log/edge.log" 2>&1 & pids+=($!)
 echo "== one GraspArray from rt/grconv/grasps:"
 "$bin/grconv-echo" rt/grconv/grasps --count 1 --timeout 60 || echo "(no grasps received within 60 s)"
-echo "== controller (pick-and-place, one cycle):"
+echo "== controller (pick-and-place$over, one cycle):"
 status=0
 wait "$controller" || status=$?
 cat "$log/controller.log"
 if [[ $status -eq 0 ]]; then
-  echo "demo: pick-and-place completed"
+  echo "demo: pick-and-place completed$over"
 else
   echo "demo: controller exited with status $status (logs in $log)" >&2
   exit "$status"
