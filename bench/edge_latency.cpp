@@ -6,6 +6,10 @@
 //   DdsHop — one GraspArray (5 grasps) published → taken by a subscriber in another process over the loopback
 //     configuration: one-way from the writer's source timestamp to the reader's take (same machine clock), and
 //     the round trip through an echo process, halved.
+//   EdgeNodeThroughput/0 and /1 — the whole node (capture, preprocess, network, publish threads) replaying the
+//     sample scenes as fast as it can read them, latency-first (0) and in throughput mode (1, preprocess of
+//     frame n + 1 beside the network on frame n): published frames per second (fps) and capture → publish
+//     latency (p50_ms / p99_ms over the node's last 128 frames), on 2 inference threads.
 // Each reports the median and p99 of its samples as counters (p50_ms / p99_ms, hop_p50_us / hop_p99_us).
 #include <benchmark/benchmark.h>
 
@@ -38,6 +42,7 @@ int main() {
 #include "drivers/dds/domain_lease.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
+#include "grconv-edge/edge_node.hpp"
 #include "grconv-edge/grasp_pipeline.hpp"
 #include "grconv-edge/latency_window.hpp"
 #include "model/runtime/quant/int8_network.hpp"
@@ -212,6 +217,40 @@ void BM_DdsHop(benchmark::State& state) {
   set_percentiles(state, half_rtt_us, "rtt_half_p50_us", "rtt_half_p99_us");
 }
 
+void BM_EdgeNodeThroughput(benchmark::State& state) {
+  grconv::edge::EdgeOptions o;
+  o.source = std::string("cornell:") + GRCONV_SOURCE_DIR + "/scenes";
+  o.source_options.rate_hz = 1000;  // as fast as the frames can be read: the camera outpaces inference
+  o.source_options.loop = true;
+  o.source_options.log = [](const std::string&) {};
+  if (const char* env = std::getenv("GRCONV_EDGE_BENCH_MODEL"); env && *env) o.model_path = env;
+  o.network.threads = 2;
+  o.pipeline.decode.max_grasps = 5;
+  o.throughput = state.range(0) == 1;
+  o.discovery_wait_s = 0;
+  grconv::dds::Participant participant;
+  for (auto _ : state) {
+    grconv::edge::EdgeNode node(o, participant);
+    node.start();
+    std::this_thread::sleep_for(1s);  // warm-up
+    const auto before = node.counters();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::this_thread::sleep_for(5s);
+    const auto after = node.counters();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto latency = node.latency();
+    node.request_stop();
+    node.join();
+    state.counters["fps"] = double(after.published - before.published) / s;
+    state.counters["camera_fps"] = double(after.captured - before.captured) / s;
+    state.counters["p50_ms"] = latency.p50.total_ms;
+    state.counters["p99_ms"] = latency.p99.total_ms;
+    state.counters["network_p50_ms"] = latency.p50.network_ms;
+    state.SetLabel(std::string(o.throughput ? "throughput mode, " : "latency-first, ") + node.network_description());
+  }
+}
+
+BENCHMARK(BM_EdgeNodeThroughput)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_CameraFrameToPublish)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 BENCHMARK(BM_DdsHop)->Unit(benchmark::kMicrosecond)->Iterations(2000)->UseRealTime();
 

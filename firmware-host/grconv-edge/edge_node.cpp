@@ -57,7 +57,12 @@ void EdgeNode::start() {
   settle_discovery();
   start_mono_ns_ = dds::monotonic_ns();
   capture_thread_ = std::thread([this] { capture_loop(); });
-  worker_thread_ = std::thread([this] { worker_loop(); });
+  if (options_.throughput) {
+    prepare_thread_ = std::thread([this] { prepare_loop(); });
+    worker_thread_ = std::thread([this] { pipelined_loop(); });
+  } else {
+    worker_thread_ = std::thread([this] { worker_loop(); });
+  }
   status_thread_ = std::thread([this] { status_loop(); });
 }
 
@@ -85,6 +90,7 @@ void EdgeNode::request_stop() {
   stop_requested_ = true;
   if (source_) source_->stop();
   mailbox_.close(false);  // a pending frame is not worth finishing on shutdown
+  handoff_.close(false);
 }
 
 void EdgeNode::fail(const std::string& why) {
@@ -110,30 +116,77 @@ void EdgeNode::capture_loop() {
   capture_done_ = true;
 }
 
+void EdgeNode::count_failure(const camera::Frame& frame, const Error& e) {
+  failed_.fetch_add(1);
+  const std::string line = "frame " + std::to_string(frame.sequence) + " (" + frame.name + ") failed: " + e.what();
+  std::fprintf(stderr, "grconv-edge: warning: %s\n", line.c_str());
+  std::lock_guard lock(mutex_);
+  last_message_ = line;
+}
+
+bool EdgeNode::publish_grasps(const camera::Frame& frame) {
+  try {
+    grasps_msg_.latency.total_ms = float(double(dds::monotonic_ns() - frame.capture_mono_ns) * 1e-6);
+    grasps_writer_.write(grasps_msg_);
+  } catch (const Error& e) {
+    fail(e.what());
+    return false;
+  }
+  latency_.add(grasps_msg_.latency);
+  published_.fetch_add(1);
+  return true;
+}
+
 void EdgeNode::worker_loop() {
   while (camera::Frame* frame = mailbox_.take()) {
     try {
       pipeline_->run(*frame, grasps_msg_);
     } catch (const Error& e) {
-      failed_.fetch_add(1);
-      const std::string line = "frame " + std::to_string(frame->sequence) + " (" + frame->name +
-                               ") failed: " + e.what();
-      std::fprintf(stderr, "grconv-edge: warning: %s\n", line.c_str());
-      std::lock_guard lock(mutex_);
-      last_message_ = line;
+      count_failure(*frame, e);
       continue;
     }
-    try {
-      grasps_msg_.latency.total_ms = float(double(dds::monotonic_ns() - frame->capture_mono_ns) * 1e-6);
-      grasps_writer_.write(grasps_msg_);
-    } catch (const Error& e) {
-      fail(e.what());
+    if (!publish_grasps(*frame)) break;
+  }
+  worker_finished();
+}
+
+void EdgeNode::prepare_loop() {
+  while (PreparedFrame* slot = handoff_.acquire()) {
+    camera::Frame* frame = mailbox_.take();  // the newest frame, taken once a slot is free
+    if (!frame) {
+      handoff_.release(slot);
       break;
     }
-    latency_.add(grasps_msg_.latency);
-    published_.fetch_add(1);
+    std::swap(slot->frame, *frame);  // buffers trade places: nothing is copied or allocated
+    try {
+      pipeline_->prepare(*slot);
+    } catch (const Error& e) {
+      count_failure(slot->frame, e);
+      handoff_.release(slot);
+      continue;
+    }
+    handoff_.submit(slot);
   }
-  // A failed writer leaves the capture thread running: stop it too.
+  handoff_.close(!stop_requested_);  // the source ended by itself: what is prepared still gets published
+}
+
+void EdgeNode::pipelined_loop() {
+  while (PreparedFrame* prepared = handoff_.take()) {
+    bool published = true;
+    try {
+      pipeline_->finish(*prepared, grasps_msg_);
+      published = publish_grasps(prepared->frame);
+    } catch (const Error& e) {
+      count_failure(prepared->frame, e);
+    }
+    handoff_.release(prepared);
+    if (!published) break;
+  }
+  worker_finished();
+}
+
+void EdgeNode::worker_finished() {
+  // A failed writer leaves the capture (and preprocess) threads running: stop them too.
   if (!error().empty()) request_stop();
   {
     std::lock_guard lock(mutex_);
@@ -146,7 +199,7 @@ EdgeCounters EdgeNode::counters() const {
   EdgeCounters c;
   c.captured = source_->delivered();
   c.published = published_.load();
-  c.dropped = mailbox_.dropped();
+  c.dropped = mailbox_.dropped() + handoff_.dropped();
   c.corrupt = source_->corrupt();
   c.failed = failed_.load();
   return c;
@@ -246,7 +299,7 @@ bool EdgeNode::wait_for(std::chrono::milliseconds timeout) {
 }
 
 void EdgeNode::join() {
-  for (std::thread* t : {&capture_thread_, &worker_thread_, &status_thread_})
+  for (std::thread* t : {&capture_thread_, &prepare_thread_, &worker_thread_, &status_thread_})
     if (t->joinable()) t->join();
 }
 

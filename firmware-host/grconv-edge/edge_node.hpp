@@ -2,7 +2,9 @@
 // The edge node: a capture thread pulls frames from the source into a newest-wins mailbox, a worker runs
 // each frame through the grasp pipeline and publishes the GraspArray, and a status thread publishes
 // EdgeStatus every period (and once more at the end). Inference slower than the camera drops frames (counted)
-// instead of queueing them.
+// instead of queueing them. Throughput mode (EdgeOptions::throughput) adds a preprocess thread between the
+// mailbox and the worker, so frame n + 1 is preprocessed while the network runs frame n: more frames per second
+// when the camera outpaces inference, at up to one network time more latency. The default is latency-first.
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -16,6 +18,8 @@
 #include "grconv-edge/frame_mailbox.hpp"
 #include "grconv-edge/grasp_pipeline.hpp"
 #include "grconv-edge/latency_window.hpp"
+#include "grconv-edge/prepared_handoff.hpp"
+#include "model/base/error.hpp"
 #include "model/runtime/network.hpp"
 
 namespace grconv::edge {
@@ -30,6 +34,7 @@ struct EdgeOptions {
   double discovery_wait_s = 1.0;           // at start, at most this long for already running subscribers to match
   std::string grasps_topic, status_topic;  // empty: topics::kGrasps / kStatus
   bool verbose = false;                    // a status line on stderr every period
+  bool throughput = false;                 // preprocess frame n + 1 while the network runs frame n
 };
 
 struct EdgeCounters {
@@ -60,6 +65,11 @@ class EdgeNode {
  private:
   void capture_loop();
   void worker_loop();
+  void prepare_loop();    // throughput mode: mailbox → preprocess → handoff
+  void pipelined_loop();  // throughput mode's worker: handoff → network → publish
+  void count_failure(const camera::Frame& frame, const Error& e);
+  bool publish_grasps(const camera::Frame& frame);  // false when the writer failed (the node then stops)
+  void worker_finished();
   void status_loop();
   void settle_discovery();
   void publish_status(const char* state, double elapsed_s);
@@ -73,6 +83,7 @@ class EdgeNode {
   dds::Writer<msg::GraspArray> grasps_writer_;
   dds::Writer<msg::EdgeStatus> status_writer_;
   FrameMailbox mailbox_;
+  PreparedHandoff handoff_;
   LatencyWindow latency_;
   msg::GraspArray grasps_msg_;
   msg::EdgeStatus status_msg_;
@@ -87,7 +98,7 @@ class EdgeNode {
   std::condition_variable cv_;
   bool capture_done_ = false, worker_done_ = false, finished_ = false;
   std::string error_, last_message_;
-  std::thread capture_thread_, worker_thread_, status_thread_;
+  std::thread capture_thread_, prepare_thread_, worker_thread_, status_thread_;
 };
 
 }  // namespace grconv::edge

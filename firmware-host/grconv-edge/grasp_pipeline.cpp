@@ -69,16 +69,36 @@ GraspPipeline::GraspPipeline(Network& network, const PipelineOptions& options)
   depth_scratch_.reserve(size_t((2 * options_.depth_radius + 1) * (2 * options_.depth_radius + 1)));
 }
 
-void GraspPipeline::run(const camera::Frame& frame, msg::GraspArray& out) {
+void GraspPipeline::check_frame(const camera::Frame& frame) const {
   const InputMode mode = preprocessor_.options().mode;
   if (mode != InputMode::rgb && frame.image.depth.empty())
     throw Error("the model needs depth (" + std::string(to_string(mode)) + ") but the frame has none");
+}
+
+void GraspPipeline::run(const camera::Frame& frame, msg::GraspArray& out) {
+  check_frame(frame);
   const int64_t t0 = dds::monotonic_ns();
   // The stages around the network share its threads (idle while they run).
+  preprocessor_.run(frame.image, frame.crop, input_, network_.thread_pool());
+  infer(frame, input_, t0, dds::monotonic_ns(), out);
+}
+
+void GraspPipeline::prepare(PreparedFrame& prepared) {
+  check_frame(prepared.frame);
+  prepared.preprocess_start_ns = dds::monotonic_ns();
+  preprocessor_.run(prepared.frame.image, prepared.frame.crop, prepared.input, nullptr);
+  prepared.preprocess_end_ns = dds::monotonic_ns();
+}
+
+void GraspPipeline::finish(const PreparedFrame& prepared, msg::GraspArray& out) {
+  infer(prepared.frame, prepared.input, prepared.preprocess_start_ns, prepared.preprocess_end_ns, out);
+}
+
+void GraspPipeline::infer(const camera::Frame& frame, const Tensor& input, int64_t t0, int64_t t1,
+                          msg::GraspArray& out) {
   kernels::ThreadPool* pool = network_.thread_pool();
-  preprocessor_.run(frame.image, frame.crop, input_, pool);
-  const int64_t t1 = dds::monotonic_ns();
-  network_.run(input_, outputs_);
+  const int64_t network_start = dds::monotonic_ns();
+  network_.run(input, outputs_);
   const int64_t t2 = dds::monotonic_ns();
   decoder_.decode(outputs_, grasps_, pool);
   const int64_t t3 = dds::monotonic_ns();
@@ -109,7 +129,7 @@ void GraspPipeline::run(const camera::Frame& frame, msg::GraspArray& out) {
   }
   const int64_t t4 = dds::monotonic_ns();
   out.latency.preprocess_ms = ms_between(t0, t1);
-  out.latency.network_ms = ms_between(t1, t2);
+  out.latency.network_ms = ms_between(network_start, t2);
   out.latency.decode_ms = ms_between(t2, t3);
   out.latency.deproject_ms = ms_between(t3, t4);
   out.latency.queue_ms = ms_between(frame.capture_mono_ns, t0);

@@ -32,6 +32,14 @@ float depth_at(const cv::Mat& depth, double u, double v, int radius, std::vector
 void deproject_grasp(const calib::CameraIntrinsics& k, const cv::Mat& depth, int radius, msg::Grasp& g,
                      std::vector<float>& scratch);
 
+// A frame preprocessed ahead of the network (throughput mode): the frame itself (its depth serves
+// deprojection, its stamps the latencies) and the network input.
+struct PreparedFrame {
+  camera::Frame frame;
+  Tensor input;
+  int64_t preprocess_start_ns = 0, preprocess_end_ns = 0;
+};
+
 class GraspPipeline {
  public:
   GraspPipeline(Network& network, const PipelineOptions& options);
@@ -41,11 +49,22 @@ class GraspPipeline {
   // Throws grconv::Error when the frame does not suit the model (e.g. no depth for an RGB-D model).
   void run(const camera::Frame& frame, msg::GraspArray& out);
 
+  // Throughput mode splits run() over two threads: prepare() preprocesses on the calling thread alone (the
+  // network's threads are busy with the previous frame) and finish() runs the network, decode and
+  // deprojection. Each is for one thread at a time; the two may run at once. The latencies are as run()'s;
+  // total_ms also holds the wait between the two.
+  void prepare(PreparedFrame& prepared);
+  void finish(const PreparedFrame& prepared, msg::GraspArray& out);
+
   const std::vector<Grasp>& crop_grasps() const { return grasps_; }  // last frame's, in network-input pixels
   InputMode input_mode() const { return preprocessor_.options().mode; }
   const PipelineOptions& options() const { return options_; }
 
  private:
+  void check_frame(const camera::Frame& frame) const;
+  void infer(const camera::Frame& frame, const Tensor& input, int64_t preprocess_start_ns, int64_t preprocess_end_ns,
+             msg::GraspArray& out);
+
   Network& network_;
   PipelineOptions options_;
   Preprocessor preprocessor_;

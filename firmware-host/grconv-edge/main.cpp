@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--domain", domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
   app.add_flag("--verbose,-v", o.verbose, "Print the status line on stderr every period");
+  app.add_flag("--throughput", o.throughput,
+               "Throughput mode: preprocess the next frame while the network runs this one (more frames per "
+               "second from a fast camera, up to one network time more latency; default: latency first)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

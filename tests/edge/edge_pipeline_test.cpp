@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -14,6 +16,7 @@
 #include "grconv-edge/frame_mailbox.hpp"
 #include "grconv-edge/grasp_pipeline.hpp"
 #include "grconv-edge/latency_window.hpp"
+#include "grconv-edge/prepared_handoff.hpp"
 #include "edge_test_support.hpp"
 #include "model/base/error.hpp"
 
@@ -68,6 +71,65 @@ TEST(FrameMailbox, ProducerNeverTouchesTheFrameBeingProcessed) {
   consumer.join();
   EXPECT_FALSE(bad);
   EXPECT_GT(box.dropped(), 0u);
+}
+
+TEST(PreparedHandoff, NewestReadyFrameWinsAndTheOlderIsCounted) {
+  edge::PreparedHandoff handoff;
+  edge::PreparedFrame* a = handoff.acquire();
+  edge::PreparedFrame* b = handoff.acquire();
+  ASSERT_NE(a, b);
+  a->frame.sequence = 1;
+  b->frame.sequence = 2;
+  handoff.submit(a);
+  handoff.submit(b);  // the network never took frame 1
+  edge::PreparedFrame* taken = handoff.take();
+  EXPECT_EQ(taken->frame.sequence, 2u);
+  EXPECT_EQ(handoff.dropped(), 1u);
+  handoff.release(taken);
+}
+
+TEST(PreparedHandoff, FillerWaitsUntilTheNetworkReleasesASlot) {
+  edge::PreparedHandoff handoff;
+  edge::PreparedFrame* a = handoff.acquire();
+  handoff.submit(a);
+  edge::PreparedFrame* busy = handoff.take();  // the network works on it
+  edge::PreparedFrame* b = handoff.acquire();  // the other slot: filled meanwhile
+  handoff.submit(b);
+  std::atomic<bool> got_third{false};
+  std::thread filler([&] {
+    edge::PreparedFrame* c = handoff.acquire();  // both in use: blocks
+    got_third = c != nullptr;
+    if (c) handoff.release(c);
+  });
+  std::this_thread::sleep_for(50ms);
+  EXPECT_FALSE(got_third) << "a third frame would queue behind the network";
+  EXPECT_EQ(handoff.take(), b) << "the ready frame is next";
+  handoff.release(busy);  // the network finished the first frame: its slot is free again
+  filler.join();
+  EXPECT_TRUE(got_third);
+  EXPECT_EQ(handoff.dropped(), 0u);
+  handoff.release(b);
+}
+
+TEST(PreparedHandoff, ClosingWithoutDrainDiscardsReadyFramesAndWakesBothSides) {
+  edge::PreparedHandoff handoff;
+  edge::PreparedFrame* a = handoff.acquire();
+  handoff.submit(a);
+  edge::PreparedFrame* b = handoff.acquire();
+  std::thread filler([&] { EXPECT_EQ(handoff.acquire(), nullptr); });
+  std::this_thread::sleep_for(20ms);
+  handoff.close(false);
+  filler.join();
+  EXPECT_EQ(handoff.take(), nullptr);
+  handoff.release(b);
+  // Draining: what is ready still goes out, then nothing.
+  edge::PreparedHandoff draining;
+  edge::PreparedFrame* c = draining.acquire();
+  draining.submit(c);
+  draining.close(true);
+  EXPECT_EQ(draining.take(), c);
+  draining.release(c);
+  EXPECT_EQ(draining.take(), nullptr);
 }
 
 TEST(LatencyWindow, NearestRankPercentiles) {
@@ -199,6 +261,35 @@ TEST_F(PipelineFixture, SameGraspsAsTheStagesByHand) {
   EXPECT_EQ(again.grasps[0].u, out.grasps[0].u);
 }
 
+TEST_F(PipelineFixture, PrepareThenFinishGivesTheGraspsOfRun) {
+  edge::PipelineOptions o;
+  o.decode.max_grasps = 5;
+  edge::GraspPipeline pipeline(*network, o);
+  const camera::Frame frame = scene_frame(3);
+  msg::GraspArray direct, split;
+  pipeline.run(frame, direct);
+  edge::PreparedFrame prepared;
+  prepared.frame = frame;
+  pipeline.prepare(prepared);
+  pipeline.finish(prepared, split);
+  ASSERT_FALSE(direct.grasps.empty());
+  ASSERT_EQ(split.grasps.size(), direct.grasps.size());
+  for (size_t i = 0; i < direct.grasps.size(); ++i) {
+    EXPECT_EQ(split.grasps[i].u, direct.grasps[i].u);
+    EXPECT_EQ(split.grasps[i].v, direct.grasps[i].v);
+    EXPECT_EQ(split.grasps[i].angle, direct.grasps[i].angle);
+    EXPECT_EQ(split.grasps[i].quality, direct.grasps[i].quality);
+    EXPECT_EQ(split.grasps[i].z, direct.grasps[i].z);
+  }
+  EXPECT_EQ(split.frame_number, direct.frame_number);
+  EXPECT_GT(split.latency.preprocess_ms, 0.f);
+  EXPECT_GE(split.latency.total_ms, split.latency.preprocess_ms + split.latency.network_ms);
+  camera::Frame no_depth = scene_frame(4);
+  no_depth.image.depth.release();
+  prepared.frame = no_depth;
+  EXPECT_THROW(pipeline.prepare(prepared), Error);
+}
+
 TEST_F(PipelineFixture, FrameWithoutDepthIsRejectedForAnRgbdModel) {
   edge::GraspPipeline pipeline(*network, {});
   camera::Frame frame = scene_frame(2);
@@ -281,6 +372,57 @@ TEST_F(EdgeNodeFixture, CameraFasterThanInferenceDropsStaleFrames) {
   const auto m = node.latency().max;
   const float slowest_frame = m.preprocess_ms + m.network_ms + m.decode_ms + m.deproject_ms;
   EXPECT_LT(m.queue_ms, 1.5f * slowest_frame + 200.f);
+}
+
+// Throughput mode changes when frames are preprocessed, not what is computed: the frames both modes publish
+// carry the same grasps, and every captured frame is published, failed or counted as dropped.
+TEST_F(EdgeNodeFixture, ThroughputModePublishesTheGraspsOfLatencyMode) {
+  std::map<uint64_t, msg::GraspArray> by_mode[2];
+  for (int mode = 0; mode < 2; ++mode) {
+    dds::Participant p;
+    dds::Reader<msg::GraspArray> grasps(p, topics::kGrasps, topics::kGraspsQos);
+    auto o = options(4);
+    o.throughput = mode == 1;
+    edge::EdgeNode node(o, p);
+    node.start();
+    ASSERT_TRUE(node.wait_for(60s));
+    msg::GraspArray g;
+    const auto deadline = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < deadline && !by_mode[mode].contains(2))
+      if (grasps.take(g, 100ms)) by_mode[mode][g.frame_number] = g;
+    const auto c = node.counters();
+    EXPECT_EQ(c.captured, 3u);
+    EXPECT_EQ(c.published + c.failed + c.dropped, c.captured) << "mode " << mode;
+    ASSERT_TRUE(by_mode[mode].contains(2)) << "the last frame is always processed (mode " << mode << ")";
+  }
+  for (const auto& [frame, latency_first] : by_mode[0]) {
+    if (!by_mode[1].contains(frame)) continue;  // dropped in one mode on a busy machine
+    const msg::GraspArray& pipelined = by_mode[1][frame];
+    ASSERT_EQ(pipelined.grasps.size(), latency_first.grasps.size()) << "frame " << frame;
+    for (size_t i = 0; i < latency_first.grasps.size(); ++i) {
+      EXPECT_EQ(pipelined.grasps[i].u, latency_first.grasps[i].u);
+      EXPECT_EQ(pipelined.grasps[i].v, latency_first.grasps[i].v);
+      EXPECT_EQ(pipelined.grasps[i].angle, latency_first.grasps[i].angle);
+      EXPECT_EQ(pipelined.grasps[i].quality, latency_first.grasps[i].quality);
+    }
+  }
+}
+
+TEST_F(EdgeNodeFixture, ThroughputModeUnderAFastCameraCountsEveryFrame) {
+  dds::Participant p;
+  auto o = options(500);
+  o.model_path = write_random_model(dir / "random_c8.grcv", 8, 6);
+  o.source_options.max_frames = 30;
+  o.throughput = true;
+  edge::EdgeNode node(o, p);
+  node.start();
+  ASSERT_TRUE(node.wait_for(60s));
+  const auto c = node.counters();
+  EXPECT_EQ(c.captured, 30u);
+  EXPECT_GT(c.dropped, 0u);
+  EXPECT_EQ(c.published + c.failed + c.dropped, c.captured);
+  EXPECT_GT(c.published, 0u);
+  EXPECT_TRUE(node.error().empty()) << node.error();
 }
 
 TEST_F(EdgeNodeFixture, StopEndsAnEndlessSourceQuickly) {
