@@ -88,6 +88,42 @@ TEST(PipelineAllocations, NoneOnceWarm) {
 
 // The counter sees OpenCV's own allocator too (cv::Mat data, the C API work images of cv::inpaint): without
 // this the test above could pass while OpenCV allocated on every frame.
+// Throughput mode: prepare() into two slots and finish() from them, the frames swapped in and out as the node's
+// preprocess thread does with the mailbox.
+TEST(PipelineAllocations, NoneOnceWarmInThroughputMode) {
+  FixedMapsNetwork network;
+  edge::PipelineOptions options;
+  options.decode.max_grasps = 5;
+  edge::GraspPipeline pipeline(network, options);
+  camera::Frame frame;
+  make_scene(3, frame.image.rgb, frame.image.depth);
+  frame.intrinsics.width = 640;
+  frame.intrinsics.height = 480;
+  frame.intrinsics.fx = frame.intrinsics.fy = 525;
+  frame.intrinsics.cx = 319.5;
+  frame.intrinsics.cy = 239.5;
+  frame.crop = centre_crop(480, 640);
+  frame.name = "scene3";
+  edge::PreparedFrame slots[2];
+  slots[0].frame = frame;
+  slots[1].frame = frame;
+  camera::Frame camera_side = frame;  // the mailbox's frame, swapped with a slot's every frame
+  msg::GraspArray out;
+  auto one_frame = [&](int i) {
+    edge::PreparedFrame& slot = slots[i % 2];
+    std::swap(slot.frame, camera_side);
+    slot.frame.sequence = uint64_t(i);
+    pipeline.prepare(slot);
+    pipeline.finish(slot, out);
+  };
+  for (int warm = 0; warm < 4; ++warm) one_frame(warm);
+  const long before = allocation_count(), opencv_before = opencv_allocation_count();
+  for (int i = 0; i < 10; ++i) one_frame(i);
+  EXPECT_EQ(allocation_count() - before, 0) << "allocations in 10 warm frames (operator new and cv::fastMalloc)";
+  EXPECT_EQ(opencv_allocation_count() - opencv_before, 0);
+  EXPECT_EQ(out.grasps.size(), 2u);
+}
+
 TEST(PipelineAllocations, CounterSeesOpenCvBuffers) {
   long before = opencv_allocation_count();
   { cv::Mat m(64, 64, CV_32FC1); }
