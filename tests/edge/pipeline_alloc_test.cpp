@@ -45,16 +45,12 @@ class FixedMapsNetwork final : public Network {
   Shape shape_{224, 224};
 };
 
-TEST(PipelineAllocations, NoneOnceWarm) {
-  FixedMapsNetwork network;
-  edge::PipelineOptions options;
-  options.decode.max_grasps = 5;
-  edge::GraspPipeline pipeline(network, options);
+// A 640×480 scene with holes inside the crop, as a depth sensor gives (zeros from make_scene, and NaN), so
+// inpainting runs every frame.
+camera::Frame scene_with_holes() {
   camera::Frame frame;
   make_scene(3, frame.image.rgb, frame.image.depth);
-  // Holes inside the crop, as a depth sensor gives (zeros from make_scene, and NaN): inpainting runs every frame.
   for (int i = 0; i < 20; ++i) frame.image.depth.at<float>(150 + 7 * i, 230 + 9 * i) = std::nanf("");
-  ASSERT_GT(cv::countNonZero(frame.image.depth(cv::Rect(208, 128, 224, 224)) == 0), 0) << "zeros inside the crop";
   frame.intrinsics.width = 640;
   frame.intrinsics.height = 480;
   frame.intrinsics.fx = frame.intrinsics.fy = 525;
@@ -62,6 +58,16 @@ TEST(PipelineAllocations, NoneOnceWarm) {
   frame.intrinsics.cy = 239.5;
   frame.crop = centre_crop(480, 640);
   frame.name = "scene3";
+  return frame;
+}
+
+TEST(PipelineAllocations, NoneOnceWarm) {
+  FixedMapsNetwork network;
+  edge::PipelineOptions options;
+  options.decode.max_grasps = 5;
+  edge::GraspPipeline pipeline(network, options);
+  camera::Frame frame = scene_with_holes();
+  ASSERT_GT(cv::countNonZero(frame.image.depth(cv::Rect(208, 128, 224, 224)) == 0), 0) << "zeros inside the crop";
 
   msg::GraspArray out;
   using T = msg::Traits<msg::GraspArray>;
@@ -95,15 +101,7 @@ TEST(PipelineAllocations, NoneOnceWarmInThroughputMode) {
   edge::PipelineOptions options;
   options.decode.max_grasps = 5;
   edge::GraspPipeline pipeline(network, options);
-  camera::Frame frame;
-  make_scene(3, frame.image.rgb, frame.image.depth);
-  frame.intrinsics.width = 640;
-  frame.intrinsics.height = 480;
-  frame.intrinsics.fx = frame.intrinsics.fy = 525;
-  frame.intrinsics.cx = 319.5;
-  frame.intrinsics.cy = 239.5;
-  frame.crop = centre_crop(480, 640);
-  frame.name = "scene3";
+  const camera::Frame frame = scene_with_holes();
   edge::PreparedFrame slots[2];
   slots[0].frame = frame;
   slots[1].frame = frame;
