@@ -15,6 +15,9 @@ namespace {
 struct NeonSdot : NeonBase {
   static constexpr int kStepChannels = 4;
   static constexpr int kElemBytes = 1;
+  // The 4-step loop holds 2 × 4 weights, the accumulators and the pixels' 16-byte loads (GCC hoists them all):
+  // 2 × 8 pixels needed 33 registers and spilled an accumulator; 2 × 7 fits.
+  static constexpr int kMaxP2 = 7;
   static V load_w(const uint8_t* p) { return vreinterpretq_s32_u8(vld1q_u8(p)); }
   static V bcast(const uint8_t* p) {
     uint32_t v;
@@ -22,6 +25,14 @@ struct NeonSdot : NeonBase {
     return vreinterpretq_s32_u32(vdupq_n_u32(v ^ 0x80808080u));  // u8 → u8 − 128 as int8
   }
   static V dot(V acc, V x, V w) { return vdotq_s32(acc, vreinterpretq_s8_s32(x), vreinterpretq_s8_s32(w)); }
+  // 4 groups of a pixel, re-biased with one eor for all 4 (and for every channel block of the tile).
+  static V load_quad(const uint8_t* p) {
+    return vreinterpretq_s32_u8(veorq_u8(vld1q_u8(p), vdupq_n_u8(0x80)));
+  }
+  template <int L>
+  static V dot_lane(V acc, V x, V w) {
+    return vdotq_laneq_s32(acc, vreinterpretq_s8_s32(w), vreinterpretq_s8_s32(x), L);
+  }
   static void widen_row(int16_t*, const uint8_t*, int64_t) {}
 };
 

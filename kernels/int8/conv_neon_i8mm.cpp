@@ -18,9 +18,18 @@ namespace {
 struct NeonUsdot : NeonBase {
   static constexpr int kStepChannels = 4;
   static constexpr int kElemBytes = 1;
+  // The 4-step loop holds 2 × 4 weights, the accumulators and the pixels' 16-byte loads (GCC hoists them all):
+  // 2 × 8 pixels needed 33 registers and spilled an accumulator; 2 × 7 fits.
+  static constexpr int kMaxP2 = 7;
   static V load_w(const uint8_t* p) { return vreinterpretq_s32_u8(vld1q_u8(p)); }
   static V bcast(const uint8_t* p) { return bcast_u32(p); }
   static V dot(V acc, V x, V w) { return vusdotq_s32(acc, vreinterpretq_u8_s32(x), vreinterpretq_s8_s32(w)); }
+  // 4 groups of a pixel; sudot by element takes the signed weights as the vector, the u8 group by lane.
+  static V load_quad(const uint8_t* p) { return vreinterpretq_s32_u8(vld1q_u8(p)); }
+  template <int L>
+  static V dot_lane(V acc, V x, V w) {
+    return vsudotq_laneq_s32(acc, vreinterpretq_s8_s32(w), vreinterpretq_u8_s32(x), L);
+  }
   static void widen_row(int16_t*, const uint8_t*, int64_t) {}
 };
 

@@ -302,6 +302,14 @@ inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const Pa
   }
 }
 
+// Traits with `load_quad(p)` (4 activation groups in the 4 lanes) and `dot_lane<L>(acc, x, w)` (dot with group L
+// of x in every lane) take 4 steps per activation load in conv_tile.
+template <class T>
+inline constexpr bool has_quad_steps = requires(const uint8_t* p, typename T::V v) {
+  T::load_quad(p);
+  T::template dot_lane<0>(v, v, v);
+};
+
 template <class T, int OCB, int P, Epilogue E>
 void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
   using V = typename T::V;
@@ -316,7 +324,32 @@ void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>&
   for (int ky = 0; ky < a.taps; ++ky) {
     const uint8_t* row = a.in + ky * a.in_row_stride;
     const uint8_t* wrow = a.weights + size_t(ky) * a.steps * step_bytes;
-    for (int j = 0; j < a.steps; ++j) {
+    int j = 0;
+    if constexpr (has_quad_steps<T>) {
+      // Four steps at a time: one 16-byte load gives a pixel's next 4 activation groups, and each dot product
+      // picks its group by lane (aarch64 indexed sdot/sudot), so no broadcast competes with the dot products
+      // for the vector pipes. The 4 steps of one pixel are 16 contiguous bytes of the kernel row.
+      for (; j + 4 <= a.steps; j += 4) {
+        V w[OCB][4];
+#pragma GCC unroll 4
+        for (int b = 0; b < OCB; ++b)
+#pragma GCC unroll 4
+          for (int l = 0; l < 4; ++l) w[b][l] = T::load_w(wrow + b * a.block_bytes + (j + l) * step_bytes);
+        const uint8_t* x = row + 4 * j;
+#pragma GCC unroll 32
+        for (int p = 0; p < P; ++p) {
+          const V xq = T::load_quad(x + p * a.in_pixel_step);
+#pragma GCC unroll 4
+          for (int b = 0; b < OCB; ++b) {
+            acc[b][p] = T::template dot_lane<0>(acc[b][p], xq, w[b][0]);
+            acc[b][p] = T::template dot_lane<1>(acc[b][p], xq, w[b][1]);
+            acc[b][p] = T::template dot_lane<2>(acc[b][p], xq, w[b][2]);
+            acc[b][p] = T::template dot_lane<3>(acc[b][p], xq, w[b][3]);
+          }
+        }
+      }
+    }
+    for (; j < a.steps; ++j) {
       V w[OCB];
 #pragma GCC unroll 4
       for (int b = 0; b < OCB; ++b) w[b] = T::load_w(wrow + b * a.block_bytes + j * step_bytes);
