@@ -87,7 +87,7 @@ def mac_family(mnemonic):
 
 
 def innermost_loops(insns, family):
-    """Bodies [target, branch] of backward branches holding `family` and no other backward branch."""
+    """Straight-line bodies [target, branch] of backward branches holding `family`."""
     backs = []
     for i, (addr, mn, ops) in enumerate(insns):
         t = branch_target(mn, ops)
@@ -97,9 +97,11 @@ def innermost_loops(insns, family):
                 backs.append((start, i))
     loops = []
     for start, end in backs:
-        nested = any(s >= start and e < end for s, e in backs if (s, e) != (start, end))
         body = insns[start:end + 1]
-        if not nested and any(mac_family(mn) == family for _, mn, _ in body):
+        # Straight-line bodies only: a backward jump over code with other branches, calls or returns is not a
+        # hot loop (GCC places some loop tails after the function's epilogue and jumps back).
+        straight = not any(BRANCH.match(mn) or mn in ("bl", "blr", "ret") for _, mn, _ in body[:-1])
+        if straight and any(mac_family(mn) == family for _, mn, _ in body):
             loops.append(body)
     return loops
 
@@ -149,9 +151,12 @@ def analyse_loops(objdump, obj_dir, mca, asm_dir=None):
         loops = innermost_loops(cache[path][functions[0]], family)
         if not loops:
             raise SystemExit(f"arm_estimate: no inner loop with {family} in {functions[0][:80]}... of {path}")
-        body = max(loops, key=lambda b: sum(mac_family(mn) == family for _, mn, _ in b))
+        loops.sort(key=lambda b: sum(mac_family(mn) == family for _, mn, _ in b))
+        body = loops[-1]  # the hot loop: the most multiply-accumulates per iteration
         asm = loop_asm(body)
         macs = sum(MACS.get(mn, 0) for _, mn, _ in body if mac_family(mn) == family)
+        # A second, smaller loop is the one-step tail of the 4-step loop (kernel rows of steps % 4 ≠ 0: conv1).
+        tail = loops[0] if len(loops) > 1 else None
         mix = {}
         for _, mn, _ in body:
             mix[mn] = mix.get(mn, 0) + 1
@@ -161,12 +166,16 @@ def analyse_loops(objdump, obj_dir, mca, asm_dir=None):
             with open(os.path.join(asm_dir, fname), "w") as f:
                 f.write(f"// {functions[0]}\n// from {path}\n{asm}")
         entry = {"loop": name, "isa": isa, "family": family, "instructions": len(body), "macs_per_iter": macs,
-                 "mix": mix, "cores": {}}
+                 "mix": mix, "function": functions[0], "cores": {}}
+        if tail is not None:
+            entry["tail_macs_per_iter"] = sum(MACS.get(mn, 0) for _, mn, _ in tail if mac_family(mn) == family)
         for cpu, limits in CORES.items():
             r = run_mca(mca, cpu, mattr, asm)
             r["mac_per_cycle"] = macs / r["cycles_per_iter"]
             r["limit"] = limits[family]
             r["pct_of_limit"] = 100.0 * r["mac_per_cycle"] / limits[family]
+            if tail is not None:
+                r["tail_cycles_per_iter"] = run_mca(mca, cpu, mattr, loop_asm(tail))["cycles_per_iter"]
             entry["cores"][cpu] = r
         results.append(entry)
     return results
@@ -232,16 +241,30 @@ def layer_bytes(layer):
     return inp + out + res + weights
 
 
+def layer_mac_per_cycle(layer, loop, core):
+    """MACs per cycle of a layer's inner loops: a kernel row of `steps` 4-channel steps runs steps // 4
+    iterations of the 4-step loop and steps % 4 of its one-step tail (the tail loop holds 1/4 of the MACs)."""
+    r = loop["cores"][core]
+    if "tail_cycles_per_iter" not in r:
+        return r["mac_per_cycle"]
+    taps = -(-layer["kernel"] // layer["stride"]) if layer["transposed"] else layer["kernel"]
+    steps = taps * cs(layer["in_c"]) // 4
+    quads, rest = divmod(steps, 4)
+    macs = quads * loop["macs_per_iter"] + rest * loop["tail_macs_per_iter"]
+    cycles = quads * r["cycles_per_iter"] + rest * r["tail_cycles_per_iter"]
+    return macs / cycles
+
+
 def roofline(layers, loops, board, threads, isa="neon_dotprod"):
-    rate = {l["loop"]: l["cores"][board["core"]]["mac_per_cycle"] for l in loops}
+    by_name = {l["loop"]: l for l in loops}
     scale = 1 + (threads - 1) * THREAD_EFFICIENCY
     rows = []
     for layer in layers:
-        mpc = rate[layer_loop(layer, isa)]
+        mpc = layer_mac_per_cycle(layer, by_name[layer_loop(layer, isa)], board["core"])
         compute_ms = layer["macs"] / (mpc * INNER_LOOP_SHARE * board["ghz"] * 1e9 * scale) * 1e3
         memory_ms = layer_bytes(layer) / (board["bandwidth_gbs"] * 1e9) * 1e3
         rows.append({"name": layer["name"], "macs": layer["macs"], "bytes": layer_bytes(layer),
-                     "intensity": layer["macs"] / layer_bytes(layer), "compute_ms": compute_ms,
+                     "intensity": layer["macs"] / layer_bytes(layer), "compute_ms": compute_ms, "mac_per_cycle": mpc,
                      "memory_ms": memory_ms, "ms": max(compute_ms, memory_ms),
                      "bound": "compute" if compute_ms >= memory_ms else "memory"})
     return rows
@@ -268,10 +291,11 @@ def markdown(loops, layers_by_c, out):
         board = BOARDS[0]
         rows = roofline(layers, loops, board, 1)
         w(f"### Roofline per layer, C = {c}, {board['board']}, `neon_dotprod`, 1 thread (static estimate)\n\n")
-        w("| layer | MMAC | DRAM bytes (no reuse) | MAC/byte | compute ms | memory ms | bound |\n"
-          "|---|---|---|---|---|---|---|\n")
+        w("| layer | MMAC | loop MAC/cycle | DRAM bytes (no reuse) | MAC/byte | compute ms | memory ms | bound |\n"
+          "|---|---|---|---|---|---|---|---|\n")
         for r in rows:
-            w(f"| {r['name']} | {r['macs'] / 1e6:.0f} | {r['bytes'] / 1e6:.2f} M | {r['intensity']:.0f} | "
+            w(f"| {r['name']} | {r['macs'] / 1e6:.0f} | {r['mac_per_cycle']:.1f} | {r['bytes'] / 1e6:.2f} M | "
+              f"{r['intensity']:.0f} | "
               f"{r['compute_ms']:.2f} | {r['memory_ms']:.3f} | {r['bound']} |\n")
         w("\n")
     w("### Network and end to end per board (static estimate, ms per 224 × 224 frame, `neon_dotprod`)\n\n")
