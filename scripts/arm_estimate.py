@@ -41,14 +41,18 @@ MACS = {"sdot": 16, "usdot": 16, "sudot": 16, "usmmla": 32, "smull": 4, "smull2"
 LOOPS = [
     ("dotprod 2x7 (conv1-conv5)", "conv_neon_dotprod.cpp.o", "neon_dotprod",
      r"conv_tile<[^,]*NeonSdot, 2, 7, \(.*?Epilogue\)0>", "sdot", "+dotprod"),
-    ("dotprod 1x12 (heads)", "conv_neon_dotprod.cpp.o", "neon_dotprod",
+    ("dotprod 1x12 (one block)", "conv_neon_dotprod.cpp.o", "neon_dotprod",
      r"conv_tile<[^,]*NeonSdot, 1, 12, \(.*?Epilogue\)2>", "sdot", "+dotprod"),
+    ("dotprod tap pairs 1x10 (heads)", "conv_neon_dotprod.cpp.o", "neon_dotprod",
+     r"conv_tile_tap_pairs<[^,]*NeonSdot, 10, \(.*?Epilogue\)2>", "sdot", "+dotprod"),
     ("i8mm usmmla 8x8 (conv2-conv5)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
      r"usmmla_tile<[^,]*NeonUsdot, 4, 8, \(.*?Epilogue\)0>", "usmmla", "+dotprod,+i8mm"),
     ("i8mm usdot 2x7 (conv1)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
      r"conv_tile<[^,]*NeonUsdot, 2, 7, \(.*?Epilogue\)0>", "usdot", "+dotprod,+i8mm"),
-    ("i8mm usdot 1x12 (heads)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
+    ("i8mm usdot 1x12 (one block)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
      r"conv_tile<[^,]*NeonUsdot, 1, 12, \(.*?Epilogue\)2>", "usdot", "+dotprod,+i8mm"),
+    ("i8mm usdot tap pairs 1x10 (heads)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
+     r"conv_tile_tap_pairs<[^,]*NeonUsdot, 10, \(.*?Epilogue\)2>", "usdot", "+dotprod,+i8mm"),
     ("neon smull 2x8 (conv1-conv5)", "conv_neon.cpp.o", "neon",
      r"conv_tile<[^,]*NeonMull, 2, 8, \(.*?Epilogue\)0>", "smull", ""),
     ("neon smull 1x12 (heads)", "conv_neon.cpp.o", "neon",
@@ -218,10 +222,10 @@ def layer_loop(layer, isa):
     """The loop name that runs a layer under an ISA (the engine's tile choice, conv_simd_impl.hpp)."""
     heads = layer["name"] == "heads"
     if isa == "neon_dotprod":
-        return "dotprod 1x12 (heads)" if heads else "dotprod 2x7 (conv1-conv5)"
+        return "dotprod tap pairs 1x10 (heads)" if heads else "dotprod 2x7 (conv1-conv5)"
     if isa == "neon_i8mm":
         if heads:
-            return "i8mm usdot 1x12 (heads)"
+            return "i8mm usdot tap pairs 1x10 (heads)"
         return "i8mm usmmla 8x8 (conv2-conv5)" if layer["in_c"] >= 8 else "i8mm usdot 2x7 (conv1)"
     return "neon smull 1x12 (heads)" if heads else "neon smull 2x8 (conv1-conv5)"
 

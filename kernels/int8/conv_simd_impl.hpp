@@ -400,6 +400,55 @@ void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<
   store_tile<T, 1, P, E>(acc, a, pk, sp);
 }
 
+// One channel block, stride 1, an even number of taps per kernel row, channel_stride a multiple of 16, on traits
+// with quad steps (aarch64: the heads, 4 outputs). With one block a 16-byte activation load would feed only 4
+// dot products (and, for sdot, one re-bias eor each); here the taps are taken in pairs (2t, 2t + 1): input
+// pixel i at quad q of tap 2t is also output i − 1's quad of tap 2t + 1, so each load feeds 8 dot products of two
+// outputs, P + 1 loads per P outputs. m = channel_stride / 16 quads per pixel; quad q of a kernel row is
+// channels 16·(q mod m).. of tap q / m, 16 bytes at 16·q from the row's first byte.
+template <class T, int P, Epilogue E>
+void conv_tile_tap_pairs(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
+  using V = typename T::V;
+  V acc[1][P];
+  const V bias = T::load(a.bias);
+#pragma GCC unroll 32
+  for (int p = 0; p < P; ++p) acc[0][p] = bias;
+  const size_t step_bytes = size_t(T::kLanes) * T::kStepChannels * T::kElemBytes;
+  const int m = int(a.in_pixel_step / 16);
+  const int quads = a.steps / 4;
+  for (int ky = 0; ky < a.taps; ++ky) {
+    const uint8_t* row = a.in + ky * a.in_row_stride;
+    const uint8_t* wrow = a.weights + size_t(ky) * a.steps * step_bytes;
+    for (int q0 = 0; q0 < quads; q0 += 2 * m)
+      for (int q = q0; q < q0 + m; ++q) {
+        V w0[4], w1[4];
+#pragma GCC unroll 4
+        for (int l = 0; l < 4; ++l) {
+          w0[l] = T::load_w(wrow + size_t(4 * q + l) * step_bytes);
+          w1[l] = T::load_w(wrow + size_t(4 * (q + m) + l) * step_bytes);
+        }
+        const uint8_t* x = row + 16 * q;
+#pragma GCC unroll 32
+        for (int i = 0; i <= P; ++i) {
+          const V xq = T::load_quad(x + i * a.in_pixel_step);
+          if (i < P) {
+            acc[0][i] = T::template dot_lane<0>(acc[0][i], xq, w0[0]);
+            acc[0][i] = T::template dot_lane<1>(acc[0][i], xq, w0[1]);
+            acc[0][i] = T::template dot_lane<2>(acc[0][i], xq, w0[2]);
+            acc[0][i] = T::template dot_lane<3>(acc[0][i], xq, w0[3]);
+          }
+          if (i > 0) {
+            acc[0][i - 1] = T::template dot_lane<0>(acc[0][i - 1], xq, w1[0]);
+            acc[0][i - 1] = T::template dot_lane<1>(acc[0][i - 1], xq, w1[1]);
+            acc[0][i - 1] = T::template dot_lane<2>(acc[0][i - 1], xq, w1[2]);
+            acc[0][i - 1] = T::template dot_lane<3>(acc[0][i - 1], xq, w1[3]);
+          }
+        }
+      }
+  }
+  store_tile<T, 1, P, E>(acc, a, pk, sp);
+}
+
 // Tile functions indexed by pixel count: fn[P] for P in [1, kMaxP] (fn[0] unused). `tile_for` is a lambda
 // template giving the tile function of a pixel count, `[]<int P>() { return &some_tile<..., P, ...>; }`.
 template <class T>
@@ -421,6 +470,13 @@ template <class T, int OCB, Epilogue E>
 struct TileTable {
   static constexpr int kMaxP = OCB == 1 ? T::kMaxP1 : T::kMaxP2;
   static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile<T, OCB, P, E>; });
+};
+
+// 10 accumulators + 8 weights + the 11 activation loads GCC hoists + the re-bias constant fit 32 registers.
+template <class T, Epilogue E>
+struct TapPairTileTable {
+  static constexpr int kMaxP = 10;
+  static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile_tap_pairs<T, P, E>; });
 };
 
 // Register budget: KW weights + P accumulators + a broadcast within T::kRegisters.
@@ -487,11 +543,18 @@ void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk,
   // A single channel block at stride 1 with a 2- or 9-tap kernel row takes the kernel-width blocked tile.
   const bool kw_path = T::kKernelWidthBlocking && l.blocks == 1 && E != Epilogue::u8_residual && job.unit_stride &&
                        (job.taps == 2 || job.taps == 9);
+  // The heads on quad-step traits: taps in pairs when the geometry allows (conv_tile_tap_pairs).
+  bool pair_path = false;
+  if constexpr (has_quad_steps<T> && E == Epilogue::f32_heads)
+    pair_path = l.blocks == 1 && job.unit_stride && job.taps % 2 == 0 && job.in_pixel_step % 16 == 0 &&
+                int64_t(l.steps) * 4 == job.taps * job.in_pixel_step;
   for (int b = 0; b < l.blocks;) {
     const int ocb = (l.blocks - b >= 2 && E != Epilogue::f32_heads) ? 2 : 1;
     int max_p = ocb == 2 ? T::kMaxP2 : T::kMaxP1;
     if constexpr (T::kKernelWidthBlocking)
       if (kw_path) max_p = job.taps == 2 ? KwTileTable<T, 2, E>::kMaxP : KwTileTable<T, 9, E>::kMaxP;
+    if constexpr (has_quad_steps<T> && E == Epilogue::f32_heads)
+      if (pair_path) max_p = TapPairTileTable<T, E>::kMaxP;
     a.weights = job.sub_weights + size_t(b) * l.block_bytes;
     a.bias = job.sub_bias + b * T::kLanes;
     a.first_channel = b * T::kLanes;
@@ -507,6 +570,13 @@ void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk,
         if (kw_path) {
           if (job.taps == 2) KwTileTable<T, 2, E>::table.fn[p](a, pk, sp);
           else KwTileTable<T, 9, E>::table.fn[p](a, pk, sp);
+          x += p;
+          continue;
+        }
+      }
+      if constexpr (has_quad_steps<T> && E == Epilogue::f32_heads) {
+        if (pair_path) {
+          TapPairTileTable<T, E>::table.fn[p](a, pk, sp);
           x += p;
           continue;
         }

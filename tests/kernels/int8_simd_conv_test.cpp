@@ -488,6 +488,23 @@ TEST_P(SimdConv, HeadsEveryKernelAndPadding) {
       }
 }
 
+// Channel strides that are multiples of 16 with padded channels (13 → 16, 29 → 32, 45 → 48) and even kernels:
+// the aarch64 heads take their taps in pairs there (conv_tile_tap_pairs), every row tail around its 10 pixels.
+TEST_P(SimdConv, HeadsEvenKernelsOnSixteenByteChannelStrides) {
+  uint32_t seed = 14500;
+  for (int in_c : {13, 16, 29, 45})
+    for (int k : {2, 4, 6, 10})
+      for (int w : {1, 9, 10, 11, 21, 41}) {
+        const int pad = (k - 1) / 2;
+        const k8::ConvGeometry g = plain(1 + k + w % 3, w + k - 1 - 2 * pad, in_c, 1 + w % 4, k, 1, pad, pad, pad, pad);
+        if (g.out_h < 1 || g.out_w < 1 || k8::check_geometry(g, false)[0] != '\0') continue;
+        HeadsCase c{g};
+        c.fence = w % 2 ? Fence::after : Fence::before;
+        run_heads_case(set_, c, seed++);
+        if (HasFatalFailure()) return;
+      }
+}
+
 // Results never depend on how the rows are split across calls (threads), tiny images included.
 TEST_P(SimdConv, HeadsRowSplitsAndTinyImages) {
   uint32_t seed = 15000;
