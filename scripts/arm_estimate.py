@@ -2,7 +2,7 @@
 """Static cycle model of the aarch64 int8 kernels, and the per-layer roofline of the boards built on it.
 
 Called by scripts/arm_estimate.sh (which builds what this reads); usable alone:
-  arm_estimate.py loops   --objdump OBJDUMP --obj-dir DIR --mca LLVM_MCA [--asm-dir OUT]
+  arm_estimate.py loops   --objdump OBJDUMP --obj-dir DIR --mca LLVM_MCA [--asm-dir OUT] [--json OUT.json]
   arm_estimate.py report  --objdump ... --layers LAYERS.jsonl [--markdown OUT.md] [--json OUT.json]
 
 1. Loops: disassembles the cross-compiled kernel objects, finds in each tile function named below the
@@ -327,6 +327,9 @@ def main():
     a = ap.parse_args()
     loops = analyse_loops(a.objdump, a.obj_dir, a.mca, a.asm_dir)
     if a.mode == "loops":
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump({"loops": loops}, f, indent=1)
         for l in loops:
             for cpu, r in l["cores"].items():
                 print(f"{l['loop']:32s} {cpu:12s} {r['sched_model']:18s} {r['cycles_per_iter']:7.2f} cyc/iter "
