@@ -15,6 +15,7 @@ packages=(
   python3  # scripts/soak.sh summarises its samples
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh): clang with libFuzzer
   clang-format  # scripts/format_check.sh
+  llvm-14  # llvm-mca: the static cycle model of the NEON kernels (scripts/arm_estimate.sh)
   # ROS 1 (drivers/ros1: a real Baxter through its SDK's topics): roscpp, the message generators, and for
   # the tests and `./run demo --robot ros1` a real roscore and rostopic
   libroscpp-dev libstd-msgs-dev libsensor-msgs-dev python3-gencpp python3-genmsg python3-genpy
