@@ -58,3 +58,28 @@ if(TARGET test_edge)
     WARNINGS no-implicit-extensibility)
   target_link_libraries(test_edge PRIVATE test_edge_peer_msgs)
 endif()
+
+# The ROS 2 message package (ros2/grconv_msgs) and the DDS IDL describe the same types: scripts/rosidl_check.py
+# compares them with Debian's rosidl_adapter/rosidl_parser, and tests/ros2 shows that it catches differences.
+find_program(GRCONV_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(GRCONV_SYSTEM_PYTHON3)
+  execute_process(COMMAND ${GRCONV_SYSTEM_PYTHON3} -c "import rosidl_adapter.parser, rosidl_parser.parser"
+    RESULT_VARIABLE rosidl_missing OUTPUT_QUIET ERROR_QUIET)
+endif()
+if(GRCONV_SYSTEM_PYTHON3 AND NOT rosidl_missing)
+  file(GLOB grconv_msgs_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros2/grconv_msgs/msg/*.msg)
+  set(rosidl_args --allow-tighter-bound std_msgs/Header.frame_id)
+  foreach(idl grconv_grasps grconv_robot std_msgs_header)
+    list(APPEND rosidl_args --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/${idl}.idl)
+  endforeach()
+  foreach(msg IN LISTS grconv_msgs_files)
+    list(APPEND rosidl_args --msg grconv_msgs:${msg})
+  endforeach()
+  add_test(NAME rosidl_check_grconv_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py
+    ${rosidl_args})
+  add_test(NAME rosidl_check_catches_differences
+    COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/ros2/rosidl_check_test.py)
+  set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences PROPERTIES TIMEOUT 300)
+else()
+  message(STATUS "rosidl check: off (/usr/bin/python3 with rosidl_adapter and rosidl_parser, Debian python3-rosidl)")
+endif()
