@@ -6,19 +6,22 @@
 
 namespace grconv::robot {
 
-DdsRobot::DdsRobot(const dds::Participant& participant) : participant_(participant) {}
+DdsRobot::DdsRobot(const dds::Participant& participant, std::string_view robot_namespace)
+    : participant_(participant), namespace_(topics::normalize_namespace(robot_namespace)) {}
 
 void DdsRobot::configure(kin::Limb limb) {
   if (active_) throw Error("dds arm: configure while active");
   const bool left = limb == kin::Limb::left;
   limb_ = std::make_unique<LimbJoints>(limb);
-  joint_reader_ = std::make_unique<dds::Reader<msg::JointState>>(participant_, topics::kJointStates, topics::kStateQos);
+  const auto topic = [&](const char* name) { return topics::in_namespace(namespace_, name); };
+  joint_reader_ = std::make_unique<dds::Reader<msg::JointState>>(participant_, topic(topics::kJointStates),
+                                                                 topics::kStateQos);
   gripper_reader_ = std::make_unique<dds::Reader<msg::GripperState>>(
-      participant_, left ? topics::kLeftGripperState : topics::kRightGripperState, topics::kStateQos);
+      participant_, topic(left ? topics::kLeftGripperState : topics::kRightGripperState), topics::kStateQos);
   joint_writer_ = std::make_unique<dds::Writer<msg::JointCommand>>(
-      participant_, left ? topics::kLeftJointCommand : topics::kRightJointCommand, topics::kCommandQos);
+      participant_, topic(left ? topics::kLeftJointCommand : topics::kRightJointCommand), topics::kCommandQos);
   gripper_writer_ = std::make_unique<dds::Writer<msg::GripperCommand>>(
-      participant_, left ? topics::kLeftGripperCommand : topics::kRightGripperCommand, topics::kCommandQos);
+      participant_, topic(left ? topics::kLeftGripperCommand : topics::kRightGripperCommand), topics::kCommandQos);
   joint_command_.mode = msg::JointCommand::position;
   joint_command_.names = limb_->names();
   joint_command_.command.assign(joint_command_.names.size(), 0.0);

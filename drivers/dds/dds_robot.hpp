@@ -7,9 +7,11 @@
 // Joint states are used only when stamped newer than the newest one used (dds::NewerOnly): a duplicate or a
 // replayed older sample is counted and dropped. A sample's time (ArmState::joints_ns, gripper_ns) is its
 // source timestamp; commands carry write()'s now_ns as theirs (JointCommand has no header). The DDS arm never
-// stops itself: read() is always true and fault() empty.
+// stops itself: read() is always true and fault() empty. With a robot namespace (topics::in_namespace) every
+// topic moves under it (rt/<ns>/robot/...), so several arms share one domain.
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "drivers/dds/messages.hpp"
@@ -21,8 +23,8 @@ namespace grconv::robot {
 
 class DdsRobot final : public RobotInterface {
  public:
-  // Keeps a reference to `participant`; it must outlive the robot.
-  explicit DdsRobot(const dds::Participant& participant);
+  // Keeps a reference to `participant`; it must outlive the robot. Throws grconv::Error for an invalid namespace.
+  explicit DdsRobot(const dds::Participant& participant, std::string_view robot_namespace = {});
 
   void configure(kin::Limb limb) override;
   void activate() override;
@@ -42,6 +44,7 @@ class DdsRobot final : public RobotInterface {
   void take_gripper_states();
 
   const dds::Participant& participant_;
+  std::string namespace_;
   std::unique_ptr<LimbJoints> limb_;
   std::unique_ptr<dds::Reader<msg::JointState>> joint_reader_;
   std::unique_ptr<dds::Reader<msg::GripperState>> gripper_reader_;

@@ -2,7 +2,9 @@
 // The topics of docs/contract.md, "DDS" and the QoS each one uses. Both sides of a topic take its QoS from here:
 // DDS only matches a reader with a writer whose offer satisfies it (a reliable reader never matches a
 // best-effort writer).
+#include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "drivers/dds/dds.hpp"
@@ -42,5 +44,23 @@ struct TopicInfo {
 std::span<const TopicInfo> known_topics();
 // Accepts "rt/grconv/grasps", "/grconv/grasps" or "grconv/grasps"; nullptr when unknown.
 const TopicInfo* find_topic(std::string_view name);
+
+// Several cameras and arms on one domain: each node's topics live under a ROS 2 node namespace, as
+// `ros2 run ... --ros-args -r __ns:=/cam1` gives, so /grconv/grasps becomes /cam1/grconv/grasps (DDS
+// rt/cam1/grconv/grasps). The message types stay keyless, so a ROS 2 reader of grconv_msgs still matches.
+// A namespace is checked as ROS 2 checks one: tokens of [A-Za-z0-9_] not starting with a digit, separated by
+// single '/'; a leading '/' is optional. Returns it without leading or trailing '/' ("" and "/" = none);
+// throws grconv::Error naming the rule it breaks.
+std::string normalize_namespace(std::string_view ns);
+// `topic` ("rt/grconv/grasps") under `ns`: "rt/<ns>/grconv/grasps"; the topic itself for no namespace.
+std::string in_namespace(std::string_view ns, std::string_view topic);
+
+// A topic of ours by its full name, possibly under a namespace ("/cam1/grconv/grasps"): its DDS name and the
+// type and QoS of the topic it is an instance of. Empty when it names no topic of ours.
+struct NamedTopic {
+  std::string dds_name;
+  const TopicInfo* info;
+};
+std::optional<NamedTopic> resolve_topic(std::string_view name);
 
 }  // namespace grconv::topics

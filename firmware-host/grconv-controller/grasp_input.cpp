@@ -9,8 +9,8 @@
 
 namespace grconv::controller {
 
-GraspInput::GraspInput(const dds::Participant& participant)
-    : reader_(participant, topics::kGrasps, topics::kGraspsQos) {
+GraspInput::GraspInput(const dds::Participant& participant, const std::string& topic)
+    : reader_(participant, topic, topics::kGraspsQos) {
   grasps_.reserve(64);
 }
 

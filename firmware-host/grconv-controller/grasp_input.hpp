@@ -1,8 +1,8 @@
 #pragma once
-// The controller's grasp input: rt/grconv/grasps (reliable, transient local, keep-last 1). Each period poll()
-// takes whatever arrived; an array is used only when its capture stamp is newer than the newest used
-// (dds::NewerOnly: a duplicate or an older array from a second publisher is counted and dropped), and is then
-// converted for the planner. Allocates nothing per period while the arrays fit the reserved capacity.
+// The controller's grasp input: rt/grconv/grasps, or one camera's rt/<ns>/grconv/grasps (reliable, transient local,
+// keep-last 1). Each period poll() takes whatever arrived; an array is used only when its capture stamp is newer than
+// the newest used (dds::NewerOnly: a duplicate or an older array from a second publisher is counted and dropped), and
+// is then converted for the planner. Allocates nothing per period while the arrays fit the reserved capacity.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,7 +15,8 @@ namespace grconv::controller {
 
 class GraspInput {
  public:
-  explicit GraspInput(const dds::Participant& participant);
+  // `topic`: the DDS topic of the camera to follow (topics::kGrasps or one under a namespace).
+  GraspInput(const dds::Participant& participant, const std::string& topic);
   void poll();
 
   bool have() const { return arrays_ > 0; }

@@ -1,8 +1,8 @@
-// grconv-controller: grasps (rt/grconv/grasps) + the arm's measured state → hand-eye → IK → pick-and-place →
-// joint position and gripper commands at a fixed rate. The task logic is calib/task/pick_place.hpp; the arm is a
-// robot::RobotInterface chosen by --joint-sink (make_robot.hpp: Baxter's DDS topics by default, a real Baxter's
-// ROS 1 topics, CiA 402 drives over CAN); this file is the set-up, the loop (read → machine.step → write), the logs and
-// the summary.
+// grconv-controller: grasps (rt/grconv/grasps, or rt/<camera>/grconv/grasps with --camera) + the arm's measured state →
+// hand-eye → IK → pick-and-place → joint position and gripper commands at a fixed rate. The task logic is
+// calib/task/pick_place.hpp; the arm is a robot::RobotInterface chosen by --joint-sink (make_robot.hpp: Baxter's DDS
+// topics by default, a real Baxter's ROS 1 topics, CiA 402 drives over CAN); this file is the set-up, the loop (read →
+// machine.step → write), the logs and the summary.
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -17,6 +17,7 @@
 #include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place.hpp"
 #include "drivers/dds/dds.hpp"
+#include "drivers/dds/topics.hpp"
 #include "grconv-controller/grasp_input.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "grconv-controller/trajectory_plot.hpp"
@@ -33,6 +34,7 @@ using namespace grconv;
 struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
   std::string joint_sink = "dds", can_config;
+  std::string camera, robot_namespace;  // ROS 2 namespaces; "" = the topics without one
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
@@ -67,12 +69,15 @@ class Controller {
         config_(config),
         machine_(config),
         participant_(o.domain >= 0 ? static_cast<uint32_t>(o.domain) : dds::default_domain()),
-        grasps_(participant_),
-        robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config})),
+        grasps_topic_(topics::in_namespace(o.camera, topics::kGrasps)),
+        grasps_(participant_, grasps_topic_),
+        robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config, o.robot_namespace})),
         plot_(kin::baxter_arm(config.limb, config.hand_to_tip_m)) {
     robot_->configure(config.limb);
     robot_->activate();
-    std::fprintf(stderr, "[controller] joint sink: %s (%s)\n", robot_->name(), o.joint_sink.c_str());
+    std::fprintf(stderr, "[controller] grasps from %s; joint sink: %s (%s%s%s)\n", grasps_topic_.c_str(),
+                 robot_->name(), o.joint_sink.c_str(), o.robot_namespace.empty() ? "" : ", robot namespace ",
+                 o.robot_namespace.c_str());
     std::fprintf(stderr, "[controller] config:\n%s\n", task::describe(config).c_str());
     if (!o.plot.empty()) plot_.reserve(static_cast<size_t>(config.rate_hz * 120));  // two minutes of periods
   }
@@ -169,6 +174,14 @@ class Controller {
                     seconds_since(grasps_.newest().header.stamp.to_ns(), wall) * 1e3, grasps_.newest().latency.total_ms,
                     machine_.stats().last_plan_ms);
       log_line(now_s, "pregrasp", buf);
+      // Which camera's array the plan came from: with several cameras on a domain, the proof of the wiring.
+      const msg::GraspArray& a = grasps_.newest();
+      planned_camera_ = a.camera_id;
+      planned_frame_number_ = a.frame_number;
+      planned_source_frame_ = a.source_frame;
+      log_line(now_s, "pregrasp",
+               "planned from camera '" + a.camera_id + "' frame " + std::to_string(a.frame_number) + " ('" +
+                   a.source_frame + "')");
       announced_plan_ = true;
     }
     if (machine_.stage() == task::Stage::wait_for_grasp) announced_plan_ = false;
@@ -198,6 +211,7 @@ class Controller {
     if (machine_.faulted()) summary["fault"] = machine_.fault_reason();
     if (!arm_fault_.empty()) summary["fault"] = "joint sink: " + arm_fault_;
     summary["joint_sink"] = o_.joint_sink;
+    summary["grasps_topic"] = grasps_topic_;
     summary["stage"] = task::stage_name(machine_.stage());
     summary["limb"] = std::string(kin::limb_name(config_.limb));
     summary["cycles"] = s.cycles_done;
@@ -214,6 +228,9 @@ class Controller {
                                     {"rotation_xyzw", {r.x(), r.y(), r.z(), r.w()}},
                                     {"yaw_rad", p->yaw}};
       summary["grasp_index"] = p->index;
+      summary["grasp_camera_id"] = planned_camera_;
+      summary["grasp_frame_number"] = planned_frame_number_;
+      summary["grasp_source_frame"] = planned_source_frame_;
       summary["grasp_error_mm"] = s.grasp_error_mm;
       summary["grasp_error_deg"] = s.grasp_error_deg;
       summary["plan_ms"] = s.last_plan_ms;
@@ -232,6 +249,7 @@ class Controller {
   const task::PickPlaceConfig config_;
   task::PickPlaceMachine machine_;
   const dds::Participant participant_;
+  const std::string grasps_topic_;
   controller::GraspInput grasps_;
   std::unique_ptr<robot::RobotInterface> robot_;  // after the participant: a DDS arm's endpoints belong to it
   controller::TrajectoryPlot plot_;
@@ -240,6 +258,8 @@ class Controller {
   std::string arm_fault_;  // why the arm stopped or refused a command; the run ends with a fault
   task::Stage plotted_stage_ = task::Stage::waiting;
   bool announced_plan_ = false;
+  std::string planned_camera_, planned_source_frame_;  // the array behind the newest plan
+  uint64_t planned_frame_number_ = 0;
 };
 
 }  // namespace
@@ -268,6 +288,12 @@ int main(int argc, char** argv) {
   app.add_option(
       "--can-config", o.can_config,
       "CAN bus configuration: joint → node id, counts per radian (default drivers/can/config/baxter_<limb>.yaml)");
+  app.add_option("--camera", o.camera,
+                 "Follow the grasps of the edge node started with --namespace NS: rt/NS/grconv/grasps (default: "
+                 "rt/grconv/grasps)");
+  app.add_option("--robot-namespace", o.robot_namespace,
+                 "The DDS arm's topics under rt/NS/robot/... (grconv-sim-baxter --namespace NS), so several arms share "
+                 "one domain");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);

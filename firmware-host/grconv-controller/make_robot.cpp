@@ -11,7 +11,9 @@ namespace grconv::controller {
 
 std::unique_ptr<robot::RobotInterface> make_robot(const std::string& spec, const dds::Participant& participant,
                                                   const RobotOptions& options) {
-  if (spec == "dds") return std::make_unique<robot::DdsRobot>(participant);
+  if (spec == "dds") return std::make_unique<robot::DdsRobot>(participant, options.robot_namespace);
+  if (!options.robot_namespace.empty())
+    throw Error("--robot-namespace applies to --joint-sink dds only (not '" + spec + "')");
   if (spec == "ros1") {
 #ifdef GRCONV_WITH_ROS1
     return std::make_unique<ros1::Ros1Baxter>();

@@ -31,8 +31,8 @@ struct EchoArgs {
 };
 
 template <class Msg>
-int echo(const grconv::dds::Participant& participant, const grconv::topics::TopicInfo& topic, const EchoArgs& args) {
-  grconv::dds::Reader<Msg> reader(participant, topic.name, topic.qos);
+int echo(const grconv::dds::Participant& participant, const grconv::topics::NamedTopic& topic, const EchoArgs& args) {
+  grconv::dds::Reader<Msg> reader(participant, topic.dds_name, topic.info->qos);
   Msg m;
   grconv::dds::SampleInfo info;
   const auto start = std::chrono::steady_clock::now();
@@ -56,7 +56,7 @@ int echo(const grconv::dds::Participant& participant, const grconv::topics::Topi
   }
   if (args.count >= 0 && received < args.count && !g_stop.load()) {
     std::fprintf(stderr, "grconv-echo: error: timed out after %g s with %lld of %lld samples on %s\n", args.timeout_s,
-                 (long long)received, (long long)args.count, topic.name);
+                 (long long)received, (long long)args.count, topic.dds_name.c_str());
     return 2;
   }
   return 0;
@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   int domain = -1;
   std::string topics_help = "Topic (rt/..., /... or without the slash):";
   for (const auto& t : grconv::topics::known_topics()) topics_help += std::string(" ") + t.name;
+  topics_help += "; each also under a namespace, e.g. /cam1/grconv/grasps";
   app.add_option("topic", args.topic, topics_help)->required();
   app.add_option("--count", args.count, "Exit after this many samples")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 62));
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    const grconv::topics::TopicInfo* topic = grconv::topics::find_topic(args.topic);
+    const std::optional<grconv::topics::NamedTopic> topic = grconv::topics::resolve_topic(args.topic);
     if (!topic) throw grconv::Error("unknown topic '" + args.topic + "' (see --help for the list)");
     // Handlers first: a stop request while DDS is still starting is a clean exit too.
     struct sigaction sa {};
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
     sigaction(SIGTERM, &sa, nullptr);
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
     using grconv::topics::MessageType;
-    switch (topic->type) {
+    switch (topic->info->type) {
       case MessageType::grasp_array: return echo<grconv::msg::GraspArray>(participant, *topic, args);
       case MessageType::edge_status: return echo<grconv::msg::EdgeStatus>(participant, *topic, args);
       case MessageType::joint_command: return echo<grconv::msg::JointCommand>(participant, *topic, args);

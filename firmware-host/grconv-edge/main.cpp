@@ -1,6 +1,6 @@
 // grconv-edge: the edge node. Camera frames → GR-ConvNet → grasps, published over Cyclone DDS
-// (rt/grconv/grasps, rt/grconv/status at 1 Hz). Options by flag or by a config file (--config, TOML/INI with
-// the long flag names as keys; flags given on the command line win).
+// (rt/grconv/grasps, rt/grconv/status at 1 Hz; rt/<ns>/grconv/... with --namespace). Options by flag or by a
+// config file (--config, TOML/INI with the long flag names as keys; flags given on the command line win).
 #include <signal.h>
 
 #include <atomic>
@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   int64_t frames = -1;
   bool once = false, loop = false;
   int domain = -1;
+  std::string ros_namespace;
   app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
   app.add_option("--source", o.source,
                  "cornell:DIR | jacquard:DIR | replay:DIR | synthetic[:SEED] | v4l2[:/dev/videoN[@WxH]]")
@@ -72,6 +73,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 3600.0))
       ->capture_default_str();
   app.add_option("--domain", domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  app.add_option("--namespace", ros_namespace,
+                 "Publish under this ROS 2 namespace: rt/NS/grconv/grasps and rt/NS/grconv/status (one per camera on "
+                 "a shared domain; grconv-controller --camera NS follows it)");
   app.add_flag("--verbose,-v", o.verbose, "Print the status line on stderr every period");
   try {
     app.parse(argc, argv);
@@ -86,13 +90,15 @@ int main(int argc, char** argv) {
     if (loop) o.source_options.loop = true;
     o.source_options.crop = grconv::camera::parse_crop_mode(crop);
     o.pipeline.decode.mode = grconv::parse_decode_mode(decode);
+    o.grasps_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kGrasps);
+    o.status_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kStatus);
     const std::string uri = grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
     install_signal_handlers();
     grconv::edge::EdgeNode node(o, participant);
     std::fprintf(stderr, "grconv-edge: %s -> %s (%s, hash %s) -> %s; DDS domain %u, CYCLONEDDS_URI=%s\n",
                  o.source.c_str(), o.model_path.empty() ? grconv::default_model_path().c_str() : o.model_path.c_str(),
-                 node.network_description().c_str(), node.model_hash().c_str(), grconv::topics::kGrasps,
+                 node.network_description().c_str(), node.model_hash().c_str(), o.grasps_topic.c_str(),
                  participant.domain(), uri.c_str());
     node.start();
     bool stopping = false;

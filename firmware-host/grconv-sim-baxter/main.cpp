@@ -57,12 +57,13 @@ struct SimLimb {
         gripper(o.gripper_rate, 100.0),
         names(robot::limb_joint_names(l)) {
     const bool left = l == kin::Limb::left;
+    const auto topic = [&](const char* name) { return topics::in_namespace(o.robot_namespace, name); };
     command_reader = std::make_unique<dds::Reader<msg::JointCommand>>(
-        p, left ? topics::kLeftJointCommand : topics::kRightJointCommand, topics::kCommandQos);
+        p, topic(left ? topics::kLeftJointCommand : topics::kRightJointCommand), topics::kCommandQos);
     gripper_reader = std::make_unique<dds::Reader<msg::GripperCommand>>(
-        p, left ? topics::kLeftGripperCommand : topics::kRightGripperCommand, topics::kCommandQos);
+        p, topic(left ? topics::kLeftGripperCommand : topics::kRightGripperCommand), topics::kCommandQos);
     gripper_writer = std::make_unique<dds::Writer<msg::GripperState>>(
-        p, left ? topics::kLeftGripperState : topics::kRightGripperState, topics::kStateQos);
+        p, topic(left ? topics::kLeftGripperState : topics::kRightGripperState), topics::kStateQos);
     gripper_state.gripper = std::string(kin::limb_name(l)) + "_gripper";
     gripper_state.enabled = gripper_state.calibrated = gripper_state.ready = true;
   }
@@ -164,7 +165,8 @@ int run(const Options& o) {
   const dds::Participant participant(o.domain >= 0 ? static_cast<uint32_t>(o.domain) : dds::default_domain());
   SimLimb left(participant, kin::Limb::left, o), right(participant, kin::Limb::right, o);
   SimLimb* limbs[] = {&left, &right};
-  dds::Writer<msg::JointState> state_writer(participant, topics::kJointStates, topics::kStateQos);
+  dds::Writer<msg::JointState> state_writer(participant, topics::in_namespace(o.robot_namespace, topics::kJointStates),
+                                            topics::kStateQos);
   msg::JointState state;
   state.header.frame_id = "";
   for (SimLimb* l : limbs) state.name.insert(state.name.end(), l->names.begin(), l->names.end());
@@ -176,8 +178,8 @@ int run(const Options& o) {
     record.open(o.record);
     if (!record) throw Error(o.record + ": cannot write");
   }
-  std::fprintf(stderr, "[sim-baxter] running at %.0f Hz, joint time constant %.3f s, gripper %.0f %%/s\n", o.rate_hz,
-               o.tau_s, o.gripper_rate);
+  std::fprintf(stderr, "[sim-baxter] running at %.0f Hz, joint time constant %.3f s, gripper %.0f %%/s; topics %s\n",
+               o.rate_hz, o.tau_s, o.gripper_rate, topics::in_namespace(o.robot_namespace, "rt/robot/...").c_str());
 
   const double dt = 1.0 / o.rate_hz;
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -262,6 +264,8 @@ int main(int argc, char** argv) {
                  "Write the state (joints, end-effector pose, gripper) as JSON lines, one per tick");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
+  app.add_option("--namespace", o.robot_namespace,
+                 "DDS: serve the topics under rt/NS/robot/... (a ROS 2 namespace), so several arms share one domain");
   app.add_flag("--verbose,-v", o.verbose, "Print the end-effector pose once a second");
   app.add_flag("--ros1", o.ros1,
                "Serve the Baxter SDK's ROS 1 topics (master at $ROS_MASTER_URI) instead of DDS; SIGUSR1 presses the "
@@ -272,6 +276,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
+    if (o.ros1 && !o.robot_namespace.empty()) throw grconv::Error("--namespace is for the DDS topics, not --ros1");
     if (o.ros1) {
 #ifdef GRCONV_WITH_ROS1
       return sim::run_ros1(o, g_stop);

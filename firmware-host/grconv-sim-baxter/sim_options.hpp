@@ -12,6 +12,7 @@ namespace grconv::sim {
 struct Options {
   double rate_hz = 100, tau_s = 0.05, gripper_rate = 200, duration_s = 0, hand_to_tip_m = kin::kElectricGripperTip;
   std::string record;
+  std::string robot_namespace;  // --namespace: every DDS topic under rt/<ns>/robot/...
   int domain = -1;
   bool verbose = false;
   bool ros1 = false;
