@@ -23,6 +23,7 @@ as --msg (a dependency's .msg cannot be changed, the IDL may name its bounds).
 Exit status: 0 when everything agrees, 1 with every difference printed otherwise, 2 for unusable input.
 """
 import argparse
+import functools
 import pathlib
 import sys
 import tempfile
@@ -106,6 +107,12 @@ def same_type(expected, found, allow_tighter):
 # ---------------------------------------------------------------------------------------------------------------
 # The IDL side: every struct and constant of the given files and of the files they include.
 
+@functools.lru_cache(maxsize=64)
+def parse_idl_text(text):
+    """rosidl_parser's parse tree of an IDL text (read only; cached: parsing is the slow part of a check)."""
+    return rp.get_ast_from_idl_string(text)
+
+
 def scoped(node, scope, found):
     """Collects the nodes named in found with their module path, in source order. (rosidl_parser's own
     get_module_identifier_values compares subtrees by value, so two equal constants in two modules get the
@@ -137,7 +144,7 @@ class IdlModel:
         self.files.append(path)
         text = path.read_text(encoding='utf-8')
         try:
-            tree = rp.get_ast_from_idl_string(text)
+            tree = parse_idl_text(text)
         except Exception as e:  # lark's errors carry the line and column
             raise InputError(f'{path}: not valid IDL for rosidl_parser: {e}') from e
         for include in tree.find_data('include_directive'):
@@ -241,7 +248,7 @@ def msg_to_idl_message(pkg, msg_file, workdir):
         idl = out / relative.with_suffix('.idl').name
         expand_template('msg.idl.em', {'pkg_name': pkg, 'relative_input_file': relative.as_posix(), 'msg': msg},
                         idl, encoding='iso-8859-1')
-        content = rp.parse_idl_string(idl.read_text(encoding='iso-8859-1'))
+        content = rp.extract_content_from_ast(parse_idl_text(idl.read_text(encoding='iso-8859-1')))
     except Exception as e:
         raise InputError(f'{msg_file}: rosidl_adapter/rosidl_parser refused it: {e}') from e
     return content.get_elements_of_type(Message)[0]

@@ -11,6 +11,8 @@ import unittest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 CHECKER = REPO / 'scripts' / 'rosidl_check.py'
+sys.path.insert(0, str(CHECKER.parent))
+import rosidl_check  # noqa: E402
 IDL = ['grconv_grasps.idl', 'grconv_robot.idl', 'std_msgs_header.idl']
 ALLOW = ['--allow-tighter-bound', 'std_msgs/Header.frame_id']
 
@@ -25,10 +27,22 @@ class RosidlCheckTest(unittest.TestCase):
     def tearDown(self):
         shutil.rmtree(self.tmp)
 
-    def run_checker(self, msgs=None, extra=ALLOW):
+    def run_checker(self, msgs=None, extra=ALLOW, in_process=True):
+        """The checker on the copies: in this process through rosidl_check.check (fast: rosidl_parser's grammar
+        is built once), or as the command line (exit status and printing)."""
         msgs = msgs if msgs is not None else sorted((self.tmp / 'grconv_msgs' / 'msg').glob('*.msg'))
+        idl = [str(self.tmp / 'idl' / f) for f in IDL[:2]]
+        if in_process:
+            allowed = {extra[i + 1] for i in range(0, len(extra), 2)}
+            try:
+                problems = rosidl_check.check(idl, [('grconv_msgs', str(m)) for m in msgs], [self.tmp / 'std'],
+                                              allowed)
+            except rosidl_check.InputError as e:
+                return 2, str(e)
+            out = '\n'.join(problems) + (f'\n{len(problems)} difference(s)' if problems else '')
+            return (1 if problems else 0), out
         cmd = [sys.executable, str(CHECKER), '--msg-path', str(self.tmp / 'std')]
-        cmd += [a for f in IDL[:2] for a in ('--idl', str(self.tmp / 'idl' / f))]
+        cmd += [a for f in idl for a in ('--idl', f)]
         cmd += [a for m in msgs for a in ('--msg', f'grconv_msgs:{m}')]
         r = subprocess.run(cmd + extra, capture_output=True, text=True, timeout=120)
         return r.returncode, r.stdout + r.stderr
@@ -51,7 +65,9 @@ class RosidlCheckTest(unittest.TestCase):
         cmd += [a for m in sorted((REPO / 'ros2/grconv_msgs/msg').glob('*.msg')) for a in ('--msg', f'grconv_msgs:{m}')]
         r = subprocess.run(cmd + ALLOW, capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        self.assertEqual(self.run_checker(), (0, self.run_checker()[1]))
+        self.assertIn('agree', r.stdout)
+        rc, out = self.run_checker(in_process=False)
+        self.assertEqual(rc, 0, out)
 
     def test_field_added_to_msg(self):
         self.edit('grconv_msgs/msg/Grasp.msg', 'bool depth_valid', 'bool depth_valid\nfloat32 extra')
@@ -127,8 +143,9 @@ class RosidlCheckTest(unittest.TestCase):
     def test_dependency_checked_against_ros2_definition(self):
         # The shipped ROS 2 Header: the IDL's bounded frame_id is a difference unless accepted explicitly,
         # and a changed dependency field is caught like one of ours.
-        rc, out = self.run_checker(extra=[])
+        rc, out = self.run_checker(extra=[], in_process=False)
         self.assertEqual(rc, 1, out)
+        self.assertIn('--allow-tighter-bound std_msgs/Header.frame_id', out)
         self.assertIn('std_msgs::msg::dds_::Header_ field 1 `frame_id`: expected `string frame_id`, '
                       'found `string<128> frame_id`', out)
         self.edit('std/builtin_interfaces/msg/Time.msg', 'uint32 nanosec', 'int32 nanosec')
@@ -145,17 +162,17 @@ class RosidlCheckTest(unittest.TestCase):
     def test_every_difference_is_printed(self):
         self.edit('grconv_msgs/msg/Grasp.msg', 'float32 u ', 'float64 u ')
         self.edit('grconv_msgs/msg/StageLatency.msg', 'float32 total_ms', 'float32 total_ms\nfloat32 more_ms')
-        rc, out = self.run_checker()
+        rc, out = self.run_checker(in_process=False)
         self.assertEqual(rc, 1, out)
         self.assertIn('`u`', out)
         self.assertIn('`more_ms`', out)
         self.assertRegex(out, r'2 difference\(s\)')
 
     def test_unusable_input(self):
-        rc, out = self.run_checker([self.tmp / 'missing.msg'])
+        rc, out = self.run_checker([self.tmp / 'missing.msg'], in_process=False)
         self.assertEqual(rc, 2, out)
         (self.tmp / 'idl' / 'grconv_robot.idl').write_text('module a { struct }')
-        rc, out = self.run_checker()
+        rc, out = self.run_checker(in_process=False)
         self.assertEqual(rc, 2, out)
         self.assertIn('not valid IDL', out)
 
