@@ -16,7 +16,7 @@ namespace grconv::controller {
 struct RobotOptions {
   kin::Limb limb = kin::Limb::left;  // picks a CAN bus's default configuration
   std::string can_config;            // --can-config: bus configuration file (empty: the bundled one of the limb)
-  std::string robot_namespace;       // --robot-namespace: the DDS arm's topics under rt/<ns>/robot/...
+  std::string robot_namespace = {};  // --robot-namespace: the DDS arm's topics under rt/<ns>/robot/...
 };
 
 // Builds (not yet configured) the arm for `joint_sink_spec`; `participant` must outlive it. Throws grconv::Error
