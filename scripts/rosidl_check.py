@@ -16,8 +16,9 @@ and checked the same way. A struct in any PKG::msg::dds_ module of the IDL witho
 keyed member (@key): a .msg type has no key, and a keyed type would not match a ROS 2 reader.
 
 --allow-tighter-bound PKG/Type.field accepts a bounded string or sequence in the IDL where the .msg has an
-unbounded one (same CDR on the wire; the bounded side only refuses longer data). A different bound between
-two bounded types is always an error. Constants only in the IDL are accepted for messages that are not given
+unbounded one (same CDR on the wire; the bounded side only refuses longer data); so does a line PKG/Type.field
+in a file tighter_bounds.txt in a --msg-path folder (for ros2/ros2_std_msgs: std_msgs/Header.frame_id). A
+different bound between two bounded types is always an error. Constants only in the IDL are accepted for messages that are not given
 as --msg (a dependency's .msg cannot be changed, the IDL may name its bounds).
 
 Exit status: 0 when everything agrees, 1 with every difference printed otherwise, 2 for unusable input.
@@ -263,9 +264,23 @@ def nested_names(message):
 
 # ---------------------------------------------------------------------------------------------------------------
 
+def tighter_bounds(msg_paths):
+    """The fields named in DIR/tighter_bounds.txt of each --msg-path folder ('#' starts a comment)."""
+    fields = set()
+    for d in msg_paths:
+        f = pathlib.Path(d) / 'tighter_bounds.txt'
+        if f.is_file():
+            for line in f.read_text(encoding='utf-8').splitlines():
+                line = line.split('#', 1)[0].strip()
+                if line:
+                    fields.add(line)
+    return fields
+
+
 def check(idl_files, msgs, msg_paths, allowed):
     """Returns the list of differences."""
     problems = []
+    allowed = set(allowed) | tighter_bounds(msg_paths)
     model = IdlModel()
     for f in idl_files:
         model.load(pathlib.Path(f))

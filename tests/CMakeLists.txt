@@ -68,7 +68,7 @@ if(GRCONV_SYSTEM_PYTHON3)
 endif()
 if(GRCONV_SYSTEM_PYTHON3 AND NOT rosidl_missing)
   file(GLOB grconv_msgs_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros2/grconv_msgs/msg/*.msg)
-  set(rosidl_args --allow-tighter-bound std_msgs/Header.frame_id)
+  set(rosidl_args)  # std_msgs/Header.frame_id's bound is accepted by ros2/ros2_std_msgs/tighter_bounds.txt
   foreach(idl grconv_grasps grconv_robot std_msgs_header)
     list(APPEND rosidl_args --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/${idl}.idl)
   endforeach()

@@ -48,7 +48,7 @@ std::string normalize_namespace(std::string_view ns) {
   if (ns.starts_with('/')) ns.remove_prefix(1);
   if (ns.ends_with('/')) ns.remove_suffix(1);
   if (ns.empty()) throw Error("namespace '" + given + "': empty token ('//')");
-  // A DDS topic name is at most 256 characters here; leave room for the longest of our topics.
+  // ROS 2 caps a topic name near 255 characters (RMW_TOPIC_MAX_NAME_LENGTH): leave room for ours below it.
   if (ns.size() > 128) throw Error("namespace '" + given + "': longer than 128 characters");
   size_t token_start = 0;
   for (size_t i = 0; i <= ns.size(); ++i) {

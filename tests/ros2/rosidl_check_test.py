@@ -14,7 +14,7 @@ CHECKER = REPO / 'scripts' / 'rosidl_check.py'
 sys.path.insert(0, str(CHECKER.parent))
 import rosidl_check  # noqa: E402
 IDL = ['grconv_grasps.idl', 'grconv_robot.idl', 'std_msgs_header.idl']
-ALLOW = ['--allow-tighter-bound', 'std_msgs/Header.frame_id']
+ALLOW = []  # std_msgs/Header.frame_id: ros2/ros2_std_msgs/tighter_bounds.txt
 
 
 class RosidlCheckTest(unittest.TestCase):
@@ -141,13 +141,16 @@ class RosidlCheckTest(unittest.TestCase):
                           r'GripperCommand_Constants::CALIBRATE: expected none')
 
     def test_dependency_checked_against_ros2_definition(self):
-        # The shipped ROS 2 Header: the IDL's bounded frame_id is a difference unless accepted explicitly,
-        # and a changed dependency field is caught like one of ours.
-        rc, out = self.run_checker(extra=[], in_process=False)
+        # The shipped ROS 2 Header: the IDL's bounded frame_id is a difference unless accepted explicitly (by
+        # tighter_bounds.txt or the option), and a changed dependency field is caught like one of ours.
+        (self.tmp / 'std' / 'tighter_bounds.txt').unlink()
+        rc, out = self.run_checker(in_process=False)
         self.assertEqual(rc, 1, out)
         self.assertIn('--allow-tighter-bound std_msgs/Header.frame_id', out)
         self.assertIn('std_msgs::msg::dds_::Header_ field 1 `frame_id`: expected `string frame_id`, '
                       'found `string<128> frame_id`', out)
+        rc, out = self.run_checker(extra=['--allow-tighter-bound', 'std_msgs/Header.frame_id'], in_process=False)
+        self.assertEqual(rc, 0, out)
         self.edit('std/builtin_interfaces/msg/Time.msg', 'uint32 nanosec', 'int32 nanosec')
         self.assert_fails(r'builtin_interfaces::msg::dds_::Time_ field 1 `nanosec`: expected `int32 nanosec`')
 
