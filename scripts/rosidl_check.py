@@ -379,7 +379,8 @@ def main(argv=None):
     ap.add_argument('--idl', action='append', required=True, metavar='FILE.idl')
     ap.add_argument('--msg', action='append', required=True, metavar='PKG:path/to/Foo.msg')
     ap.add_argument('--msg-path', action='append', metavar='DIR',
-                    help=f'where DIR/PKG/msg/Name.msg resolves dependencies (default {DEFAULT_MSG_PATH})')
+                    help=f'where DIR/PKG/msg/Name.msg resolves dependencies, in order (default {DEFAULT_MSG_PATH}; '
+                    'giving --msg-path replaces it: repeat the option to keep it)')
     ap.add_argument('--allow-tighter-bound', action='append', default=[], metavar='PKG/Type.field')
     args = ap.parse_args(argv)
     msgs = []
