@@ -18,6 +18,7 @@ struct Frame {
   int64_t capture_wall_ns = 0;         // CLOCK_REALTIME at capture (the GraspArray header stamp)
   int64_t capture_mono_ns = 0;         // CLOCK_MONOTONIC at capture (latencies)
   std::string name;                    // replay: the file stem ("pcd0190"); live: ""
+  std::string frame_id;                // the camera's TF frame when the source names it (ROS image topics)
 };
 
 }  // namespace grconv::camera

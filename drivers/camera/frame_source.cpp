@@ -6,6 +6,9 @@
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/camera/synthetic_source.hpp"
 #include "drivers/camera/v4l2_source.hpp"
+#ifdef GRCONV_CAMERA_ROS2
+#include "drivers/camera/ros2_image_source.hpp"
+#endif
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
 
@@ -30,6 +33,15 @@ FrameSource::FrameSource(const SourceOptions& options) : options_(options), pace
 std::string FrameSource::last_problem() const {
   std::lock_guard lock(problem_mutex_);
   return last_problem_;
+}
+
+void FrameSource::count_problem(bool dropped, const std::string& line, bool log) {
+  (dropped ? dropped_ : corrupt_).fetch_add(1);
+  {
+    std::lock_guard lock(problem_mutex_);
+    last_problem_ = line;
+  }
+  if (log) options_.log(line);
 }
 
 void FrameSource::report_corrupt(const std::string& what, const std::string& why) {
@@ -116,6 +128,9 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
     }
     return make_synthetic_source(seed, options);
   }
+#ifdef GRCONV_CAMERA_ROS2
+  if (kind == "ros2") return std::make_unique<Ros2ImageSource>(arg, options);
+#endif
   if (kind == "v4l2") return std::make_unique<V4l2Source>(arg.empty() ? "/dev/video0" : arg, options);
   throw Error("source '" + spec +
               "': expected cornell:DIR, jacquard:DIR, replay:DIR, synthetic[:SEED] or v4l2[:DEVICE]");

@@ -34,6 +34,7 @@ struct SourceOptions {
   int crop_size = 224;
   std::string intrinsics_path;  // calib intrinsics JSON; otherwise the folder's intrinsics.json / camera.json
   double depth_scale = 0.001;   // metres per unit of 16-bit depth images
+  int dds_domain = -1;          // ros2: the DDS domain of the camera's topics (-1: dds::default_domain())
   LogFn log = log_to_stderr;
 };
 
@@ -52,9 +53,13 @@ class FrameSource {
   virtual void stop() { pacer_.interrupt(); }
   // False for colour-only cameras: their frames have an empty depth image.
   virtual bool has_depth() const { return true; }
+  // True while the source has nothing to deliver (no frame yet; a live stream that stopped).
+  virtual bool waiting() const { return delivered() == 0; }
 
   uint64_t delivered() const { return delivered_.load(); }
   uint64_t corrupt() const { return corrupt_.load(); }
+  // Frames a live source received but could not use as a frame (unpaired, out of order).
+  uint64_t dropped() const { return dropped_.load(); }
   std::string last_problem() const;
 
  protected:
@@ -63,13 +68,16 @@ class FrameSource {
   // Stamps the capture time and sequence, counts the frame; false when max_frames is reached already.
   bool limit_reached() const { return options_.max_frames >= 0 && delivered() >= uint64_t(options_.max_frames); }
   void deliver(Frame& frame);
+  // A live source's frame it received but cannot use: dropped (unpaired, out of order) or rejected (counted as
+  // corrupt). `line` becomes the last problem; logged only when `log` (a stream of bad frames is not a log flood).
+  void count_problem(bool dropped, const std::string& line, bool log);
   uint64_t take_sequence() { return next_sequence_++; }
 
   SourceOptions options_;
   Pacer pacer_;
 
  private:
-  std::atomic<uint64_t> delivered_{0}, corrupt_{0};
+  std::atomic<uint64_t> delivered_{0}, corrupt_{0}, dropped_{0};
   uint64_t next_sequence_ = 0;
   mutable std::mutex problem_mutex_;
   std::string last_problem_;
@@ -86,7 +94,8 @@ std::string frame_problem(const RgbdFrame& frame, int expected_width, int expect
 CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int crop_size,
                        const std::optional<CropWindow>& dataset_window);
 
-// "cornell:DIR", "jacquard:DIR", "replay:DIR", "synthetic[:SEED]", "v4l2[:/dev/videoN]".
+// "cornell:DIR", "jacquard:DIR", "replay:DIR", "synthetic[:SEED]", "v4l2[:/dev/videoN]", "ros2:NAMESPACE"
+// (built with DDS).
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options);
 
 }  // namespace grconv::camera

@@ -149,6 +149,18 @@ bool RawReader::wait(std::chrono::nanoseconds timeout) {
   return n > 0;
 }
 
+bool RawReader::take_into(void* sample, SampleInfo* info) {
+  for (;;) {
+    void* buffer[1] = {sample};
+    dds_sample_info_t si[1];
+    const int32_t n = check(dds_take(reader_.get(), buffer, si, 1, 1), "dds_take", topic_name_);
+    if (n == 0) return false;
+    if (!si[0].valid_data) continue;  // a dispose / no-writers notification
+    if (info) *info = SampleInfo{si[0].source_timestamp, wall_time_ns(), si[0].publication_handle};
+    return true;
+  }
+}
+
 uint32_t RawReader::matched_writers() const {
   dds_subscription_matched_status_t status{};
   check(dds_get_subscription_matched_status(reader_.get(), &status),

@@ -136,6 +136,12 @@ class RawReader {
       buffer[0] = nullptr;
     }
   }
+  // Takes one sample into the caller's own sample (no loan): Cyclone deserialises into it and reuses its
+  // strings' and sequences' buffers when they are large enough, so a stream of same-sized samples (images)
+  // allocates nothing. False when no valid sample was available.
+  bool take_into(void* sample, SampleInfo* info = nullptr);
+  // The "any sample" read condition, for a waitset of the caller's that waits on several readers at once.
+  dds_entity_t read_condition() const { return condition_.get(); }
   uint32_t matched_writers() const;
   bool wait_for_writers(uint32_t count, std::chrono::milliseconds timeout) const;
   const std::string& topic() const { return topic_name_; }

@@ -146,7 +146,7 @@ EdgeCounters EdgeNode::counters() const {
   EdgeCounters c;
   c.captured = source_->delivered();
   c.published = published_.load();
-  c.dropped = mailbox_.dropped();
+  c.dropped = mailbox_.dropped() + source_->dropped();
   c.corrupt = source_->corrupt();
   c.failed = failed_.load();
   return c;
@@ -219,7 +219,7 @@ void EdgeNode::status_loop() {
         std::unique_lock lock(mutex_);
         if (cv_.wait_until(lock, next, [this] { return worker_done_; })) break;
       }
-      publish_status(source_->delivered() == 0 ? "waiting-for-source" : "running", seconds_since(start_mono_ns_));
+      publish_status(source_->waiting() ? "waiting-for-source" : "running", seconds_since(start_mono_ns_));
       next += period;
     }
     // Let matched subscribers acknowledge the last grasps before the writer goes away with the process.

@@ -84,7 +84,7 @@ void GraspPipeline::run(const camera::Frame& frame, msg::GraspArray& out) {
   const int64_t t3 = dds::monotonic_ns();
 
   out.header.stamp = msg::Time::from_ns(frame.capture_wall_ns);
-  out.header.frame_id = options_.frame_id;
+  out.header.frame_id = frame.frame_id.empty() ? options_.frame_id : frame.frame_id;
   out.frame_number = frame.sequence;
   out.camera_id = options_.camera_id;
   out.source_frame = frame.name;

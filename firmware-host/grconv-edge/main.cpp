@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   int domain = -1;
   app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
   app.add_option("--source", o.source,
-                 "cornell:DIR | jacquard:DIR | replay:DIR | synthetic[:SEED] | v4l2[:/dev/videoN[@WxH]]")
+                 "cornell:DIR | jacquard:DIR | replay:DIR | synthetic[:SEED] | v4l2[:/dev/videoN[@WxH]] | "
+                 "ros2:NAMESPACE[,color=TOPIC][,depth=TOPIC][,info=TOPIC]")
       ->required();
   app.add_option("--model", o.model_path, "Model file (default: the bundled default model, int8 when present)");
   app.add_option("--rate", o.source_options.rate_hz, "Camera frame rate in Hz (replay and synthetic)")
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
     if (once) o.source_options.loop = false;
     if (loop) o.source_options.loop = true;
     o.source_options.crop = grconv::camera::parse_crop_mode(crop);
+    o.source_options.dds_domain = domain;
     o.pipeline.decode.mode = grconv::parse_decode_mode(decode);
     const std::string uri = grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());

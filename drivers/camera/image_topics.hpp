@@ -1,0 +1,112 @@
+#pragma once
+// What a camera driver node publishes (sensor_msgs Image colour, Image depth aligned to colour, CameraInfo),
+// turned into frames, whatever the transport (ROS 2 over DDS, ROS 1): decoding of the encodings we take,
+// intrinsics from CameraInfo, and the pairing of colour with depth by stamp. Transports hand in views of their
+// messages; nothing here allocates once the buffers of a frame size exist.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <opencv2/core.hpp>
+
+#include "calib/camera.hpp"
+#include "drivers/camera/frame.hpp"
+#include "drivers/camera/frame_source.hpp"
+
+namespace grconv::camera {
+
+// The default topics of realsense2_camera (and orbbec_camera) under a namespace: "<ns>/color/image_raw", ...
+struct ImageTopics {
+  std::string colour, depth, camera_info;
+};
+// "camera" → "/camera/color/image_raw", ...; "" → "/color/image_raw"; leading and trailing '/' are ignored.
+ImageTopics default_image_topics(const std::string& ns);
+
+struct ImageView {
+  int64_t stamp_ns = 0;  // header.stamp
+  std::string_view frame_id;
+  uint32_t width = 0, height = 0, step = 0;
+  std::string_view encoding;
+  bool big_endian = false;
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+};
+
+struct CameraInfoView {
+  uint32_t width = 0, height = 0;
+  std::string_view distortion_model;
+  const double* d = nullptr;
+  size_t d_count = 0;
+  const double* k = nullptr;  // 9, row-major
+  uint32_t binning_x = 0, binning_y = 0;
+  uint32_t roi_x = 0, roi_y = 0, roi_width = 0, roi_height = 0;
+};
+
+// rgb8, bgr8, rgba8 → CV_8UC3 (R, G, B). Returns "" or why the image cannot be used.
+std::string decode_colour_image(const ImageView& image, cv::Mat& rgb);
+// 16UC1 (millimetres, 0 = no depth) or 32FC1 (metres) → CV_32FC1 metres. Returns "" or why not.
+std::string decode_depth_image(const ImageView& image, cv::Mat& depth);
+// K and D (plumb_bob; rational_polynomial or equidistant only without their extra terms; none) → intrinsics.
+// Returns "" or why not (binning or a region of interest, which the K of the full sensor does not describe).
+std::string intrinsics_from_camera_info(const CameraInfoView& info, calib::CameraIntrinsics& out);
+
+// Pairs colour with depth: a colour and a depth frame pair when their stamps are within half a frame period
+// (the period: the smallest gap between the last colour stamps, else 1 / rate_hz). A frame that can no longer
+// pair (its partner came and went) is dropped as unpaired; one not newer than the last of its stream or than
+// the last pair as out of order. Every drop and rejection is counted; none reaches a frame.
+class RgbdPairer {
+ public:
+  struct Counts {
+    uint64_t unpaired = 0, out_of_order = 0, rejected = 0;
+  };
+  RgbdPairer(double rate_hz, CropMode crop, int crop_size);
+
+  void on_camera_info(const CameraInfoView& info);
+  void on_colour(const ImageView& image);
+  void on_depth(const ImageView& image);
+  // Moves the pair, once there is one, into `frame` (images swapped with the frame's, so buffers circulate):
+  // images, intrinsics, crop, frame_id and stamp (capture_wall_ns). False when no pair is ready.
+  bool take_pair(Frame& frame);
+  // While a pair is ready, feed no more frames: take it first.
+  bool pair_ready() const { return pair_ready_; }
+
+  const Counts& counts() const { return counts_; }
+  uint64_t dropped() const { return counts_.unpaired + counts_.out_of_order; }
+  // The last drop or rejection, "<stream> <stamp>: <why>" ("" when none); changes with every one.
+  const std::string& last_problem() const { return last_problem_; }
+  uint64_t problems() const { return counts_.unpaired + counts_.out_of_order + counts_.rejected; }
+  int64_t tolerance_ns() const;
+  int64_t period_ns() const;
+
+ private:
+  struct Pending {
+    cv::Mat image;
+    int64_t stamp_ns = 0;
+    std::string frame_id;
+    bool present = false;
+  };
+  void problem(const char* stream, int64_t stamp_ns, std::string_view why);
+  void drop_unpaired(const char* stream, Pending& p, std::string_view why);
+  void try_pair();
+  void note_colour_stamp(int64_t stamp_ns);
+
+  double rate_hz_;
+  CropMode crop_;
+  int crop_size_;
+  Pending colour_, depth_;
+  cv::Mat scratch_;  // a decode target that becomes the pending image only when the frame is good
+  int64_t last_colour_ns_ = INT64_MIN, last_depth_ns_ = INT64_MIN, last_pair_ns_ = INT64_MIN;
+  static constexpr int kPeriodWindow = 8;
+  int64_t gaps_[kPeriodWindow] = {};
+  int gap_count_ = 0, gap_next_ = 0;
+  bool pair_ready_ = false;
+  int width_ = 0, height_ = 0;  // of the stream, from the first pair
+  calib::CameraIntrinsics intrinsics_;
+  bool have_intrinsics_ = false;
+  std::string intrinsics_problem_ = "no camera_info received yet";
+  Counts counts_;
+  std::string last_problem_;
+};
+
+}  // namespace grconv::camera

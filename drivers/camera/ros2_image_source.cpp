@@ -1,0 +1,169 @@
+#include "drivers/camera/ros2_image_source.hpp"
+
+#include <algorithm>
+
+#include "drivers/clock/clock.hpp"
+#include "model/base/error.hpp"
+
+namespace grconv::camera {
+namespace {
+
+// ROS 2's sensor-data profile: best effort, volatile, keep-last 5.
+constexpr dds::QosSpec kSensorDataQos{dds::Reliability::best_effort, dds::Durability::volatile_, 5};
+
+std::string dds_topic(const std::string& ros_topic) {
+  return "rt" + (ros_topic.starts_with('/') ? ros_topic : "/" + ros_topic);
+}
+
+ImageView view(const sensor_msgs_msg_dds__Image_& m) {
+  ImageView v;
+  v.stamp_ns = int64_t{m.header.stamp.sec} * 1'000'000'000 + m.header.stamp.nanosec;
+  v.frame_id = m.header.frame_id;
+  v.width = m.width;
+  v.height = m.height;
+  v.step = m.step;
+  v.encoding = m.encoding ? std::string_view(m.encoding) : std::string_view();
+  v.big_endian = m.is_bigendian != 0;
+  v.data = m.data._buffer;
+  v.size = m.data._length;
+  return v;
+}
+
+CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m) {
+  CameraInfoView v;
+  v.width = m.width;
+  v.height = m.height;
+  v.distortion_model = m.distortion_model ? std::string_view(m.distortion_model) : std::string_view();
+  v.d = m.d._buffer;
+  v.d_count = m.d._length;
+  v.k = m.k;
+  v.binning_x = m.binning_x;
+  v.binning_y = m.binning_y;
+  v.roi_x = m.roi.x_offset;
+  v.roi_y = m.roi.y_offset;
+  v.roi_width = m.roi.width;
+  v.roi_height = m.roi.height;
+  return v;
+}
+
+}  // namespace
+
+ImageTopics parse_ros2_topics(const std::string& arg) {
+  const size_t comma = arg.find(',');
+  ImageTopics topics = default_image_topics(arg.substr(0, comma));
+  size_t at = comma;
+  while (at != std::string::npos) {
+    const size_t end = arg.find(',', at + 1);
+    const std::string item = arg.substr(at + 1, end == std::string::npos ? std::string::npos : end - at - 1);
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq), value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    if (value.empty()) throw Error("ros2 source option '" + item + "': expected color=, depth= or info=TOPIC");
+    if (key == "color" || key == "colour") {
+      topics.colour = value;
+    } else if (key == "depth") {
+      topics.depth = value;
+    } else if (key == "info" || key == "camera_info") {
+      topics.camera_info = value;
+    } else {
+      throw Error("ros2 source option '" + key + "': expected color, depth or info");
+    }
+    at = end;
+  }
+  return topics;
+}
+
+Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& options)
+    : FrameSource(options),
+      topics_(parse_ros2_topics(arg)),
+      participant_(options.dds_domain >= 0 ? uint32_t(options.dds_domain) : dds::default_domain()),
+      colour_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.colour), kSensorDataQos),
+      depth_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.depth), kSensorDataQos),
+      info_reader_(participant_, &sensor_msgs_msg_dds__CameraInfo__desc, dds_topic(topics_.camera_info),
+                   kSensorDataQos),
+      pairer_(options.rate_hz, options.crop, options.crop_size) {
+  const dds_entity_t ws = dds_create_waitset(participant_.get());
+  dds::check(ws, "dds_create_waitset(" + topics_.colour + ")");
+  waitset_ = dds::Entity(ws);
+  for (const dds::RawReader* r : {&colour_reader_, &depth_reader_, &info_reader_})
+    dds::check(dds_waitset_attach(ws, r->read_condition(), 0), "dds_waitset_attach", r->topic());
+  dds::check(dds_waitset_attach(ws, ws, 0), "dds_waitset_attach", "trigger");  // stop() wakes it
+  options_.log(describe());
+}
+
+Ros2ImageSource::~Ros2ImageSource() {
+  dds_sample_free(&colour_msg_, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
+  dds_sample_free(&depth_msg_, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
+  dds_sample_free(&info_msg_, &sensor_msgs_msg_dds__CameraInfo__desc, DDS_FREE_CONTENTS);
+}
+
+std::string Ros2ImageSource::describe() const {
+  return "ros2 camera topics " + topics_.colour + " + " + topics_.depth + " + " + topics_.camera_info +
+         " (DDS domain " + std::to_string(participant_.domain()) + ", best effort)";
+}
+
+void Ros2ImageSource::stop() {
+  stopping_ = true;
+  FrameSource::stop();
+  dds_waitset_set_trigger(waitset_.get(), true);
+}
+
+bool Ros2ImageSource::waiting() const {
+  if (delivered() == 0) return true;
+  const int64_t silence = std::max<int64_t>(1'000'000'000, 3 * period_ns_.load());
+  return clock::monotonic_ns() - last_delivery_mono_ns_.load() > silence;
+}
+
+// Every drop or rejection since the last call, into the source's counters (logged: the first 20, then 1 in 100).
+void Ros2ImageSource::account() {
+  const RgbdPairer::Counts& c = pairer_.counts();
+  const uint64_t dropped = c.unpaired + c.out_of_order;
+  for (; accounted_dropped_ < dropped; ++accounted_dropped_, ++logged_)
+    count_problem(true, pairer_.last_problem(), logged_ < 20 || logged_ % 100 == 0);
+  for (; accounted_rejected_ < c.rejected; ++accounted_rejected_, ++logged_)
+    count_problem(false, pairer_.last_problem(), logged_ < 20 || logged_ % 100 == 0);
+}
+
+// Takes colour and depth alternately so that a backlog of both pairs up in order; stops at the first pair.
+bool Ros2ImageSource::drain() {
+  for (;;) {
+    bool took = false;
+    if (info_reader_.take_into(&info_msg_)) {
+      pairer_.on_camera_info(view(info_msg_));
+      took = true;
+    }
+    if (colour_reader_.take_into(&colour_msg_)) {
+      pairer_.on_colour(view(colour_msg_));
+      took = true;
+      account();
+      if (pairer_.pair_ready()) return true;
+    }
+    if (depth_reader_.take_into(&depth_msg_)) {
+      pairer_.on_depth(view(depth_msg_));
+      took = true;
+      account();
+      if (pairer_.pair_ready()) return true;
+    }
+    if (!took) return false;
+  }
+}
+
+bool Ros2ImageSource::next(Frame& frame) {
+  for (;;) {
+    if (limit_reached() || stopping_) return false;
+    if (drain() || pairer_.pair_ready()) {
+      pairer_.take_pair(frame);
+      const int64_t stamp = frame.capture_wall_ns;
+      deliver(frame);  // stamps reception; the camera's stamp is the frame's capture time
+      const int64_t age = frame.capture_wall_ns - stamp;
+      frame.capture_wall_ns = stamp;
+      // Latencies count from the camera's stamp when its clock is ours (within 10 s), else from reception.
+      if (age >= 0 && age < 10'000'000'000) frame.capture_mono_ns -= age;
+      last_delivery_mono_ns_ = clock::monotonic_ns();
+      period_ns_ = pairer_.period_ns();
+      return true;
+    }
+    dds::check(dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(200)), "dds_waitset_wait", topics_.colour);
+  }
+}
+
+}  // namespace grconv::camera
