@@ -34,7 +34,8 @@ foreach(dir IN LISTS test_dirs)
     GRCONV_BIN_DIR="${PROJECT_BINARY_DIR}/firmware-host")
   grconv_warnings(test_${area})
   # Tests run the programs as real processes: build them first.
-  foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim)
+  foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim
+      grconv-camera-replay)
     if(TARGET ${program})
       add_dependencies(test_${area} ${program})
     endif()

@@ -184,8 +184,8 @@ void RgbdPairer::on_colour(const ImageView& m) {
     problem("colour", m.stamp_ns, "out of order (not newer than the last colour frame or pair): dropped");
     return;
   }
-  std::string why = decode_colour_image(m, scratch_);
-  if (why.empty() && width_ && (scratch_.cols != width_ || scratch_.rows != height_))
+  std::string why = decode_colour_image(m, colour_scratch_);
+  if (why.empty() && width_ && (colour_scratch_.cols != width_ || colour_scratch_.rows != height_))
     why = "size changed from " + size_text(uint32_t(width_), uint32_t(height_)) + " to " +
           size_text(m.width, m.height);
   if (!why.empty()) {
@@ -195,7 +195,7 @@ void RgbdPairer::on_colour(const ImageView& m) {
   }
   note_colour_stamp(m.stamp_ns);
   if (colour_.present) drop_unpaired("colour", colour_, "unpaired (no depth within half a frame period): dropped");
-  cv::swap(colour_.image, scratch_);
+  cv::swap(colour_.image, colour_scratch_);
   colour_.stamp_ns = m.stamp_ns;
   colour_.frame_id.assign(m.frame_id);
   colour_.present = true;
@@ -208,8 +208,8 @@ void RgbdPairer::on_depth(const ImageView& m) {
     problem("depth", m.stamp_ns, "out of order (not newer than the last depth frame or pair): dropped");
     return;
   }
-  std::string why = decode_depth_image(m, scratch_);
-  if (why.empty() && width_ && (scratch_.cols != width_ || scratch_.rows != height_))
+  std::string why = decode_depth_image(m, depth_scratch_);
+  if (why.empty() && width_ && (depth_scratch_.cols != width_ || depth_scratch_.rows != height_))
     why = "depth " + size_text(m.width, m.height) + " does not match colour " +
           size_text(uint32_t(width_), uint32_t(height_)) + " (is depth aligned to colour?)";
   if (!why.empty()) {
@@ -219,7 +219,7 @@ void RgbdPairer::on_depth(const ImageView& m) {
   }
   last_depth_ns_ = m.stamp_ns;
   if (depth_.present) drop_unpaired("depth", depth_, "unpaired (no colour within half a frame period): dropped");
-  cv::swap(depth_.image, scratch_);
+  cv::swap(depth_.image, depth_scratch_);
   depth_.stamp_ns = m.stamp_ns;
   depth_.present = true;
   try_pair();

@@ -95,7 +95,7 @@ class RgbdPairer {
   CropMode crop_;
   int crop_size_;
   Pending colour_, depth_;
-  cv::Mat scratch_;  // a decode target that becomes the pending image only when the frame is good
+  cv::Mat colour_scratch_, depth_scratch_;  // decode targets that become the pending image when the frame is good
   int64_t last_colour_ns_ = INT64_MIN, last_depth_ns_ = INT64_MIN, last_pair_ns_ = INT64_MIN;
   static constexpr int kPeriodWindow = 8;
   int64_t gaps_[kPeriodWindow] = {};
