@@ -59,3 +59,15 @@ if(TARGET test_edge)
     WARNINGS no-implicit-extensibility)
   target_link_libraries(test_edge PRIVATE test_edge_peer_msgs)
 endif()
+
+# The ros2: camera source's sensor_msgs IDL against ROS 2's own .msg definitions, with the check the project's own
+# messages use (scripts/rosidl_check.py); skipped, saying why, while the script or the std_msgs .msg files it reads
+# (ros2/ros2_std_msgs) are not in the tree.
+set(sensor_msgs_dir ${PROJECT_SOURCE_DIR}/ros2/sensor_msgs_subset/msg)
+add_test(NAME rosidl_sensor_msgs COMMAND sh -c
+  "for f in scripts/rosidl_check.py ros2/ros2_std_msgs; do [ -e $f ] || { echo \"skipped: $f is not in the tree\"; exit 77; }; done
+   exec /usr/bin/python3 scripts/rosidl_check.py --idl drivers/dds/idl/sensor_msgs.idl \
+     --msg sensor_msgs:${sensor_msgs_dir}/Image.msg --msg sensor_msgs:${sensor_msgs_dir}/CameraInfo.msg \
+     --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --allow-tighter-bound std_msgs/Header.frame_id"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(rosidl_sensor_msgs PROPERTIES SKIP_RETURN_CODE 77)

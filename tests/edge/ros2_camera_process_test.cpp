@@ -152,6 +152,34 @@ TEST_F(Ros2Camera, ReportsWaitingForSourceWhenTheDriverDiesAndRecovers) {
   status->wait(10s);
 }
 
+// Camera stamp → GraspArray received by a subscriber, with the bundled int8 model on 640x480 frames at 10 Hz
+// (docs/edge.md quotes the numbers this prints).
+TEST_F(Ros2Camera, LatencyFromCameraStampToGraspArray) {
+  add_frames(4, 640, 480);
+  const std::string bundled = std::string(GRCONV_SOURCE_DIR) + "/models/default_int8.grcv";
+  auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "60", "--timeout", "120", "--info"});
+  auto edge = start("grconv-edge", {"--source", "ros2:latency_cam", "--model", bundled, "--frames", "60"});
+  auto replay = start("grconv-camera-replay", {"--to", "ros2:latency_cam", frames, "--rate", "10", "--loop",
+                                               "--wait-for-subscriber", "30"});
+  ASSERT_EQ(edge->wait(120s), 0) << edge->err() << replay->err();
+  echo->signal(SIGTERM);
+  echo->wait(10s);
+  replay->signal(SIGTERM);
+  replay->wait(10s);
+  std::vector<double> ms;
+  for (const json& a : json_lines(echo->out()))
+    ms.push_back(double(a["_reception_ns"].get<int64_t>() - stamp_ns(a["header"])) * 1e-6);
+  ASSERT_GE(ms.size(), 30u) << edge->err();
+  std::sort(ms.begin(), ms.end());
+  const double p50 = ms[ms.size() / 2], p99 = ms[std::min(ms.size() - 1, size_t(double(ms.size()) * 0.99))];
+  std::printf("ros2 camera stamp -> GraspArray received: p50 %.1f ms, p99 %.1f ms over %zu frames\n", p50, p99,
+              ms.size());
+  RecordProperty("p50_ms", std::to_string(p50));
+  RecordProperty("p99_ms", std::to_string(p99));
+  EXPECT_GT(ms.front(), 0) << "the stamp is the camera's, before the grasps";
+  EXPECT_LT(p50, 2000) << "a frame's grasps come within seconds";
+}
+
 // A peer of our own writes the messages, so the test chooses stamps, encodings and sizes.
 class CameraPeer {
  public:
