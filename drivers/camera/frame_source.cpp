@@ -9,6 +9,9 @@
 #ifdef GRCONV_CAMERA_ROS2
 #include "drivers/camera/ros2_image_source.hpp"
 #endif
+#ifdef GRCONV_CAMERA_ROS1
+#include "drivers/camera/ros1_image_source.hpp"
+#endif
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
 
@@ -131,9 +134,13 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
 #ifdef GRCONV_CAMERA_ROS2
   if (kind == "ros2") return std::make_unique<Ros2ImageSource>(arg, options);
 #endif
+#ifdef GRCONV_CAMERA_ROS1
+  if (kind == "ros1") return std::make_unique<Ros1ImageSource>(arg, options);
+#endif
   if (kind == "v4l2") return std::make_unique<V4l2Source>(arg.empty() ? "/dev/video0" : arg, options);
   throw Error("source '" + spec +
-              "': expected cornell:DIR, jacquard:DIR, replay:DIR, synthetic[:SEED] or v4l2[:DEVICE]");
+              "': expected cornell:DIR, jacquard:DIR, replay:DIR, synthetic[:SEED], v4l2[:DEVICE], ros2:NAMESPACE or "
+              "ros1:NAMESPACE (ros2/ros1 when built with DDS / roscpp)");
 }
 
 }  // namespace grconv::camera

@@ -95,7 +95,7 @@ CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int 
                        const std::optional<CropWindow>& dataset_window);
 
 // "cornell:DIR", "jacquard:DIR", "replay:DIR", "synthetic[:SEED]", "v4l2[:/dev/videoN]", "ros2:NAMESPACE"
-// (built with DDS).
+// (built with DDS), "ros1:NAMESPACE" (built with roscpp).
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options);
 
 }  // namespace grconv::camera

@@ -37,6 +37,30 @@ ImageTopics default_image_topics(const std::string& ns) {
   return {prefix + "/color/image_raw", prefix + "/aligned_depth_to_color/image_raw", prefix + "/color/camera_info"};
 }
 
+ImageTopics parse_image_topics(const std::string& arg) {
+  const size_t comma = arg.find(',');
+  ImageTopics topics = default_image_topics(arg.substr(0, comma));
+  size_t at = comma;
+  while (at != std::string::npos) {
+    const size_t end = arg.find(',', at + 1);
+    const std::string item = arg.substr(at + 1, end == std::string::npos ? std::string::npos : end - at - 1);
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq), value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    if (value.empty()) throw Error("camera topics option '" + item + "': expected color=, depth= or info=TOPIC");
+    if (key == "color" || key == "colour") {
+      topics.colour = value;
+    } else if (key == "depth") {
+      topics.depth = value;
+    } else if (key == "info" || key == "camera_info") {
+      topics.camera_info = value;
+    } else {
+      throw Error("camera topics option '" + key + "': expected color, depth or info");
+    }
+    at = end;
+  }
+  return topics;
+}
+
 std::string decode_colour_image(const ImageView& m, cv::Mat& rgb) {
   size_t channels = 0;
   bool swap = false;

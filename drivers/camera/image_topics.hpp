@@ -13,6 +13,7 @@
 #include "calib/camera.hpp"
 #include "drivers/camera/frame.hpp"
 #include "drivers/camera/frame_source.hpp"
+#include "drivers/camera/image_views.hpp"
 
 namespace grconv::camera {
 
@@ -22,26 +23,9 @@ struct ImageTopics {
 };
 // "camera" → "/camera/color/image_raw", ...; "" → "/color/image_raw"; leading and trailing '/' are ignored.
 ImageTopics default_image_topics(const std::string& ns);
-
-struct ImageView {
-  int64_t stamp_ns = 0;  // header.stamp
-  std::string_view frame_id;
-  uint32_t width = 0, height = 0, step = 0;
-  std::string_view encoding;
-  bool big_endian = false;
-  const uint8_t* data = nullptr;
-  size_t size = 0;
-};
-
-struct CameraInfoView {
-  uint32_t width = 0, height = 0;
-  std::string_view distortion_model;
-  const double* d = nullptr;
-  size_t d_count = 0;
-  const double* k = nullptr;  // 9, row-major
-  uint32_t binning_x = 0, binning_y = 0;
-  uint32_t roi_x = 0, roi_y = 0, roi_width = 0, roi_height = 0;
-};
+// The argument of ros2:/ros1: specs: "camera,depth=/d" → the defaults under /camera with the depth topic
+// replaced (keys color, depth, info). Throws grconv::Error.
+ImageTopics parse_image_topics(const std::string& spec_arg);
 
 // rgb8, bgr8, rgba8 → CV_8UC3 (R, G, B). Returns "" or why the image cannot be used.
 std::string decode_colour_image(const ImageView& image, cv::Mat& rgb);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::camera {
@@ -48,39 +47,14 @@ CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m) {
 
 }  // namespace
 
-ImageTopics parse_ros2_topics(const std::string& arg) {
-  const size_t comma = arg.find(',');
-  ImageTopics topics = default_image_topics(arg.substr(0, comma));
-  size_t at = comma;
-  while (at != std::string::npos) {
-    const size_t end = arg.find(',', at + 1);
-    const std::string item = arg.substr(at + 1, end == std::string::npos ? std::string::npos : end - at - 1);
-    const size_t eq = item.find('=');
-    const std::string key = item.substr(0, eq), value = eq == std::string::npos ? "" : item.substr(eq + 1);
-    if (value.empty()) throw Error("ros2 source option '" + item + "': expected color=, depth= or info=TOPIC");
-    if (key == "color" || key == "colour") {
-      topics.colour = value;
-    } else if (key == "depth") {
-      topics.depth = value;
-    } else if (key == "info" || key == "camera_info") {
-      topics.camera_info = value;
-    } else {
-      throw Error("ros2 source option '" + key + "': expected color, depth or info");
-    }
-    at = end;
-  }
-  return topics;
-}
-
 Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& options)
-    : FrameSource(options),
-      topics_(parse_ros2_topics(arg)),
+    : PairingSource(options),
+      topics_(parse_image_topics(arg)),
       participant_(options.dds_domain >= 0 ? uint32_t(options.dds_domain) : dds::default_domain()),
       colour_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.colour), kSensorDataQos),
       depth_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.depth), kSensorDataQos),
       info_reader_(participant_, &sensor_msgs_msg_dds__CameraInfo__desc, dds_topic(topics_.camera_info),
-                   kSensorDataQos),
-      pairer_(options.rate_hz, options.crop, options.crop_size) {
+                   kSensorDataQos) {
   const dds_entity_t ws = dds_create_waitset(participant_.get());
   dds::check(ws, "dds_create_waitset(" + topics_.colour + ")");
   waitset_ = dds::Entity(ws);
@@ -105,22 +79,6 @@ void Ros2ImageSource::stop() {
   stopping_ = true;
   FrameSource::stop();
   dds_waitset_set_trigger(waitset_.get(), true);
-}
-
-bool Ros2ImageSource::waiting() const {
-  if (delivered() == 0) return true;
-  const int64_t silence = std::max<int64_t>(1'000'000'000, 3 * period_ns_.load());
-  return clock::monotonic_ns() - last_delivery_mono_ns_.load() > silence;
-}
-
-// Every drop or rejection since the last call, into the source's counters (logged: the first 20, then 1 in 100).
-void Ros2ImageSource::account() {
-  const RgbdPairer::Counts& c = pairer_.counts();
-  const uint64_t dropped = c.unpaired + c.out_of_order;
-  for (; accounted_dropped_ < dropped; ++accounted_dropped_, ++logged_)
-    count_problem(true, pairer_.last_problem(), logged_ < 20 || logged_ % 100 == 0);
-  for (; accounted_rejected_ < c.rejected; ++accounted_rejected_, ++logged_)
-    count_problem(false, pairer_.last_problem(), logged_ < 20 || logged_ % 100 == 0);
 }
 
 // Takes colour and depth alternately so that a backlog of both pairs up in order; stops at the first pair.
@@ -151,15 +109,7 @@ bool Ros2ImageSource::next(Frame& frame) {
   for (;;) {
     if (limit_reached() || stopping_) return false;
     if (drain() || pairer_.pair_ready()) {
-      pairer_.take_pair(frame);
-      const int64_t stamp = frame.capture_wall_ns;
-      deliver(frame);  // stamps reception; the camera's stamp is the frame's capture time
-      const int64_t age = frame.capture_wall_ns - stamp;
-      frame.capture_wall_ns = stamp;
-      // Latencies count from the camera's stamp when its clock is ours (within 10 s), else from reception.
-      if (age >= 0 && age < 10'000'000'000) frame.capture_mono_ns -= age;
-      last_delivery_mono_ns_ = clock::monotonic_ns();
-      period_ns_ = pairer_.period_ns();
+      deliver_pair(frame);
       return true;
     }
     dds::check(dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(200)), "dds_waitset_wait", topics_.colour);

@@ -7,17 +7,14 @@
 #include <memory>
 #include <string>
 
-#include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/image_topics.hpp"
+#include "drivers/camera/pairing_source.hpp"
 #include "drivers/dds/dds.hpp"
 #include "sensor_msgs.h"
 
 namespace grconv::camera {
 
-// "camera,depth=/d" → realsense topics under /camera with the depth topic replaced. Throws grconv::Error.
-ImageTopics parse_ros2_topics(const std::string& spec_arg);
-
-class Ros2ImageSource final : public FrameSource {
+class Ros2ImageSource final : public PairingSource {
  public:
   Ros2ImageSource(const std::string& spec_arg, const SourceOptions& options);
   ~Ros2ImageSource() override;
@@ -25,11 +22,9 @@ class Ros2ImageSource final : public FrameSource {
   std::string describe() const override;
   bool next(Frame& frame) override;
   void stop() override;
-  bool waiting() const override;
 
  private:
   bool drain();  // true once a pair is ready
-  void account();
 
   ImageTopics topics_;
   dds::Participant participant_;
@@ -37,10 +32,7 @@ class Ros2ImageSource final : public FrameSource {
   dds::Entity waitset_;
   sensor_msgs_msg_dds__Image_ colour_msg_{}, depth_msg_{};
   sensor_msgs_msg_dds__CameraInfo_ info_msg_{};
-  RgbdPairer pairer_;
-  uint64_t accounted_dropped_ = 0, accounted_rejected_ = 0, logged_ = 0;
   std::atomic<bool> stopping_{false};
-  std::atomic<int64_t> last_delivery_mono_ns_{0}, period_ns_{0};
 };
 
 }  // namespace grconv::camera

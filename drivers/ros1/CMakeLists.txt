@@ -60,3 +60,9 @@ target_include_directories(grconv_ros1 SYSTEM PUBLIC $<BUILD_INTERFACE:${CMAKE_C
 target_link_libraries(grconv_ros1 PUBLIC grconv::robot grconv::calib PkgConfig::ROS1 Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(grconv_ros1 PUBLIC GRCONV_WITH_ROS1=1)
 grconv_warnings(grconv_ros1)
+
+# The ros1:NS camera source (drivers/camera/ros1_image_source.cpp, C++20, no ROS type) reads the topics through
+# this library's Ros1ImageSubscriber.
+target_sources(grconv_camera PRIVATE ${PROJECT_SOURCE_DIR}/drivers/camera/ros1_image_source.cpp)
+target_link_libraries(grconv_camera PUBLIC grconv::ros1)
+target_compile_definitions(grconv_camera PRIVATE GRCONV_CAMERA_ROS1)

@@ -1,8 +1,9 @@
-// grconv-camera-replay --to ros2:NAMESPACE DIR: publishes a folder of frame pairs (Cornell, Jacquard, `grconv
+// grconv-camera-replay --to ros2:NAMESPACE|ros1:NAMESPACE DIR: publishes a folder of frame pairs (Cornell, Jacquard, `grconv
 // synth` or replay folders) as a ROS 2 camera driver does: sensor_msgs/Image colour (rgb8, or bgr8 / rgba8) on
 // <ns>/color/image_raw, depth aligned to colour (16UC1 millimetres or 32FC1 metres) on
 // <ns>/aligned_depth_to_color/image_raw and sensor_msgs/CameraInfo on <ns>/color/camera_info, all three with
-// the same stamp, best effort (the sensor-data QoS), at --rate Hz. With it, the edge node's ros2: source runs
+// the same stamp, best effort (the sensor-data QoS), at --rate Hz; with ros1: the same topics through roscpp on the
+// master at ROS_MASTER_URI. With it, the edge node's ros2: source runs
 // without a camera.
 #include <signal.h>
 
@@ -19,11 +20,13 @@
 
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/image_topics.hpp"
-#include "drivers/camera/ros2_image_source.hpp"
 #include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
 #include "model/base/error.hpp"
 #include "sensor_msgs.h"
+#ifdef GRCONV_WITH_ROS1
+#include "drivers/ros1/ros1_image_topics.hpp"
+#endif
 
 namespace {
 
@@ -120,6 +123,69 @@ void fill_camera_info(const grconv::calib::CameraIntrinsics& k, sensor_msgs_msg_
   m.roi = {};
 }
 
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+grconv::camera::ImageView image_view(const sensor_msgs_msg_dds__Image_& m, int64_t stamp, const std::string& frame_id) {
+  grconv::camera::ImageView v;
+  v.stamp_ns = stamp;
+  v.frame_id = frame_id;
+  v.width = m.width;
+  v.height = m.height;
+  v.step = m.step;
+  v.encoding = m.encoding;
+  v.data = m.data._buffer;
+  v.size = m.data._length;
+  return v;
+}
+
+#ifdef GRCONV_WITH_ROS1
+// The same frames over roscpp (TCPROS) on the master at ROS_MASTER_URI.
+int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::ImageTopics& topics,
+                 const std::string& frame_id, const std::string& colour_encoding, const std::string& depth_encoding,
+                 double wait_s, bool verbose) {
+  grconv::ros1::Ros1ImagePublisher publisher(topics.colour, topics.depth, topics.camera_info);
+  g_source = &source;
+  install_signal_handlers();
+  if (wait_s > 0) {
+    const int64_t deadline = grconv::clock::monotonic_ns() + int64_t(wait_s * 1e9);
+    while (publisher.subscribers() == 0 && grconv::clock::monotonic_ns() < deadline && !g_stop.load())
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+  std::fprintf(stderr, "grconv-camera-replay: %s -> ROS 1 %s, %s, %s\n", source.describe().c_str(),
+               topics.colour.c_str(), topics.depth.c_str(), topics.camera_info.c_str());
+  Encoder encoder{colour_encoding, depth_encoding, {}, {}};
+  grconv::camera::Frame frame;
+  sensor_msgs_msg_dds__Image_ colour{}, depth{};
+  uint64_t published = 0;
+  while (!g_stop.load() && source.next(frame)) {
+    const int64_t stamp = grconv::clock::wall_ns();
+    encoder.colour(frame.image.rgb, colour);
+    encoder.depth(frame.image.depth, depth);
+    grconv::ros1::CameraInfoOut info;
+    const auto& k = frame.intrinsics;
+    info.width = uint32_t(k.width);
+    info.height = uint32_t(k.height);
+    const double K[9] = {k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1};
+    std::copy(K, K + 9, info.k);
+    std::copy(k.distortion.begin(), k.distortion.end(), info.d);
+    publisher.publish(image_view(colour, stamp, frame_id), image_view(depth, stamp, frame_id), info);
+    ++published;
+    if (verbose)
+      std::fprintf(stderr, "grconv-camera-replay: published %s %lld\n", frame.name.c_str(), (long long)stamp);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::fprintf(stderr, "grconv-camera-replay: %llu frames published\n", (unsigned long long)published);
+  return 0;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -157,8 +223,13 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (!to.starts_with("ros2:")) throw grconv::Error("--to '" + to + "': expected ros2:NAMESPACE");
-    const grconv::camera::ImageTopics topics = grconv::camera::parse_ros2_topics(to.substr(5));
+    const bool ros1 = to.starts_with("ros1:");
+    if (!to.starts_with("ros2:") && !ros1)
+      throw grconv::Error("--to '" + to + "': expected ros2:NAMESPACE or ros1:NAMESPACE");
+#ifndef GRCONV_WITH_ROS1
+    if (ros1) throw grconv::Error("--to ros1: this build has no roscpp (GRCONV_WITH_ROS1=OFF)");
+#endif
+    const grconv::camera::ImageTopics topics = grconv::camera::parse_image_topics(to.substr(5));
     options.max_frames = frames;
     options.loop = loop || (frames >= 0);
     options.crop = grconv::camera::CropMode::centre;
@@ -167,6 +238,9 @@ int main(int argc, char** argv) {
     if (!(spec.starts_with("replay:") || spec.starts_with("cornell:") || spec.starts_with("jacquard:")))
       throw grconv::Error("'" + folder + "': expected DIR, replay:DIR, cornell:DIR or jacquard:DIR");
     auto source = grconv::camera::open_source(spec, options);
+#ifdef GRCONV_WITH_ROS1
+    if (ros1) return publish_ros1(*source, topics, frame_id, colour_encoding, depth_encoding, wait_s, verbose);
+#endif
 
     grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
@@ -177,11 +251,7 @@ int main(int argc, char** argv) {
     grconv::dds::RawWriter info_writer(participant, &sensor_msgs_msg_dds__CameraInfo__desc,
                                        dds_topic(topics.camera_info), kSensorDataQos);
     g_source = source.get();
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    install_signal_handlers();
     if (wait_s > 0 && colour_writer.wait_for_readers(1, std::chrono::milliseconds(int64_t(wait_s * 1000))))
       std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the depth and info readers match too
     std::fprintf(stderr, "grconv-camera-replay: %s -> %s, %s, %s (DDS domain %u)\n", source->describe().c_str(),
