@@ -210,8 +210,7 @@ void RgbdPairer::on_colour(const ImageView& m) {
   }
   std::string why = decode_colour_image(m, colour_scratch_);
   if (why.empty() && width_ && (colour_scratch_.cols != width_ || colour_scratch_.rows != height_))
-    why = "size changed from " + size_text(uint32_t(width_), uint32_t(height_)) + " to " +
-          size_text(m.width, m.height);
+    why = "size changed from " + size_text(uint32_t(width_), uint32_t(height_)) + " to " + size_text(m.width, m.height);
   if (!why.empty()) {
     ++counts_.rejected;
     problem("colour", m.stamp_ns, "rejected: " + why);
@@ -270,8 +269,8 @@ void RgbdPairer::try_pair() {
     why = "camera_info is for " + size_text(uint32_t(intrinsics_.width), uint32_t(intrinsics_.height)) +
           ", the images are " + size_text(uint32_t(colour_.image.cols), uint32_t(colour_.image.rows));
   if (why.empty() && (colour_.image.cols < crop_size_ || colour_.image.rows < crop_size_))
-    why = "images " + size_text(uint32_t(colour_.image.cols), uint32_t(colour_.image.rows)) +
-          " are smaller than the " + std::to_string(crop_size_) + " px crop";
+    why = "images " + size_text(uint32_t(colour_.image.cols), uint32_t(colour_.image.rows)) + " are smaller than the " +
+          std::to_string(crop_size_) + " px crop";
   if (!why.empty()) {
     ++counts_.rejected;
     problem("pair", colour_.stamp_ns, "rejected: " + why);

@@ -18,7 +18,7 @@ Ros1ImageSource::Ros1ImageSource(const std::string& arg, const SourceOptions& op
   };
   callbacks.camera_info = [this](const CameraInfoView& v) { pairer_.on_camera_info(v); };
   subscriber_ = std::make_unique<ros1::Ros1ImageSubscriber>(topics_.colour, topics_.depth, topics_.camera_info,
-                                                             std::move(callbacks));
+                                                            std::move(callbacks));
   options_.log(describe());
 }
 

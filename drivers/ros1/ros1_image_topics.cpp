@@ -115,8 +115,8 @@ Ros1ImagePublisher::Ros1ImagePublisher(const std::string& colour_topic, const st
 Ros1ImagePublisher::~Ros1ImagePublisher() = default;
 
 uint32_t Ros1ImagePublisher::subscribers() const {
-  return std::min({impl_->colour.getNumSubscribers(), impl_->depth.getNumSubscribers(),
-                   impl_->info.getNumSubscribers()});
+  return std::min(
+      {impl_->colour.getNumSubscribers(), impl_->depth.getNumSubscribers(), impl_->info.getNumSubscribers()});
 }
 
 void Ros1ImagePublisher::publish(const camera::ImageView& colour, const camera::ImageView& depth,

@@ -1,5 +1,5 @@
-// grconv-camera-replay --to ros2:NAMESPACE|ros1:NAMESPACE DIR: publishes a folder of frame pairs (Cornell, Jacquard, `grconv
-// synth` or replay folders) as a ROS 2 camera driver does: sensor_msgs/Image colour (rgb8, or bgr8 / rgba8) on
+// grconv-camera-replay --to ros2:NAMESPACE|ros1:NAMESPACE DIR: publishes a folder of frame pairs (Cornell, Jacquard,
+// `grconv synth` or replay folders) as a ROS 2 camera driver does: sensor_msgs/Image colour (rgb8, or bgr8 / rgba8) on
 // <ns>/color/image_raw, depth aligned to colour (16UC1 millimetres or 32FC1 metres) on
 // <ns>/aligned_depth_to_color/image_raw and sensor_msgs/CameraInfo on <ns>/color/camera_info, all three with
 // the same stamp, best effort (the sensor-data QoS), at --rate Hz; with ros1: the same topics through roscpp on the
@@ -37,8 +37,8 @@ void on_signal(int) {
   if (g_source) g_source->stop();
 }
 
-constexpr grconv::dds::QosSpec kSensorDataQos{grconv::dds::Reliability::best_effort,
-                                              grconv::dds::Durability::volatile_, 5};
+constexpr grconv::dds::QosSpec kSensorDataQos{grconv::dds::Reliability::best_effort, grconv::dds::Durability::volatile_,
+                                              5};
 
 std::string dds_topic(const std::string& t) { return "rt" + (t.starts_with('/') ? t : "/" + t); }
 
@@ -197,11 +197,14 @@ int main(int argc, char** argv) {
   double wait_s = 0;
   int domain = -1;
   bool verbose = false;
-  app.add_option("--to", to, "ros2:NAMESPACE (topics <ns>/color/image_raw, <ns>/aligned_depth_to_color/image_raw, "
-                             "<ns>/color/camera_info; the ros2 source's ,color= ,depth= ,info= options too)")
+  app.add_option("--to", to,
+                 "ros2:NAMESPACE (topics <ns>/color/image_raw, <ns>/aligned_depth_to_color/image_raw, "
+                 "<ns>/color/camera_info; the ros2 source's ,color= ,depth= ,info= options too)")
       ->required();
   app.add_option("folder", folder, "Frames: DIR (replay layout), cornell:DIR, jacquard:DIR or replay:DIR")->required();
-  app.add_option("--rate", options.rate_hz, "Frames per second")->check(CLI::Range(0.01, 1000.0))->capture_default_str();
+  app.add_option("--rate", options.rate_hz, "Frames per second")
+      ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
   app.add_flag("--loop", loop, "Start over at the end of the folder");
   app.add_option("--frames", frames, "Stop after this many frames");
   app.add_option("--depth-encoding", depth_encoding, "16UC1 (millimetres) or 32FC1 (metres)")
@@ -211,7 +214,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"rgb8", "bgr8", "rgba8"}))
       ->capture_default_str();
   app.add_option("--frame-id", frame_id, "header.frame_id of every message")->capture_default_str();
-  app.add_option("--intrinsics", options.intrinsics_path, "Camera intrinsics JSON (default: the folder's, else nominal)");
+  app.add_option("--intrinsics", options.intrinsics_path,
+                 "Camera intrinsics JSON (default: the folder's, else nominal)");
   app.add_option("--depth-scale", options.depth_scale, "Metres per unit of 16-bit depth PNGs")->capture_default_str();
   app.add_option("--wait-for-subscriber", wait_s, "Wait up to this many seconds for a subscriber before publishing");
   app.add_option("--domain", domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));

@@ -75,8 +75,8 @@ TEST_F(Ros2Camera, GraspsEqualTheReplaySourceOnTheSameFrames) {
   // The reference: the same folder through --source replay:.
   auto ref_echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
   std::this_thread::sleep_for(1s);
-  auto ref_edge = start("grconv-edge", {"--source", "replay:" + frames, "--model", model, "--rate", "1", "--once",
-                                        "--grasps", "3"});
+  auto ref_edge = start("grconv-edge",
+                        {"--source", "replay:" + frames, "--model", model, "--rate", "1", "--once", "--grasps", "3"});
   ASSERT_EQ(ref_edge->wait(120s), 0) << ref_edge->err();
   ASSERT_EQ(ref_echo->wait(30s), 0) << ref_echo->err() << ref_edge->err();
   std::map<std::string, json> reference;
@@ -125,8 +125,8 @@ TEST_F(Ros2Camera, ReportsWaitingForSourceWhenTheDriverDiesAndRecovers) {
   add_frames(2);
   auto status = start("grconv-echo", {"rt/grconv/status", "--timeout", "300"});
   auto edge = start("grconv-edge", {"--source", "ros2:dying_cam", "--model", model, "--status-period", "0.25"});
-  const std::vector<std::string> replay_args = {"--to", "ros2:dying_cam", frames, "--rate", "5", "--loop",
-                                                "--wait-for-subscriber", "30"};
+  const std::vector<std::string> replay_args = {"--to",   "ros2:dying_cam",        frames, "--rate", "5",
+                                                "--loop", "--wait-for-subscriber", "30"};
   auto state_after = [&](size_t from, const std::string& state, uint64_t min_captured) {
     const auto s = statuses(*status);
     for (size_t i = from; i < s.size(); ++i)
@@ -159,8 +159,8 @@ TEST_F(Ros2Camera, LatencyFromCameraStampToGraspArray) {
   const std::string bundled = std::string(GRCONV_SOURCE_DIR) + "/models/default_int8.grcv";
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "60", "--timeout", "120", "--info"});
   auto edge = start("grconv-edge", {"--source", "ros2:latency_cam", "--model", bundled, "--frames", "60"});
-  auto replay = start("grconv-camera-replay", {"--to", "ros2:latency_cam", frames, "--rate", "10", "--loop",
-                                               "--wait-for-subscriber", "30"});
+  auto replay = start("grconv-camera-replay",
+                      {"--to", "ros2:latency_cam", frames, "--rate", "10", "--loop", "--wait-for-subscriber", "30"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err() << replay->err();
   echo->signal(SIGTERM);
   echo->wait(10s);

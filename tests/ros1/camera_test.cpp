@@ -102,8 +102,8 @@ class Ros1Camera : public ::testing::Test {
 TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
   auto ref_echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
   std::this_thread::sleep_for(1s);
-  auto ref_edge = start("grconv-edge",
-                        {"--source", scenes, "--model", model, "--rate", "1", "--once", "--crop", "centre", "--grasps", "3"});
+  auto ref_edge = start("grconv-edge", {"--source", scenes, "--model", model, "--rate", "1", "--once", "--crop",
+                                        "centre", "--grasps", "3"});
   ASSERT_EQ(ref_edge->wait(120s), 0) << ref_edge->err();
   ASSERT_EQ(ref_echo->wait(30s), 0) << ref_echo->err() << ref_edge->err();
   std::map<std::string, json> reference;
@@ -112,9 +112,9 @@ TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
 
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
   auto edge = start("grconv-edge", {"--source", "ros1:cam1", "--model", model, "--grasps", "3", "--frames", "4"});
-  auto replay = start("grconv-camera-replay", {"--to", "ros1:cam1", scenes, "--rate", "2", "--frames", "40",
-                                               "--depth-encoding", "32FC1", "--frame-id", "ros1_cam_optical",
-                                               "--wait-for-subscriber", "30", "-v"});
+  auto replay = start("grconv-camera-replay",
+                      {"--to", "ros1:cam1", scenes, "--rate", "2", "--frames", "40", "--depth-encoding", "32FC1",
+                       "--frame-id", "ros1_cam_optical", "--wait-for-subscriber", "30", "-v"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err() << replay->err();
   ASSERT_EQ(echo->wait(30s), 0) << echo->err() << edge->err();
   replay->signal(SIGTERM);
@@ -143,8 +143,8 @@ TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
 TEST_F(Ros1Camera, ReportsWaitingForSourceWhenTheDriverDiesAndRecovers) {
   auto status = start("grconv-echo", {"rt/grconv/status", "--timeout", "300"});
   auto edge = start("grconv-edge", {"--source", "ros1:cam2", "--model", model, "--status-period", "0.25"});
-  const std::vector<std::string> replay_args = {"--to", "ros1:cam2", scenes, "--rate", "5", "--loop",
-                                                "--wait-for-subscriber", "30"};
+  const std::vector<std::string> replay_args = {
+      "--to", "ros1:cam2", scenes, "--rate", "5", "--loop", "--wait-for-subscriber", "30"};
   auto state_after = [&](size_t from, const std::string& state, uint64_t min_captured) {
     const auto s = json_lines(status->out());
     for (size_t i = from; i < s.size(); ++i)
