@@ -34,7 +34,8 @@ foreach(dir IN LISTS test_dirs)
     GRCONV_BIN_DIR="${PROJECT_BINARY_DIR}/firmware-host")
   grconv_warnings(test_${area})
   # Tests run the programs as real processes: build them first.
-  foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim)
+  foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim
+      grconv-camera-replay)
     if(TARGET ${program})
       add_dependencies(test_${area} ${program})
     endif()
@@ -85,5 +86,12 @@ if(GRCONV_SYSTEM_PYTHON3)
     ${rosidl_args})
   add_test(NAME rosidl_check_catches_differences
     COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/ros2/rosidl_check_test.py)
-  set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences PROPERTIES TIMEOUT 300)
+  # The ros2: camera source's sensor_msgs IDL against ROS 2's own definitions (ros2/sensor_msgs_subset).
+  set(sensor_msgs_dir ${PROJECT_SOURCE_DIR}/ros2/sensor_msgs_subset/msg)
+  add_test(NAME rosidl_sensor_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py
+    --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/sensor_msgs.idl
+    --msg sensor_msgs:${sensor_msgs_dir}/Image.msg --msg sensor_msgs:${sensor_msgs_dir}/CameraInfo.msg
+    --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --allow-tighter-bound std_msgs/Header.frame_id)
+  set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences rosidl_sensor_msgs
+    PROPERTIES TIMEOUT 300)
 endif()

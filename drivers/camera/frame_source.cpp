@@ -5,6 +5,12 @@
 
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/camera/v4l2_source.hpp"
+#ifdef GRCONV_CAMERA_ROS2
+#include "drivers/camera/ros2_image_source.hpp"
+#endif
+#ifdef GRCONV_CAMERA_ROS1
+#include "drivers/camera/ros1_image_source.hpp"
+#endif
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
 
@@ -29,6 +35,15 @@ FrameSource::FrameSource(const SourceOptions& options) : options_(options), pace
 std::string FrameSource::last_problem() const {
   std::lock_guard lock(problem_mutex_);
   return last_problem_;
+}
+
+void FrameSource::count_problem(bool dropped, const std::string& line, bool log) {
+  (dropped ? dropped_ : corrupt_).fetch_add(1);
+  {
+    std::lock_guard lock(problem_mutex_);
+    last_problem_ = line;
+  }
+  if (log) options_.log(line);
 }
 
 void FrameSource::report_corrupt(const std::string& what, const std::string& why) {
@@ -106,8 +121,16 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
     throw Error("source '" + spec +
                 "': synthetic scenes are not a live source of the edge node; render them with "
                 "`grconv synth --seed S --count N --out DIR` and replay them with --source cornell:DIR");
+#ifdef GRCONV_CAMERA_ROS2
+  if (kind == "ros2") return std::make_unique<Ros2ImageSource>(arg, options);
+#endif
+#ifdef GRCONV_CAMERA_ROS1
+  if (kind == "ros1") return std::make_unique<Ros1ImageSource>(arg, options);
+#endif
   if (kind == "v4l2") return std::make_unique<V4l2Source>(arg.empty() ? "/dev/video0" : arg, options);
-  throw Error("source '" + spec + "': expected cornell:DIR, jacquard:DIR, replay:DIR or v4l2[:DEVICE]");
+  throw Error("source '" + spec +
+              "': expected cornell:DIR, jacquard:DIR, replay:DIR, v4l2[:DEVICE], ros2:NAMESPACE or ros1:NAMESPACE "
+              "(ros2/ros1 when built with DDS / roscpp)");
 }
 
 }  // namespace grconv::camera

@@ -104,7 +104,7 @@ void GraspPipeline::infer(const camera::Frame& frame, const Tensor& input, int64
   const int64_t t3 = dds::monotonic_ns();
 
   out.header.stamp = msg::Time::from_ns(frame.capture_wall_ns);
-  out.header.frame_id = options_.frame_id;
+  out.header.frame_id = frame.frame_id.empty() ? options_.frame_id : frame.frame_id;
   out.frame_number = frame.sequence;
   out.camera_id = options_.camera_id;
   out.source_frame = frame.name;

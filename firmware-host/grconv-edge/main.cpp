@@ -42,7 +42,9 @@ int main(int argc, char** argv) {
   int domain = -1;
   std::string ros_namespace;
   app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
-  app.add_option("--source", o.source, "cornell:DIR | jacquard:DIR | replay:DIR | v4l2[:/dev/videoN[@WxH]]")
+  app.add_option("--source", o.source,
+                 "cornell:DIR | jacquard:DIR | replay:DIR | v4l2[:/dev/videoN[@WxH]] | "
+                 "ros2:NAMESPACE[,color=TOPIC][,depth=TOPIC][,info=TOPIC] | ros1:NAMESPACE[,...]")
       ->required();
   app.add_option("--model", o.model_path, "Model file (default: the bundled default model, int8 when present)");
   app.add_option("--rate", o.source_options.rate_hz, "Camera frame rate in Hz (replay)")
@@ -91,6 +93,7 @@ int main(int argc, char** argv) {
     if (once) o.source_options.loop = false;
     if (loop) o.source_options.loop = true;
     o.source_options.crop = grconv::camera::parse_crop_mode(crop);
+    o.source_options.dds_domain = domain;
     o.pipeline.decode.mode = grconv::parse_decode_mode(decode);
     o.grasps_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kGrasps);
     o.status_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kStatus);
