@@ -1,15 +1,26 @@
 #!/usr/bin/env bash
 # Reproduces the committed default model (models/default.grcv, models/default_int8.grcv): synthetic scenes,
-# three training stages, int8 calibration and the held-out evaluation. docs/training.md records what each stage
-# cost on the 2-vCPU build machine (about 3 hours of one core in all). Needs the training build:
+# three training stages, int8 calibration and the held-out evaluation. With a Cornell folder it also runs the
+# fine-tuning experiments on real frames pcd0150-0189 that docs/training.md records (stages 4-6; none has
+# replaced the default yet). docs/training.md says what each stage cost on the 2-vCPU build machine. Needs the
+# training build:
 #   GRCONV_INSTALL_TRAINING=1 scripts/setup.sh && cmake --preset training && cmake --build build/training
-# Usage: scripts/train_default_model.sh [WORK_DIR]   (default out/default-model)
+# The Cornell grasping dataset is not redistributed here: download it yourself. CORNELL_DIR is any folder that
+# holds pcd0150-pcd0189 (r.png, d.tiff, cpos.txt), flat or in sub-folders; the validation frames pcd0190-0199 are
+# read from CORNELL_VAL (default ../shared/data/cornell/yoon-dongmin_Cornell-Dataset).
+# Usage: scripts/train_default_model.sh [WORK_DIR [CORNELL_DIR]]   (default out/default-model)
 set -euo pipefail
+cornell_src=""
+if [[ $# -ge 2 ]]; then
+  [[ -d "$2" ]] || { echo "usage: $0 [WORK_DIR [CORNELL_DIR]] (CORNELL_DIR: a folder with Cornell pcd0150-pcd0189)" >&2; exit 2; }
+  cornell_src=$(cd "$2" && pwd)
+fi
 cd "$(dirname "$0")/.."
 work=${1:-out/default-model}
 grconv=${GRCONV_TRAIN_BIN:-build/training/firmware-host/grconv}
 [[ -x "$grconv" ]] || { echo "train_default_model: $grconv missing (build the training preset first)" >&2; exit 1; }
 mkdir -p "$work"
+work=$(cd "$work" && pwd)
 
 # Scenes: every scene depends only on (seed, index), so these files are the ones the model was trained on.
 # Training: seed 1, scenes 0-327 and 600-921 (650); validation: seed 2 (100); held-out test: seed 3 (200).
@@ -41,9 +52,66 @@ common=(--dataset synthetic --root "$work/train" --val-root "$work/val" --channe
 for m in default default_int8; do
   "$grconv" eval --model "$work/$m.grcv" --dataset cornell --root "$work/test" --json "$work/$m.test.json"
 done
-cornell=../shared/data/cornell/yoon-dongmin_Cornell-Dataset
-if [[ -d "$cornell" ]]; then
+val=${CORNELL_VAL:-../shared/data/cornell/yoon-dongmin_Cornell-Dataset}
+if [[ -d "$val" ]]; then
   for m in default default_int8; do
-    "$grconv" eval --model "$work/$m.grcv" --dataset cornell --root "$cornell" --json "$work/$m.cornell.json"
+    for d in parity corrected; do
+      "$grconv" eval --model "$work/$m.grcv" --dataset cornell --root "$val" --decode $d --json "$work/$m.cornell.$d.json"
+    done
   done
 fi
+[[ -n "$cornell_src" ]] || exit 0
+
+# Fine-tuning on real frames (docs/training.md, Real frames): pcd0150-0189 only. pcd0190-0199 validate and select
+# the epoch; pcd0100-0149 are never read by this script.
+[[ -f "$val/pcd0199cpos.txt" ]] || { echo "train_default_model: validation frames pcd0190-0199 missing in $val (set CORNELL_VAL)" >&2; exit 1; }
+real="$work/cornell-train"
+mkdir -p "$real"
+for i in $(seq 150 189); do
+  for suffix in r.png d.tiff cpos.txt; do
+    f=$(find "$cornell_src" -name "pcd0${i}${suffix}" -print -quit)
+    [[ -n "$f" ]] || { echo "train_default_model: pcd0${i}${suffix} not found under $cornell_src" >&2; exit 1; }
+    ln -sfn "$f" "$real/pcd0${i}${suffix}"
+  done
+done
+# The synthetic share of the mixed stage: seed 1 scenes 0-159 (a subset of the training scenes).
+[[ -f "$work/synth160/pcd0159cpos.txt" ]] || "$grconv" synth --seed 1 --count 160 --out "$work/synth160"
+# Layouts that `grconv train --dataset cornell` reads (a folder and its direct sub-folders): the 40 real frames five
+# times (an epoch of 25 batches instead of 5), and the same plus the 160 synthetic scenes (45 batches).
+mkdir -p "$work/mix"
+for k in 0 1 2 3 4; do
+  mkdir -p "$work/real-x5/c$k"
+  for f in "$real"/*; do ln -sfn "$f" "$work/real-x5/c$k/"; done
+  ln -sfn "$work/real-x5/c$k" "$work/mix/c$k"
+done
+ln -sfn "$work/synth160" "$work/mix/synth"
+
+real_common=(--dataset cornell --val-root "$val" --val-limit 10 --channels 16 --input rgbd --input-size 224
+             --width-norm 150 --zoom-min 0.5 --batch-size 8 --lr 1e-3 --dropout 0.1 --threads 1
+             --init "$work/default.grcv")
+# Stage 4 (experiment A): the real frames alone (pcd0165 is skipped: a NaN corner). Best epoch 2 of 2.
+"$grconv" train "${real_common[@]}" --root "$work/real-x5" --seed 11 --epochs 2 \
+  --checkpoints "$work/stage4" --out "$work/real_only.grcv"
+# Stage 5 (experiment B): real and synthetic mixed. Best epoch 3 of 3.
+"$grconv" train "${real_common[@]}" --root "$work/mix" --seed 12 --epochs 3 \
+  --checkpoints "$work/stage5" --out "$work/mixed.grcv"
+# Stage 6 (experiment C): the mix again, from stage 4's epoch 2. The recorded run stopped on its time limit after
+# 27 of epoch 3's 45 batches; every epoch's order is seeded, so resuming with a 27-batch cap draws those batches.
+"$grconv" train "${real_common[@]/$work\/default.grcv/$work/stage4/epoch_02.grcv}" --root "$work/mix" --seed 13 \
+  --epochs 2 --checkpoints "$work/stage6" --out "$work/mixed_from_real.grcv"
+"$grconv" train "${real_common[@]/$work\/default.grcv/$work/stage4/epoch_02.grcv}" --root "$work/mix" --seed 13 \
+  --epochs 3 --steps-per-epoch 27 --resume --checkpoints "$work/stage6" --out "$work/mixed_from_real.grcv"
+
+# int8 on 16 training frames, real and synthetic (pcd0165 left out: the calibration reader refuses its NaN corner).
+mkdir -p "$work/calib/real" "$work/calib/synth"
+for f in "$real"/*; do [[ $(basename "$f") == pcd0165* ]] || ln -sfn "$f" "$work/calib/real/"; done
+for f in "$work"/synth160/pcd00[0-3]?{r.png,d.tiff,cpos.txt}; do ln -sfn "$f" "$work/calib/synth/"; done
+for m in real_only mixed mixed_from_real; do
+  "$grconv" quantize --model "$work/$m.grcv" --calib "$work/calib" --max-frames 16 --out "$work/${m}_int8.grcv"
+  for q in $m ${m}_int8; do
+    for d in parity corrected; do
+      "$grconv" eval --model "$work/$q.grcv" --dataset cornell --root "$val" --decode $d --json "$work/$q.cornell.$d.json"
+      "$grconv" eval --model "$work/$q.grcv" --dataset cornell --root "$work/test" --decode $d --json "$work/$q.test.$d.json"
+    done
+  done
+done
