@@ -16,6 +16,7 @@ packages=(
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh): clang with libFuzzer
   clang-format  # scripts/format_check.sh
   python3-rosidl  # scripts/rosidl_check.py: the DDS IDL against the ROS 2 .msg files (rosidl_adapter, rosidl_parser)
+  rosidl-generator-c-cpp librosidl-runtime-c-cpp-dev  # tests/ros2: ROS 2's C++ generator on ros2/grconv_msgs
   llvm-14  # llvm-mca: the static cycle model of the NEON kernels (scripts/arm_estimate.sh)
   # ROS 1 (drivers/ros1: a real Baxter through its SDK's topics): roscpp, the message generators, and for
   # the tests and `./run demo --robot ros1` a real roscore and rostopic

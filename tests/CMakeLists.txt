@@ -86,6 +86,9 @@ if(GRCONV_SYSTEM_PYTHON3)
     ${rosidl_args})
   add_test(NAME rosidl_check_catches_differences
     COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/ros2/rosidl_check_test.py)
+  # ROS 2's own C++ generator on grconv_msgs, and a program compiled against the generated headers.
+  add_test(NAME ros2_cpp_generation COMMAND ${GRCONV_SYSTEM_PYTHON3}
+    ${PROJECT_SOURCE_DIR}/tests/ros2/ros2_cpp_generation_test.py ${PROJECT_SOURCE_DIR})
   # The ros2: camera source's sensor_msgs IDL against ROS 2's own definitions (ros2/sensor_msgs_subset).
   set(sensor_msgs_dir ${PROJECT_SOURCE_DIR}/ros2/sensor_msgs_subset/msg)
   add_test(NAME rosidl_sensor_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py
@@ -93,5 +96,5 @@ if(GRCONV_SYSTEM_PYTHON3)
     --msg sensor_msgs:${sensor_msgs_dir}/Image.msg --msg sensor_msgs:${sensor_msgs_dir}/CameraInfo.msg
     --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --allow-tighter-bound std_msgs/Header.frame_id)
   set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences rosidl_sensor_msgs
-    PROPERTIES TIMEOUT 300)
+    ros2_cpp_generation PROPERTIES TIMEOUT 300)
 endif()
