@@ -88,27 +88,62 @@ void write_intrinsics(const std::string& path, const IntrinsicsResult& r) {
   write_json(path, j);
 }
 
-CameraIntrinsics read_intrinsics(const std::string& path) {
-  const json j = read_json(path, "grconv.camera_intrinsics");
+namespace {
+
+// The intrinsics members of `j` (an intrinsics file, or one camera of an RGB-D calibration file).
+CameraIntrinsics intrinsics_from(const json& j, const std::string& where) {
   CameraIntrinsics k;
-  k.width = integer(j, "width_px", path, 1, 1 << 16);
-  k.height = integer(j, "height_px", path, 1, 1 << 16);
-  k.fx = number(j, "fx_px", path);
-  k.fy = number(j, "fy_px", path);
-  k.cx = number(j, "cx_px", path);
-  k.cy = number(j, "cy_px", path);
+  k.width = integer(j, "width_px", where, 1, 1 << 16);
+  k.height = integer(j, "height_px", where, 1, 1 << 16);
+  k.fx = number(j, "fx_px", where);
+  k.fy = number(j, "fy_px", where);
+  k.cx = number(j, "cx_px", where);
+  k.cy = number(j, "cy_px", where);
   if (j.contains("distortion")) {
     const json& d = j["distortion"];
     if (!d.is_object() || text(d, "model") != "opencv_k1k2p1p2k3")
-      throw Error(path + ": distortion model must be opencv_k1k2p1p2k3");
-    k.distortion = numbers<5>(d, "coefficients", path);
+      throw Error(where + ": distortion model must be opencv_k1k2p1p2k3");
+    k.distortion = numbers<5>(d, "coefficients", where);
   }
   try {
     k.validate();
   } catch (const Error& e) {
-    throw Error(path + ": " + e.what());
+    throw Error(where + ": " + e.what());
   }
   return k;
+}
+
+const json& member_object(const json& j, const char* key, const std::string& path) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_object()) throw Error(path + ": missing object '" + key + "'");
+  return *it;
+}
+
+}  // namespace
+
+CameraIntrinsics read_intrinsics(const std::string& path) {
+  return intrinsics_from(read_json(path, "grconv.camera_intrinsics"), path);
+}
+
+RgbdCalibration read_rgbd_calibration(const std::string& path) {
+  const json j = read_json(path, "grconv.rgbd_calibration");
+  RgbdCalibration c;
+  c.colour = intrinsics_from(member_object(j, "colour", path), path + ": colour");
+  c.depth = intrinsics_from(member_object(j, "depth", path), path + ": depth");
+  const json& e = member_object(j, "depth_to_colour", path);
+  const std::string where = path + ": depth_to_colour";
+  const auto r = numbers<9>(e, "rotation", where);
+  const auto t = numbers<3>(e, "translation_m", where);
+  Eigen::Matrix3d R;
+  R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  // A transposed or mistyped matrix is caught here rather than as a silently misaligned depth image.
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0)
+    throw Error(where + ": 'rotation' is not a rotation matrix (orthonormal, determinant +1)");
+  c.colour_T_depth.linear() = R;
+  c.colour_T_depth.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+  if (c.colour_T_depth.translation().norm() > 1.0)
+    throw Error(where + ": 'translation_m' is over 1 m: not the baseline of one camera (millimetres given?)");
+  return c;
 }
 
 void write_hand_eye(const std::string& path, const HandEyeResult& r) {

@@ -7,6 +7,9 @@
 //                "child_frame": "camera", "translation_m": [3], "rotation_xyzw": [4], "matrix": [[4]×4],
 //                "residual": {"rms_mm", "max_mm", "rms_deg", "max_deg"}, "method", "refined",
 //                "reprojection_rms_px", "stations"}
+//   RGB-D:      {"type": "grconv.rgbd_calibration", "version": 1, "colour": {intrinsics members},
+//                "depth": {intrinsics members}, "depth_to_colour": {"rotation": [9] (row-major),
+//                "translation_m": [3]}}
 // Readers check every field and throw grconv::Error naming the file and the problem.
 #include <string>
 
@@ -17,6 +20,13 @@ namespace grconv::calib {
 
 void write_intrinsics(const std::string& path, const IntrinsicsResult& result);
 CameraIntrinsics read_intrinsics(const std::string& path);
+
+// A camera with separate colour and depth sensors: both intrinsics and the depth → colour extrinsics.
+struct RgbdCalibration {
+  CameraIntrinsics colour, depth;
+  Eigen::Isometry3d colour_T_depth = Eigen::Isometry3d::Identity();  // a point in depth's frame → colour's
+};
+RgbdCalibration read_rgbd_calibration(const std::string& path);
 
 void write_hand_eye(const std::string& path, const HandEyeResult& result);
 // base_T_camera from a hand-eye file (the "translation_m" and "rotation_xyzw" fields).

@@ -127,9 +127,10 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
 #ifdef GRCONV_CAMERA_ROS1
   if (kind == "ros1") return std::make_unique<Ros1ImageSource>(arg, options);
 #endif
-  if (kind == "v4l2") return std::make_unique<V4l2Source>(arg.empty() ? "/dev/video0" : arg, options);
+  if (kind == "v4l2") return std::make_unique<V4l2Source>(arg, options);  // "" is /dev/video0
   throw Error("source '" + spec +
-              "': expected cornell:DIR, jacquard:DIR, replay:DIR, v4l2[:DEVICE], ros2:NAMESPACE or ros1:NAMESPACE "
+              "': expected cornell:DIR, jacquard:DIR, replay:DIR, v4l2[:DEVICE[+DEPTH_DEVICE]], ros2:NAMESPACE or "
+              "ros1:NAMESPACE "
               "(ros2/ros1 when built with DDS / roscpp)");
 }
 

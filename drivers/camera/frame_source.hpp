@@ -1,6 +1,6 @@
 #pragma once
-// Where frames come from: dataset or file-sequence replay at a set rate, or a V4L2 colour camera. A corrupt
-// frame (unreadable image, wrong size, no valid depth) is logged, counted and skipped: next() moves on to the
+// Where frames come from: dataset or file-sequence replay at a set rate, or a V4L2 camera (colour, and depth). A
+// corrupt frame (unreadable image, wrong size, no valid depth) is logged, counted and skipped: next() moves on to the
 // following frame.
 #include <atomic>
 #include <cstdint>
@@ -32,9 +32,10 @@ struct SourceOptions {
   std::optional<bool> loop;  // replay: start over at the end (default: loop when max_frames is set)
   CropMode crop = CropMode::automatic;
   int crop_size = 224;
-  std::string intrinsics_path;  // calib intrinsics JSON; otherwise the folder's intrinsics.json / camera.json
-  double depth_scale = 0.001;   // metres per unit of 16-bit depth images
-  int dds_domain = -1;          // ros2: the DDS domain of the camera's topics (-1: dds::default_domain())
+  std::string intrinsics_path;         // calib intrinsics JSON; otherwise the folder's intrinsics.json / camera.json
+  double depth_scale = 0.001;          // metres per unit of 16-bit depth images (and of a V4L2 Z16 depth node)
+  std::string depth_calibration_path;  // v4l2:COLOUR+DEPTH: intrinsics of both and depth→colour extrinsics
+  int dds_domain = -1;                 // ros2: the DDS domain of the camera's topics (-1: dds::default_domain())
   LogFn log = log_to_stderr;
 };
 
@@ -94,7 +95,8 @@ std::string frame_problem(const RgbdFrame& frame, int expected_width, int expect
 CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int crop_size,
                        const std::optional<CropWindow>& dataset_window);
 
-// "cornell:DIR", "jacquard:DIR", "replay:DIR", "v4l2[:/dev/videoN]", "ros2:NAMESPACE" (built with DDS),
+// "cornell:DIR", "jacquard:DIR", "replay:DIR", "v4l2[:/dev/videoN[@WxH][+/dev/videoM[@WxH]]]" (colour, and a
+// Z16 depth node aligned to it), "ros2:NAMESPACE" (built with DDS),
 // "ros1:NAMESPACE" (built with roscpp). (The synthetic scene generator is drivers/camera/synthetic, for tests
 // and benchmarks: make_synthetic_source.)
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options);

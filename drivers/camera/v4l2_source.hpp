@@ -1,49 +1,55 @@
 #pragma once
-// A V4L2 colour camera (/dev/videoN): memory-mapped streaming, YUYV, MJPEG, RGB24 or BGR24 converted to
-// RGB. Colour only: frames carry an empty depth image, so it serves RGB-only models (n = 3). Frames flagged
-// as errored by the driver or that fail to decode are counted as corrupt and skipped. Built on every Linux
-// system (the kernel header is always there); opening fails with a clear message when no device exists.
+// A V4L2 camera: a colour node (YUYV, MJPEG, RGB24 or BGR24, converted to RGB) and optionally the camera's
+// separate depth node (Z16, a RealSense D4xx), each a V4l2Stream. Colour only: frames carry an empty depth image,
+// for RGB-only models (n = 3). With depth: colour and depth pair by their buffers' capture stamps (within half a
+// frame period; the older of an unpaired two is dropped and counted), and depth is aligned to colour with the
+// user's calibration file (SourceOptions::depth_calibration_path). Frames flagged as errored by the driver or
+// that fail to decode are counted as corrupt and skipped. Built on every Linux system (the kernel header is
+// always there); opening fails with a clear message naming the device when it does not exist.
 #include <cstdint>
+#include <memory>
 #include <string>
-#include <vector>
 
+#include "drivers/camera/depth_alignment.hpp"
 #include "drivers/camera/frame_source.hpp"
-#include "drivers/camera/intrinsics_lookup.hpp"
+#include "drivers/camera/v4l2_stream.hpp"
 
 namespace grconv::camera {
 
-struct V4l2Format {
-  int width = 640, height = 480;
-};
-
 class V4l2Source final : public FrameSource {
  public:
-  // device: "/dev/video0" or "/dev/video0@1280x720".
-  V4l2Source(const std::string& device, const SourceOptions& options);
+  // spec: "/dev/video0", "/dev/video0@1280x720", or "COLOUR[@WxH]+DEPTH[@WxH]" (parse_v4l2_source).
+  V4l2Source(const std::string& spec, const SourceOptions& options);
   ~V4l2Source() override;
 
   std::string describe() const override;
   bool next(Frame& frame) override;
-  bool has_depth() const override { return false; }
+  bool has_depth() const override { return depth_ != nullptr; }
 
  private:
-  struct Buffer {
-    void* data = nullptr;
-    size_t length = 0;
+  // A frame of one stream held until its partner from the other stream comes.
+  struct Pending {
+    cv::Mat image;
+    int64_t stamp_mono_ns = 0;  // the driver's capture stamp, else when it was dequeued
+    bool driver_stamp = false;
+    bool present = false;
   };
-  void close_device();
-  bool convert(const Buffer& buffer, size_t bytes, cv::Mat& rgb, std::string& why);
+  bool convert(const V4l2Stream::Buffer& buffer, cv::Mat& rgb, std::string& why);
+  // Dequeue what the stream has ready, converted, into its pending frame (a pending one it replaces is dropped).
+  void take_colour();
+  void take_depth();
+  void count_drop(const std::string& line);  // logged: the first 20, then 1 in 100
+  void finish(Frame& frame, const Pending& colour);
 
-  std::string device_;
-  int fd_ = -1;
-  V4l2Format format_;
-  uint32_t pixel_format_ = 0;
-  uint32_t bytes_per_line_ = 0;
-  std::vector<Buffer> buffers_;
-  bool streaming_ = false;
+  std::unique_ptr<V4l2Stream> colour_, depth_;
   calib::CameraIntrinsics intrinsics_;
   std::string intrinsics_origin_;
-  cv::Mat bgr_;  // MJPEG decode scratch
+  DepthToColour calibration_;
+  int64_t tolerance_ns_ = 0;
+  Pending colour_pending_, depth_pending_;
+  cv::Mat scratch_, depth_scratch_;  // conversion targets that become the pending image when the frame is good
+  cv::Mat bgr_;                      // MJPEG decode scratch
+  uint64_t drops_logged_ = 0;
 };
 
 }  // namespace grconv::camera

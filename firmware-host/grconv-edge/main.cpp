@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   std::string ros_namespace;
   app.set_config("--config", "", "Read options from a TOML/INI file (keys = long option names)");
   app.add_option("--source", o.source,
-                 "cornell:DIR | jacquard:DIR | replay:DIR | v4l2[:/dev/videoN[@WxH]] | "
+                 "cornell:DIR | jacquard:DIR | replay:DIR | v4l2[:/dev/videoN[@WxH][+/dev/videoM[@WxH]]] | "
                  "ros2:NAMESPACE[,color=TOPIC][,depth=TOPIC][,info=TOPIC] | ros1:NAMESPACE[,...]")
       ->required();
   app.add_option("--model", o.model_path, "Model file (default: the bundled default model, int8 when present)");
@@ -65,8 +65,11 @@ int main(int argc, char** argv) {
   app.add_option("--crop", crop, "Network window: auto, centre, full or dataset (Cornell ground-truth centre)")
       ->capture_default_str();
   app.add_option("--intrinsics", o.source_options.intrinsics_path, "Camera intrinsics JSON (grconv calibrate)");
-  app.add_option("--depth-scale", o.source_options.depth_scale, "Metres per unit of 16-bit depth PNGs")
+  app.add_option("--depth-scale", o.source_options.depth_scale,
+                 "Metres per unit of 16-bit depth PNGs and of a V4L2 Z16 depth node")
       ->capture_default_str();
+  app.add_option("--depth-calibration", o.source_options.depth_calibration_path,
+                 "v4l2:COLOUR+DEPTH: both cameras' intrinsics and the depth-to-colour extrinsics (JSON, docs/edge.md)");
   app.add_option("--camera-id", o.pipeline.camera_id, "Camera id in every sample")->capture_default_str();
   app.add_option("--frame-id", o.pipeline.frame_id, "TF frame of the grasps (camera optical frame)")
       ->capture_default_str();
