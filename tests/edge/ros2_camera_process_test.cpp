@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "common/stamp_latency.hpp"
 #include "drivers/dds/dds.hpp"
 #include "edge_test_support.hpp"
 #include "sensor_msgs.h"
@@ -20,10 +21,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using nlohmann::json;
-
-int64_t stamp_ns(const json& header) {
-  return header["stamp"]["sec"].get<int64_t>() * 1'000'000'000 + header["stamp"]["nanosec"].get<int64_t>();
-}
 
 class Ros2Camera : public ::testing::Test {
  protected:
@@ -100,7 +97,7 @@ TEST_F(Ros2Camera, GraspsEqualTheReplaySourceOnTheSameFrames) {
     ASSERT_EQ(arrays.size(), 6u);
     for (const json& a : arrays) {
       EXPECT_EQ(a["header"]["frame_id"], "test_cam_optical") << "header.frame_id is the camera's";
-      const auto it = stamps.find(stamp_ns(a["header"]));
+      const auto it = stamps.find(header_stamp_ns(a["header"]));
       ASSERT_NE(it, stamps.end()) << "the GraspArray stamp is a published camera stamp: " << a["header"];
       const json& ref = reference.at(it->second);
       EXPECT_EQ(a["roi_x"], ref["roi_x"]);
@@ -166,12 +163,10 @@ TEST_F(Ros2Camera, LatencyFromCameraStampToGraspArray) {
   echo->wait(10s);
   replay->signal(SIGTERM);
   replay->wait(10s);
-  std::vector<double> ms;
-  for (const json& a : json_lines(echo->out()))
-    ms.push_back(double(a["_reception_ns"].get<int64_t>() - stamp_ns(a["header"])) * 1e-6);
+  const StampLatency latency = stamp_to_reception(json_lines(echo->out()));
+  const std::vector<double>& ms = latency.sorted_ms;
+  const double p50 = latency.p50, p99 = latency.p99;
   ASSERT_GE(ms.size(), 30u) << edge->err();
-  std::sort(ms.begin(), ms.end());
-  const double p50 = ms[ms.size() / 2], p99 = ms[std::min(ms.size() - 1, size_t(double(ms.size()) * 0.99))];
   std::printf("ros2 camera stamp -> GraspArray received: p50 %.1f ms, p99 %.1f ms over %zu frames\n", p50, p99,
               ms.size());
   RecordProperty("p50_ms", std::to_string(p50));
@@ -302,8 +297,8 @@ TEST_F(Ros2Camera, OutOfSyncPairsWrongEncodingsAndSizesAreCountedAndNeverUsed) {
   grasps->wait(10s);
   const auto arrays = json_lines(grasps->out());
   ASSERT_EQ(arrays.size(), 2u) << grasps->out();
-  EXPECT_EQ(stamp_ns(arrays[0]["header"]), t0);
-  EXPECT_EQ(stamp_ns(arrays[1]["header"]), last_good);
+  EXPECT_EQ(header_stamp_ns(arrays[0]["header"]), t0);
+  EXPECT_EQ(header_stamp_ns(arrays[1]["header"]), last_good);
   EXPECT_EQ(arrays[1]["header"]["frame_id"], "peer_optical");
   status->signal(SIGTERM);
   status->wait(10s);

@@ -15,6 +15,7 @@
 
 #include "common/child_process.hpp"
 #include "common/shared_data.hpp"
+#include "common/stamp_latency.hpp"
 #include "drivers/dds/domain_lease.hpp"
 #include "ros1/ros_master.hpp"
 
@@ -42,10 +43,6 @@ std::vector<json> json_lines(const std::string& text) {
     if (!j.is_discarded()) out.push_back(j);
   }
   return out;
-}
-
-int64_t stamp_ns(const json& header) {
-  return header["stamp"]["sec"].get<int64_t>() * 1'000'000'000 + header["stamp"]["nanosec"].get<int64_t>();
 }
 
 template <class F>
@@ -124,7 +121,7 @@ TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
   ASSERT_EQ(arrays.size(), 4u);
   for (const json& a : arrays) {
     EXPECT_EQ(a["header"]["frame_id"], "ros1_cam_optical");
-    const auto it = stamps.find(stamp_ns(a["header"]));
+    const auto it = stamps.find(header_stamp_ns(a["header"]));
     ASSERT_NE(it, stamps.end()) << "the GraspArray stamp is a published camera stamp: " << a["header"];
     ASSERT_TRUE(reference.count(it->second)) << it->second;
     const json& ref = reference.at(it->second);
@@ -181,12 +178,10 @@ TEST_F(Ros1Camera, LatencyFromCameraStampToGraspArray) {
   echo->wait(10s);
   replay->signal(SIGTERM);
   replay->wait(10s);
-  std::vector<double> ms;
-  for (const json& a : json_lines(echo->out()))
-    ms.push_back(double(a["_reception_ns"].get<int64_t>() - stamp_ns(a["header"])) * 1e-6);
+  const StampLatency latency = stamp_to_reception(json_lines(echo->out()));
+  const std::vector<double>& ms = latency.sorted_ms;
+  const double p50 = latency.p50, p99 = latency.p99;
   ASSERT_GE(ms.size(), 30u) << edge->err();
-  std::sort(ms.begin(), ms.end());
-  const double p50 = ms[ms.size() / 2], p99 = ms[std::min(ms.size() - 1, size_t(double(ms.size()) * 0.99))];
   std::printf("ros1 camera stamp -> GraspArray received: p50 %.1f ms, p99 %.1f ms over %zu frames\n", p50, p99,
               ms.size());
   RecordProperty("p50_ms", std::to_string(p50));
