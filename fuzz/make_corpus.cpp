@@ -50,6 +50,7 @@ std::vector<uint8_t> slurp(const std::string& path) {
 std::string with_prefix(char prefix, const std::vector<uint8_t>& bytes) {
   return std::string(1, prefix) + std::string(bytes.begin(), bytes.end());
 }
+std::string with_prefix(char prefix, const std::string& text) { return std::string(1, prefix) + text; }
 
 void npy_seeds() {
   Tensor t(Shape{2, 3});
@@ -143,6 +144,15 @@ void calib_seeds() {
   he.stations = 8;
   calib::write_hand_eye(tmp / "hand_eye.json", he);
   put("calib_files", "hand_eye.json", with_prefix('\1', slurp(tmp / "hand_eye.json")));
+  put("calib_files", "rgbd_calibration.json",
+      with_prefix('\3',
+                  R"({"type": "grconv.rgbd_calibration", "version": 1,)"
+                  R"( "colour": {"width_px": 640, "height_px": 480, "fx_px": 615.0, "fy_px": 615.0,)"
+                  R"( "cx_px": 320.0, "cy_px": 240.0},)"
+                  R"( "depth": {"width_px": 848, "height_px": 480, "fx_px": 425.0, "fy_px": 425.0,)"
+                  R"( "cx_px": 424.0, "cy_px": 240.0},)"
+                  R"( "depth_to_colour": {"rotation": [0.99999, 0.0044, 0.0, -0.0044, 0.99999, 0.0, 0.0, 0.0, 1.0],)"
+                  R"( "translation_m": [0.0148, 0.0002, 0.0003]}})"));
   synth::write_scene_camera(tmp / "camera.json", synth::SceneCamera{});
   put("scene_camera", "camera.json", slurp(tmp / "camera.json"));
   put("pick_place_config", "overrides.json",
