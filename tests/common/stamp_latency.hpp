@@ -1,8 +1,13 @@
 #pragma once
-// Camera stamp → reception latency of GraspArrays printed by `grconv-echo --info`: each line's header stamp
-// (the camera's) against `_reception_ns` (the subscriber's take), nearest-rank p50 and p99.
+// Camera stamps in the camera tests: the stamps grconv-camera-replay says it published, and the camera stamp →
+// reception latency of GraspArrays printed by `grconv-echo --info` (each line's header stamp, the camera's,
+// against `_reception_ns`, the subscriber's take), nearest-rank p50 and p99.
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +16,19 @@ namespace grconv::testing {
 
 inline int64_t header_stamp_ns(const nlohmann::json& header) {
   return header["stamp"]["sec"].get<int64_t>() * 1'000'000'000 + header["stamp"]["nanosec"].get<int64_t>();
+}
+
+// The "published <stem> <stamp>" lines of `grconv-camera-replay -v` (its stderr): stamp → frame stem.
+inline std::map<int64_t, std::string> published_stamps(const std::string& replay_stderr) {
+  std::map<int64_t, std::string> stamps;
+  std::istringstream in(replay_stderr);
+  std::string line;
+  while (std::getline(in, line)) {
+    char stem[256];
+    long long ns = 0;
+    if (std::sscanf(line.c_str(), "grconv-camera-replay: published %255s %lld", stem, &ns) == 2) stamps[ns] = stem;
+  }
+  return stamps;
 }
 
 struct StampLatency {

@@ -51,19 +51,6 @@ class Ros2Camera : public ::testing::Test {
     return std::make_unique<Process>(args, base + ".out", base + ".err");
   }
 
-  // "published <stem> <stamp>" lines of grconv-camera-replay -v.
-  static std::map<int64_t, std::string> published_stamps(const Process& replay) {
-    std::map<int64_t, std::string> stamps;
-    std::istringstream in(replay.err());
-    std::string line;
-    while (std::getline(in, line)) {
-      char stem[256];
-      long long ns = 0;
-      if (std::sscanf(line.c_str(), "grconv-camera-replay: published %255s %lld", stem, &ns) == 2) stamps[ns] = stem;
-    }
-    return stamps;
-  }
-
   static std::vector<json> statuses(const Process& echo) { return json_lines(echo.out()); }
 };
 
@@ -92,7 +79,7 @@ TEST_F(Ros2Camera, GraspsEqualTheReplaySourceOnTheSameFrames) {
     ASSERT_EQ(echo->wait(30s), 0) << echo->err() << edge->err();
     replay->signal(SIGTERM);
     ASSERT_EQ(replay->wait(10s), 0) << replay->err();
-    const auto stamps = published_stamps(*replay);
+    const auto stamps = published_stamps(replay->err());
     const auto arrays = json_lines(echo->out());
     ASSERT_EQ(arrays.size(), 6u);
     for (const json& a : arrays) {

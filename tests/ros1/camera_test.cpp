@@ -82,18 +82,6 @@ class Ros1Camera : public ::testing::Test {
     const std::string base = dir / (name + std::to_string(n++));
     return std::make_unique<ChildProcess>(args, base + ".out", base + ".err");
   }
-
-  static std::map<int64_t, std::string> published_stamps(const ChildProcess& replay) {
-    std::map<int64_t, std::string> stamps;
-    std::istringstream in(replay.err());
-    std::string line;
-    while (std::getline(in, line)) {
-      char stem[256];
-      long long ns = 0;
-      if (std::sscanf(line.c_str(), "grconv-camera-replay: published %255s %lld", stem, &ns) == 2) stamps[ns] = stem;
-    }
-    return stamps;
-  }
 };
 
 TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
@@ -116,7 +104,7 @@ TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
   ASSERT_EQ(echo->wait(30s), 0) << echo->err() << edge->err();
   replay->signal(SIGTERM);
   ASSERT_EQ(replay->wait(10s), 0) << replay->err();
-  const auto stamps = published_stamps(*replay);
+  const auto stamps = published_stamps(replay->err());
   const auto arrays = json_lines(echo->out());
   ASSERT_EQ(arrays.size(), 4u);
   for (const json& a : arrays) {
