@@ -12,8 +12,10 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <thread>
 #include <vector>
 
+#include <pthread.h>
 #include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
@@ -28,6 +30,7 @@
 #include "bench/random_int8_model.hpp"
 #include "grconv-bench/bench_command.hpp"
 #include "kernels/cpu/cpu_features.hpp"
+#include "kernels/threading/realtime.hpp"
 #include "kernels/threading/thread_pool.hpp"
 #include "model/base/error.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
@@ -44,6 +47,8 @@ constexpr double kBudgetMs = 20.0;
 struct BenchArgs {
   std::string model, isa = "auto", json;
   int channels = 0, threads = 1, frames = 200, warmup = 10;
+  int realtime = 0;  // > 0: SCHED_FIFO priority of the frame threads, memory locked
+  double rate = 0;   // > 0: timed frames start at this rate (Hz), as a camera delivers them; 0 = back to back
   bool list_isas = false;
 };
 
@@ -192,6 +197,19 @@ void run_bench(const BenchArgs& args) {
       machine_loop_id = loop, have_machine_loop = true;
       break;
     }
+  std::string scheduling = kernels::describe(kernels::thread_scheduling(pthread_self()));
+  if (args.realtime > 0) {
+    // As `grconv-edge --realtime`: this thread (worker 0) and every worker, before any frame is timed.
+    try {
+      kernels::lock_memory();
+      kernels::make_thread_realtime(pthread_self(), args.realtime);
+      if (stage_pool) kernels::make_pool_realtime(*stage_pool, args.realtime);
+      kernels::make_pool_realtime(pool, args.realtime);
+    } catch (const std::runtime_error& e) {
+      throw Error(std::string("--realtime: ") + e.what());
+    }
+    scheduling = kernels::describe(kernels::thread_scheduling(pthread_self())) + ", memory locked";
+  }
   std::vector<double> peak_samples;
   const bool progress = isatty(fileno(stderr));
   // Warm-up: --warmup frames and at least one second (a freshly loaded OpenBLAS, which OpenCV pulls in, spins
@@ -212,7 +230,16 @@ void run_bench(const BenchArgs& args) {
   };
   const auto warm_start = clock::now();
   for (int i = 0; i < args.warmup || (args.warmup > 0 && ms_since(warm_start) < 1000.0); ++i) run_frame();
+  // Camera pacing (--rate): frame n starts at start + n / rate, or at once when the previous one overran. The
+  // stage times do not include the wait; a node between frames sleeps the same way.
+  const auto period = std::chrono::duration_cast<clock::duration>(
+      std::chrono::duration<double>(args.rate > 0 ? 1.0 / args.rate : 0.0));
+  auto next_start = clock::now();
   for (int timed = 0; timed < args.frames; ++timed) {
+    if (args.rate > 0) {
+      std::this_thread::sleep_until(next_start);
+      next_start = std::max(next_start + period, clock::now());
+    }
     const rusage before = usage_now();
     run_frame();
     frame_events.push_back(events_between(before, usage_now()));
@@ -273,6 +300,8 @@ void run_bench(const BenchArgs& args) {
       {"pct_of_peak", machine_peak > 0 ? 100.0 * gmac_per_s / machine_peak : 0.0},
       {"network_process_cpu_ms", stats(net_cpu_ms).median_ms},
       {"loadavg_1min_before", load_before[0]},
+      {"scheduling", scheduling},
+      {"rate_hz", args.rate},
       {"budget_ms", kBudgetMs},
       {"within_budget", tot.median_ms <= kBudgetMs},
       {"network", description},
@@ -280,7 +309,9 @@ void run_bench(const BenchArgs& args) {
       {"cpu", kernels::describe_cpu_features()},
   };
 
-  std::printf("%s, %s\n", description.c_str(), source.c_str());
+  char pacing[64] = "frames back to back";
+  if (args.rate > 0) std::snprintf(pacing, sizeof pacing, "frames paced at %g Hz", args.rate);
+  std::printf("%s, %s; frame threads %s; %s\n", description.c_str(), source.c_str(), scheduling.c_str(), pacing);
   std::printf("%-11s %10s %10s %10s %10s\n", "stage", "median ms", "p99 ms", "p99.9 ms", "max ms");
   const std::pair<const char*, StageStats> rows[] = {
       {"preprocess", pre}, {"network", net}, {"decode", dec}, {"total", tot}};
@@ -330,6 +361,14 @@ void configure_bench(CLI::App& app) {
   cmd->add_option("--warmup", args->warmup, "Untimed frames first (for at least 1 s when > 0)")
       ->check(CLI::Range(0, 100000));
   cmd->add_option("--json", args->json, "Write the results as JSON");
+  cmd->add_option("--realtime", args->realtime,
+                  "Frame threads on SCHED_FIFO at this priority (1-99) and memory locked, as grconv-edge --realtime "
+                  "(needs root or CAP_SYS_NICE; 0 = ordinary scheduling)")
+      ->check(CLI::Range(0, 99));
+  cmd->add_option("--rate", args->rate,
+                  "Start timed frames at this rate in Hz, as a camera delivers them (0 = back to back). Real-time "
+                  "threads that never sleep are throttled by Linux for 50 ms a second: pace them")
+      ->check(CLI::Range(0.0, 10000.0));
   cmd->add_flag("--list-isas", args->list_isas,
                 "Print the ISAs this build and this CPU can run, slowest first, one per line, and exit");
   cmd->callback([args] {

@@ -7,6 +7,8 @@
 
 #include "drivers/dds/topics.hpp"
 #include "kernels/cpu/cpu_features.hpp"
+#include "kernels/threading/realtime.hpp"
+#include "kernels/threading/thread_pool.hpp"
 #include "model/base/error.hpp"
 #include "model/runtime/format/model_file.hpp"
 #include "model/base/paths.hpp"
@@ -43,6 +45,16 @@ EdgeNode::EdgeNode(const EdgeOptions& options, const dds::Participant& participa
   }
   pipeline_ = std::make_unique<GraspPipeline>(*network_, options_.pipeline);
   source_ = camera::open_source(options_.source, options_.source_options);
+  if (options_.realtime_priority > 0) {
+    // Here rather than in start(), so that a refusal stops the node before any thread runs.
+    try {
+      kernels::lock_memory();
+      if (kernels::ThreadPool* pool = network_->thread_pool())
+        kernels::make_pool_realtime(*pool, options_.realtime_priority);
+    } catch (const std::runtime_error& e) {
+      throw Error(std::string("--realtime: ") + e.what());
+    }
+  }
   if (!source_->has_depth() && pipeline_->input_mode() != InputMode::rgb)
     throw Error(source_->describe() + " delivers colour only, but the model takes " +
                 to_string(pipeline_->input_mode()) + " input: use an RGB-only model");
@@ -64,6 +76,19 @@ void EdgeNode::start() {
     worker_thread_ = std::thread([this] { worker_loop(); });
   }
   status_thread_ = std::thread([this] { status_loop(); });
+  if (options_.realtime_priority > 0) {
+    // The threads a frame passes through (the pool's workers were set at construction); capture and status
+    // stay ordinary. The same permission was granted a moment ago, so a refusal here is unexpected: stop.
+    try {
+      kernels::make_thread_realtime(worker_thread_.native_handle(), options_.realtime_priority);
+      if (prepare_thread_.joinable())
+        kernels::make_thread_realtime(prepare_thread_.native_handle(), options_.realtime_priority);
+    } catch (const std::runtime_error& e) {
+      request_stop();
+      join();
+      throw Error(std::string("--realtime: ") + e.what());
+    }
+  }
 }
 
 // Subscribers started before the node must not miss its first grasps, but a sample written before a reader

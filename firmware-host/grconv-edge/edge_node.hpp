@@ -35,6 +35,7 @@ struct EdgeOptions {
   std::string grasps_topic, status_topic;  // empty: topics::kGrasps / kStatus
   bool verbose = false;                    // a status line on stderr every period
   bool throughput = false;                 // preprocess frame n + 1 while the network runs frame n
+  int realtime_priority = 0;               // > 0: the frame threads on SCHED_FIFO at it, memory locked
 };
 
 struct EdgeCounters {

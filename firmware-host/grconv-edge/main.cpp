@@ -84,6 +84,12 @@ int main(int argc, char** argv) {
   app.add_flag("--throughput", o.throughput,
                "Throughput mode: preprocess the next frame while the network runs this one (more frames per "
                "second from a fast camera, up to one network time more latency; default: latency first)");
+  app.add_option("--realtime", o.realtime_priority,
+                 "Run the frame threads (network workers, and preprocess in throughput mode) on SCHED_FIFO at this "
+                 "priority, 1-99, and lock memory: no ordinary task can preempt them mid-frame (needs root, "
+                 "CAP_SYS_NICE or LimitRTPRIO=; 0 = off)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -109,6 +115,8 @@ int main(int argc, char** argv) {
                  node.network_description().c_str(), node.model_hash().c_str(), o.grasps_topic.c_str(),
                  participant.domain(), uri.c_str());
     node.start();
+    if (o.realtime_priority > 0)
+      std::fprintf(stderr, "grconv-edge: frame threads on SCHED_FIFO %d, memory locked\n", o.realtime_priority);
     bool stopping = false;
     while (!node.wait_for(std::chrono::milliseconds(100))) {
       if (g_stop.load() && !stopping) {

@@ -48,6 +48,12 @@ ThreadPool::~ThreadPool() {
   for (auto& t : workers_) t.join();
 }
 
+std::thread::native_handle_type ThreadPool::worker_handle(int worker) {
+  if (worker < 1 || worker >= threads())
+    throw std::out_of_range("thread pool: worker " + std::to_string(worker) + " of " + std::to_string(threads()));
+  return workers_[static_cast<size_t>(worker - 1)].native_handle();
+}
+
 void ThreadPool::run_tasks(int worker) {
   const int tasks = job_tasks_;
   for (;;) {

@@ -23,6 +23,10 @@ class ThreadPool {
 
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
 
+  // The OS thread of worker w ∈ [1, threads()) (worker 0 is whichever thread calls parallel_for), for
+  // scheduling settings (kernels/threading/realtime.hpp).
+  std::thread::native_handle_type worker_handle(int worker);
+
   // Runs fn(task, worker) once for every task in [0, tasks) and returns when all have finished.
   // worker ∈ [0, threads()) names the thread running the task (index per-thread scratch with it).
   // fn must not throw. Not reentrant: one parallel_for at a time per pool (kernels never nest them).

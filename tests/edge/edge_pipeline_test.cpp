@@ -1,6 +1,8 @@
 // The edge node's parts in one process: the newest-wins mailbox, latency percentiles, deprojection, the
 // grasp pipeline against the stages called by hand, and the node publishing over DDS.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <atomic>
@@ -8,6 +10,9 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "drivers/camera/file_replay.hpp"
@@ -422,6 +427,51 @@ TEST_F(EdgeNodeFixture, ThroughputModeUnderAFastCameraCountsEveryFrame) {
   EXPECT_GT(c.dropped, 0u);
   EXPECT_EQ(c.published + c.failed + c.dropped, c.captured);
   EXPECT_GT(c.published, 0u);
+  EXPECT_TRUE(node.error().empty()) << node.error();
+}
+
+// The threads of this process on SCHED_FIFO, by the kernel's account (field 41 of /proc/self/task/*/stat).
+int fifo_threads() {
+  int n = 0;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), {});
+    const size_t name_end = stat.rfind(')');  // the thread name may contain spaces
+    if (name_end == std::string::npos) continue;
+    std::istringstream fields(stat.substr(name_end + 2));  // field 3 onwards
+    std::string field;
+    for (int i = 3; i <= 41 && fields >> field; ++i)
+      if (i == 41 && field == "1") ++n;  // SCHED_FIFO
+  }
+  return n;
+}
+
+// --realtime: the network's pool worker (at load) and the frame worker (at start) run on SCHED_FIFO, capture
+// and status do not, and frames flow as without it.
+TEST_F(EdgeNodeFixture, RealtimePutsTheFrameThreadsOnSchedFifo) {
+  bool permitted = false;  // tried on a throwaway thread
+  std::thread probe([&] {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    permitted = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  });
+  probe.join();
+  if (!permitted) GTEST_SKIP() << "this process may not use SCHED_FIFO (not root, no CAP_SYS_NICE)";
+  dds::Participant p;
+  auto o = options(4);
+  o.model_path.clear();  // the bundled int8 model: its executor has a pool
+  o.network.threads = 2;
+  o.realtime_priority = 5;
+  ASSERT_EQ(fifo_threads(), 0);
+  edge::EdgeNode node(o, p);
+  EXPECT_EQ(fifo_threads(), 1) << "the pool's worker, set when the model is loaded";
+  node.start();
+  EXPECT_EQ(fifo_threads(), 2) << "and the frame worker; capture and status stay ordinary";
+  ASSERT_TRUE(node.wait_for(60s));
+  const auto c = node.counters();
+  EXPECT_EQ(c.captured, 3u);
+  EXPECT_EQ(c.published + c.dropped, 3u);
+  EXPECT_EQ(c.failed, 0u);
   EXPECT_TRUE(node.error().empty()) << node.error();
 }
 

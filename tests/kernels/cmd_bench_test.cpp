@@ -2,6 +2,8 @@
 // that agree with each other; bad usage fails with a reason. Three frames of random C = 16 weights: fast.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -132,6 +134,28 @@ TEST(GrconvBench, EdgePackageProgramIsTheSameCommand) {
   EXPECT_EQ(j["frames"], 2);
   EXPECT_TRUE(j.contains("tail"));
   EXPECT_NE(std::system((std::string(GRCONV_BIN_DIR "/grconv-bench --channels 0 > /dev/null 2>&1")).c_str()), 0);
+}
+
+// --realtime as the edge node uses it: the report names the scheduling the frames ran under, and a process
+// without the permission is refused with the way to grant it (setpriv/prlimit take it away here).
+TEST(GrconvBench, RealtimeRunsOnSchedFifoOrSaysHowToGrantIt) {
+  if (!fs::exists(GRCONV_BIN_DIR "/grconv-bench")) GTEST_SKIP() << "grconv-bench is not built";
+  testing::TempDir dir;
+  const std::string out = dir / "bench.json", err = dir / "err.txt";
+  const std::string bench = GRCONV_BIN_DIR "/grconv-bench --channels 8 --frames 2 --warmup 0 --threads 2";
+  ASSERT_EQ(std::system((bench + " --json " + out + " > /dev/null").c_str()), 0);
+  EXPECT_EQ(read_json(out)["scheduling"], "SCHED_OTHER");
+  const std::string unprivileged =
+      std::string(geteuid() == 0 ? "setpriv --bounding-set=-sys_nice,-ipc_lock --inh-caps=-sys_nice,-ipc_lock " : "") +
+      "prlimit --rtprio=0 --memlock=0 ";
+  EXPECT_NE(std::system((unprivileged + bench + " --realtime 10 > /dev/null 2> " + err).c_str()), 0);
+  std::ifstream e(err);
+  const std::string message((std::istreambuf_iterator<char>(e)), {});
+  EXPECT_NE(message.find("--realtime"), std::string::npos) << message;
+  EXPECT_NE(message.find("LimitMEMLOCK"), std::string::npos) << "memory is locked first: " << message;
+  if (std::system((bench + " --realtime 10 --json " + out + " > /dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << "this machine refuses SCHED_FIFO to the test (not root, no CAP_SYS_NICE)";
+  EXPECT_EQ(read_json(out)["scheduling"], "SCHED_FIFO 10, memory locked");
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "model/base/error.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
 #include "model/runtime/format/model_file.hpp"
+#include "model/tools/dataset/dataset_record.hpp"
 #include "model/tools/metric/rectangle_metric.hpp"
 #include "model/tools/synth/scene_random.hpp"
 #include "model/tools/train/grconv_net.hpp"
@@ -419,6 +420,9 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
                              {"val_success", result.best_success},
                              {"val_images", result.val_images},
                              {"train_images", result.train_images},
+                             {"data",
+                              {{"train", dataset_record(train_set, train_indices)},
+                               {"validation", dataset_record(val_data, val_indices)}}},
                              {"seconds_total", seconds_before + result.seconds},
                              {"history", history},
                              {"provenance", o.provenance}}}};
