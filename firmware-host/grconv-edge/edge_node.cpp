@@ -10,6 +10,7 @@
 #include "kernels/threading/realtime.hpp"
 #include "kernels/threading/thread_pool.hpp"
 #include "model/base/error.hpp"
+#include "model/runtime/decode/trained_width_scale.hpp"
 #include "model/runtime/format/model_file.hpp"
 #include "model/base/paths.hpp"
 
@@ -43,6 +44,7 @@ EdgeNode::EdgeNode(const EdgeOptions& options, const dds::Participant& participa
   } else {
     isa_ = "none (float32 reference)";
   }
+  options_.pipeline.decode = decode_options_for_model(options_.pipeline.decode, model_path_);
   pipeline_ = std::make_unique<GraspPipeline>(*network_, options_.pipeline);
   source_ = camera::open_source(options_.source, options_.source_options);
   if (options_.realtime_priority > 0) {

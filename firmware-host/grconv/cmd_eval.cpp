@@ -13,6 +13,7 @@
 #include "model/base/error.hpp"
 #include "model/tools/dataset/dataset_split.hpp"
 #include "model/runtime/decode/grasp_json.hpp"
+#include "model/runtime/decode/trained_width_scale.hpp"
 #include "model/runtime/decode/grasp_overlay.hpp"
 #include "model/tools/metric/evaluation.hpp"
 #include "model/runtime/network.hpp"
@@ -28,6 +29,7 @@ struct EvalArgs {
   int fold = 0, folds = 1, grasps = 1, threads = 1;
   unsigned seed = 123;
   double train_fraction = 0.9, iou_threshold = 0.25;
+  float width_scale = 0;
   bool lenient_gt = false;
 };
 
@@ -63,6 +65,11 @@ void run_eval(const EvalArgs& args) {
   eo.decode = parse_decode_mode(args.decode);
   eo.grasps = args.grasps;
   eo.iou_threshold = args.iou_threshold;
+  // corrected: the widths at the model's own training scale when its file records one (trained_width_scale.hpp).
+  DecodeOptions model_decode;
+  model_decode.mode = eo.decode;
+  model_decode.width_scale = args.width_scale;
+  eo.width_scale = decode_options_for_model(model_decode, model_path).width_scale;
   eo.strict_ground_truth = !args.lenient_gt;
   if (!args.failures.empty()) fs::create_directories(args.failures);
 
@@ -113,6 +120,9 @@ void run_eval(const EvalArgs& args) {
                                  {"model", model_path},
                                  {"network", network->description()},
                                  {"decode", to_string(eo.decode)},
+                                 {"width_scale", eo.width_scale > 0                ? double(eo.width_scale)
+                                                 : eo.decode == DecodeMode::parity ? 150.0
+                                                                                   : 112.0},
                                  {"grasps", eo.grasps},
                                  {"iou_threshold", eo.iou_threshold},
                                  {"split",
@@ -159,6 +169,10 @@ void add_eval(CLI::App& root) {
   cmd->add_option("--csv", a->csv, "Per-image CSV (default: the JSON path with .csv)");
   cmd->add_option("--failures", a->failures, "Folder for overlay images of the failed images");
   cmd->add_option("--decode", a->decode, "parity (default) or corrected");
+  cmd->add_option(
+         "--width-scale", a->width_scale,
+         "Pixels per unit of the width map (default: parity 150; corrected the model's training scale, else S/2)")
+      ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--split", a->split, "all (default: every image), image or object");
   cmd->add_option("--folds", a->folds, "Cross-validation folds (1: one split at --train-fraction)")
       ->check(CLI::Range(1, 100));

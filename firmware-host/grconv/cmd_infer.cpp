@@ -15,6 +15,7 @@
 #include "model/base/error.hpp"
 #include "model/runtime/io/grasp_files.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/decode/trained_width_scale.hpp"
 #include "model/runtime/decode/grasp_json.hpp"
 #include "model/runtime/decode/grasp_overlay.hpp"
 #include "model/runtime/io/npy.hpp"
@@ -147,6 +148,7 @@ void run_infer(const InferArgs& args) {
   DecodeOptions dopt;
   dopt.mode = parse_decode_mode(args.decode);
   dopt.max_grasps = args.grasps;
+  dopt = decode_options_for_model(dopt, model_path);
   GraspDecoder decoder(dopt, h, w);
   std::vector<Grasp> grasps;
   decoder.decode(out, grasps);

@@ -8,6 +8,7 @@
 #include "grconv/command.hpp"
 #include "model/base/error.hpp"
 #include "model/runtime/decode/grasp_decoder.hpp"
+#include "model/runtime/decode/trained_width_scale.hpp"
 #include "model/runtime/format/model_file.hpp"
 #include "model/tools/io/reference_weights.hpp"
 #include "model/tools/quant/calibration.hpp"
@@ -58,6 +59,7 @@ void run_eval(const QuantizeArgs& args, const ModelWeights& weights, const std::
   quant::ComparisonSummary summary;
   DecodeOptions corrected_options;
   corrected_options.mode = DecodeMode::corrected;
+  corrected_options = decode_options_for_model(corrected_options, int8_path);
   GraspDecoder parity, corrected(corrected_options);
   std::vector<Grasp> gf, gq;
   int agree[2] = {0, 0}, judged[2] = {0, 0};
@@ -131,7 +133,11 @@ void run_quantize(const QuantizeArgs& args) {
   if (options.method == quant::CalibrationMethod::percentile) provenance["percentile"] = args.percentile;
   quant::QuantizeOptions qopt;
   qopt.per_channel_activations = args.activation_scales == "channel";
-  const quant::QuantizedModel model = quant::quantize_model(weights, calibrator.ranges(options), provenance, qopt);
+  quant::QuantizedModel model = quant::quantize_model(weights, calibrator.ranges(options), provenance, qopt);
+  // The width scale the float model was trained at, so the int8 file decodes its widths the same way.
+  if (!args.model.ends_with(".npz"))
+    if (const float n = trained_width_scale(read_model_file(args.model).metadata); n > 0)
+      model.decode = {{"width_scale", n}};
   quant::save_int8_model(args.out, model);
   std::fprintf(stderr, "grconv quantize: %s -> %s: int8 GR-ConvNet3 C=%d n=%d, %s calibration on %zu %s frame(s)\n",
                args.model.c_str(), args.out.c_str(), weights.arch.channels, weights.arch.input_channels,

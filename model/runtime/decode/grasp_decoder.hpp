@@ -20,9 +20,10 @@ namespace grconv {
 
 enum class DecodeMode {
   parity,     // exactly the reference post-processing (default)
-  corrected,  // fixes the two upstream defects: width decoded × S/2 (= 112 at 224, the training target's scale)
-              // instead of × 150, and the angle smoothed as a doubled-angle vector (blur cos 2θ and sin 2θ, then
-              // ½·atan2) so it is not averaged across the ±π/2 wrap
+  corrected,  // fixes the two upstream defects: width decoded × the training target's scale instead of × 150
+              // (S/2 = 112 at 224 for the reference; a model file's own, trained_width_scale.hpp), and the angle
+              // smoothed as a doubled-angle vector (blur cos 2θ and sin 2θ, then ½·atan2) so it is not averaged across
+              // the ±π/2 wrap
 };
 
 DecodeMode parse_decode_mode(const std::string& text);  // "parity" | "corrected"; throws grconv::Error
@@ -34,7 +35,8 @@ struct DecodeOptions {
   int min_distance = 20;           // px: peak window half-size, border exclusion and spacing
   float quality_threshold = 0.2f;  // strict >
   double q_sigma = 2.0, angle_sigma = 2.0, width_sigma = 1.0;
-  float width_scale = 0;  // px per raw width unit; 0 = the mode's (parity 150, corrected min(H, W)/2)
+  float width_scale = 0;  // px per raw width unit; 0 = the mode's (parity 150, corrected min(H, W)/2): programs set
+                          // the model's trained scale for corrected (decode_options_for_model)
 };
 
 class GraspDecoder {

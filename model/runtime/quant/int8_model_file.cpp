@@ -72,6 +72,7 @@ ModelFile make_int8_model_file(const QuantizedModel& model) {
   q["residual"] = residual;
   q["calibration"] = model.provenance;
   f.metadata["int8"] = q;
+  if (!model.decode.empty()) f.metadata["decode"] = model.decode;
 
   for (const auto& l : model.layers) {
     const int64_t out = l.out_channels, k = l.kernel;
@@ -110,6 +111,7 @@ QuantizedModel int8_model_from_file(const ModelFile& file) {
   for (const auto& [name, t] : tensors.items())
     if (!m.tensors.count(name)) throw Error("int8 model: metadata names an unknown tensor '" + name + "'");
   if (q.contains("calibration")) m.provenance = q.at("calibration");
+  if (file.metadata.contains("decode")) m.decode = file.metadata.at("decode");
   const auto& residual = member(q, "residual", "int8");
   m.layers = int8_graph(m.arch);
   for (auto& l : m.layers) {

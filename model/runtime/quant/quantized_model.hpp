@@ -50,6 +50,7 @@ struct QuantizedModel {
   std::map<std::string, TensorQuant> tensors;            // every int8 activation, "input" included
   std::vector<QuantizedLayer> layers;                    // execution order
   nlohmann::json provenance = nlohmann::json::object();  // calibration method, source, frames, float model
+  nlohmann::json decode = nlohmann::json::object();      // the float model's decode block (width_scale), carried
 };
 
 // The int8 graph of an architecture: layers in execution order with geometry and wiring, no numbers.

@@ -15,6 +15,7 @@ EvalSummary evaluate_dataset(Network& network, const GraspDataset& dataset, cons
   DecodeOptions dopt;
   dopt.mode = options.decode;
   dopt.max_grasps = options.grasps;
+  dopt.width_scale = options.width_scale;
   GraspDecoder decoder(dopt, s, s);
   Tensor input;
   NetworkOutputs outputs;

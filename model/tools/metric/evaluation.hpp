@@ -18,6 +18,7 @@ struct EvalOptions {
   int grasps = 1;                   // detections per image (evaluate.py --n-grasps)
   double iou_threshold = 0.25;      // strict >
   bool strict_ground_truth = true;  // skip images whose grasp file has any malformed line (false: reference leniency)
+  float width_scale = 0;            // px per raw width unit; 0 = the decode mode's (DecodeOptions::width_scale)
 };
 
 struct ImageResult {

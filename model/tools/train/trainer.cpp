@@ -91,6 +91,9 @@ nlohmann::json options_json(const TrainOptions& o) {
           {"init_model", o.init_model}};
 }
 
+// What a decoder needs to read this model's maps back: the width target's scale (trained_width_scale.hpp).
+nlohmann::json decode_json(const TrainOptions& o) { return {{"width_scale", o.width_norm}}; }
+
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -378,8 +381,8 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
       torch::save(optimizer, (ckpt / (epoch_stem(epoch) + ".optim.pt")).string());
       net->eval();
       write_model(net, ckpt / (epoch_stem(epoch) + ".grcv"),
-                  {{"training",
-                    {{"epoch", epoch}, {"val_success", record.val_success}, {"options", options_json(o)}}}});
+                  {{"training", {{"epoch", epoch}, {"val_success", record.val_success}, {"options", options_json(o)}}},
+                   {"decode", decode_json(o)}});
       net->train();
       nlohmann::json history = nlohmann::json::array();
       for (const auto& r : result.history) history.push_back(to_json(r));
@@ -425,7 +428,8 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
                                {"validation", dataset_record(val_data, val_indices)}}},
                              {"seconds_total", seconds_before + result.seconds},
                              {"history", history},
-                             {"provenance", o.provenance}}}};
+                             {"provenance", o.provenance}}},
+                           {"decode", decode_json(o)}};
     const fs::path out_path = o.out;
     if (out_path.has_parent_path()) fs::create_directories(out_path.parent_path());
     write_model(net, out_path, std::move(meta));
