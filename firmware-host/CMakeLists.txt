@@ -2,9 +2,12 @@
 # Every .cpp in a folder belongs to that program (commands self-register; see grconv/command.hpp), unless the
 # folder has a CMakeLists.txt of its own: an application whose code tests and benchmarks link as a library
 # (grconv-edge, grconv-controller) says there how it is built.
-# A folder with a NEEDS_DDS file is skipped when GRCONV_WITH_DDS is off.
+# A folder with a NEEDS_DDS file is skipped when GRCONV_WITH_DDS is off. common/ is no program: it is the
+# code they all share (grconv::program_common, e.g. how SIGINT/SIGTERM stop them), which every program links.
+add_subdirectory(common)
 file(GLOB program_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-set(libs grconv::runtime grconv::calib grconv::robot grconv::camera grconv::can CLI11::CLI11 nlohmann_json::nlohmann_json)
+list(REMOVE_ITEM program_dirs ${CMAKE_CURRENT_SOURCE_DIR}/common)
+set(libs grconv::program_common grconv::runtime grconv::calib grconv::robot grconv::camera grconv::can CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(GRCONV_WITH_DDS)
   list(APPEND libs grconv::dds)
 endif()

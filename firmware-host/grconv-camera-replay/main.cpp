@@ -5,10 +5,7 @@
 // the same stamp, best effort (the sensor-data QoS), at --rate Hz; with ros1: the same topics through roscpp on the
 // master at ROS_MASTER_URI. With it, the edge node's ros2: source runs
 // without a camera.
-#include <signal.h>
-
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/stop_signal.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/clock/clock.hpp"
@@ -30,10 +28,9 @@
 
 namespace {
 
-std::atomic<bool> g_stop{false};
+// A stop signal also ends the source's wait for its next frame (its pacer), not only the publishing loop.
 grconv::camera::FrameSource* g_source = nullptr;
-void on_signal(int) {
-  g_stop.store(true);
+void stop_source() {
   if (g_source) g_source->stop();
 }
 
@@ -123,14 +120,6 @@ void fill_camera_info(const grconv::calib::CameraIntrinsics& k, sensor_msgs_msg_
   m.roi = {};
 }
 
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 grconv::camera::ImageView image_view(const sensor_msgs_msg_dds__Image_& m, int64_t stamp, const std::string& frame_id) {
   grconv::camera::ImageView v;
   v.stamp_ns = stamp;
@@ -151,10 +140,11 @@ int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::Imag
                  double wait_s, bool verbose) {
   grconv::ros1::Ros1ImagePublisher publisher(topics.colour, topics.depth, topics.camera_info);
   g_source = &source;
-  install_signal_handlers();
+  grconv::program::stop_on_signals(stop_source);
   if (wait_s > 0) {
     const int64_t deadline = grconv::clock::monotonic_ns() + int64_t(wait_s * 1e9);
-    while (publisher.subscribers() == 0 && grconv::clock::monotonic_ns() < deadline && !g_stop.load())
+    while (publisher.subscribers() == 0 && grconv::clock::monotonic_ns() < deadline &&
+           !grconv::program::stop_requested())
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
@@ -164,7 +154,7 @@ int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::Imag
   grconv::camera::Frame frame;
   sensor_msgs_msg_dds__Image_ colour{}, depth{};
   uint64_t published = 0;
-  while (!g_stop.load() && source.next(frame)) {
+  while (!grconv::program::stop_requested() && source.next(frame)) {
     const int64_t stamp = grconv::clock::wall_ns();
     encoder.colour(frame.image.rgb, colour);
     encoder.depth(frame.image.depth, depth);
@@ -255,7 +245,7 @@ int main(int argc, char** argv) {
     grconv::dds::RawWriter info_writer(participant, &sensor_msgs_msg_dds__CameraInfo__desc,
                                        dds_topic(topics.camera_info), kSensorDataQos);
     g_source = source.get();
-    install_signal_handlers();
+    grconv::program::stop_on_signals(stop_source);
     if (wait_s > 0 && colour_writer.wait_for_readers(1, std::chrono::milliseconds(int64_t(wait_s * 1000))))
       std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the depth and info readers match too
     std::fprintf(stderr, "grconv-camera-replay: %s -> %s, %s, %s (DDS domain %u)\n", source->describe().c_str(),
@@ -267,7 +257,7 @@ int main(int argc, char** argv) {
     sensor_msgs_msg_dds__CameraInfo_ info{};
     double d[5];
     uint64_t published = 0;
-    while (!g_stop.load() && source->next(frame)) {
+    while (!grconv::program::stop_requested() && source->next(frame)) {
       const int64_t stamp = grconv::clock::wall_ns();
       fill_camera_info(frame.intrinsics, info, d);
       encoder.colour(frame.image.rgb, colour);

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/stop_signal.hpp"
 #include "drivers/can/bus_config.hpp"
 #include "drivers/can/can_error.hpp"
 #include "drivers/can/seqpacket_transport.hpp"
@@ -30,9 +31,6 @@ namespace {
 using grconv::can::CanError;
 using grconv::can::CanErrorKind;
 using Clock = std::chrono::steady_clock;
-
-volatile sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 struct Options {
   std::string config = grconv::can::default_bus_config_path();
@@ -70,7 +68,7 @@ std::vector<grconv::can::SimDriveConfig> select_drives(const grconv::can::BusCon
 std::unique_ptr<grconv::can::CanTransport> open_bus(const Options& o, grconv::can::SeqpacketListener* listener) {
   if (o.fd >= 0) return std::make_unique<grconv::can::SeqpacketTransport>(o.fd, "fd:" + std::to_string(o.fd));
   if (!o.iface.empty()) return std::make_unique<grconv::can::SocketCanTransport>(o.iface);
-  while (!g_stop) {
+  while (!grconv::program::stop_requested()) {
     if (auto t = listener->accept(std::chrono::milliseconds(200))) return t;
   }
   return nullptr;
@@ -196,7 +194,7 @@ int run(const Options& o) {
 
   std::string control_buffer;
   bool quit = false;
-  while (!quit && !g_stop) {
+  while (!quit && !grconv::program::stop_requested()) {
     // Between masters (listening), the listener is polled instead, so control commands are still answered.
     const int bus_fd = transport ? transport->poll_fd() : listener ? listener->fd() : -1;
     pollfd fds[2] = {{bus_fd, POLLIN, 0}, {o.control ? 0 : -1, POLLIN, 0}};
@@ -283,10 +281,7 @@ int main(int argc, char** argv) {
     sp.sched_priority = 40;
     (void)sched_setscheduler(0, SCHED_FIFO, &sp);
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
+  grconv::program::stop_on_signals();
   ::signal(SIGPIPE, SIG_IGN);
   try {
     return run(o);

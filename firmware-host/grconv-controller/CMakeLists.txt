@@ -15,4 +15,4 @@ if(TARGET grconv::ros1)  # a real Baxter through its SDK's ROS 1 topics (--joint
 endif()
 grconv_warnings(grconv_controller)
 grconv_program(grconv-controller SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
-  LIBS grconv::controller CLI11::CLI11 nlohmann_json::nlohmann_json)
+  LIBS grconv::controller grconv::program_common CLI11::CLI11 nlohmann_json::nlohmann_json)

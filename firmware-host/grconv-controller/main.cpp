@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -16,6 +15,7 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place.hpp"
+#include "common/stop_signal.hpp"
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
 #include "grconv-controller/grasp_input.hpp"
@@ -25,9 +25,6 @@
 #include "model/base/scene_camera.hpp"
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 using namespace grconv;
 
@@ -89,7 +86,7 @@ class Controller {
         std::chrono::duration<double>(1.0 / config_.rate_hz));
     const auto start = std::chrono::steady_clock::now();
     auto next = start;
-    while (!g_stop) {
+    while (!program::stop_requested()) {
       const double now_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (o_.timeout_s > 0 && now_s > o_.timeout_s) {
         std::fprintf(stderr, "[controller] timeout: %.1f s without finishing (stage %s)\n", o_.timeout_s,
@@ -241,8 +238,9 @@ class Controller {
     std::fprintf(stderr, "[controller] %s: %d cycle(s), %d grasp(s) refused, %d hold(s)\n",
                  summary["result"].get<std::string>().c_str(), s.cycles_done, s.grasps_refused, s.holds);
     if (faulted) return 3;
-    if (machine_.stage() == task::Stage::done || g_stop) return 0;  // finished, or stopped by a signal
-    return 2;                                                       // --timeout ran out
+    if (machine_.stage() == task::Stage::done) return 0;
+    if (program::stop_requested()) return 0;  // stopped by a signal: not a failure
+    return 2;                                 // --timeout ran out
   }
 
   const Options& o_;
@@ -297,8 +295,7 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  program::stop_on_signals();
   try {
     Controller controller(o, load_config(o));
     return controller.run();

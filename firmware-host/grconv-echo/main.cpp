@@ -3,9 +3,6 @@
 // --count arrived), or on SIGINT/SIGTERM. Whatever a peer sends prints as one valid JSON line: NaN as null,
 // bytes that are not UTF-8 as U+FFFD, and a sample that a receiver would refuse (drivers/dds/received.hpp)
 // carries the reason in "_invalid".
-#include <signal.h>
-
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -13,15 +10,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/stop_signal.hpp"
 #include "drivers/dds/json.hpp"
 #include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/base/error.hpp"
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop.store(true); }
 
 struct EchoArgs {
   std::string topic;
@@ -39,7 +34,7 @@ int echo(const grconv::dds::Participant& participant, const grconv::topics::Name
   const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                     std::chrono::duration<double>(args.timeout_s > 0 ? args.timeout_s : 1e9));
   int64_t received = 0;
-  while (!g_stop.load() && (args.count < 0 || received < args.count)) {
+  while (!grconv::program::stop_requested() && (args.count < 0 || received < args.count)) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) break;
     const auto slice = std::min<std::chrono::steady_clock::duration>(deadline - now, std::chrono::milliseconds(100));
@@ -54,7 +49,7 @@ int echo(const grconv::dds::Participant& participant, const grconv::topics::Name
     std::fflush(stdout);
     ++received;
   }
-  if (args.count >= 0 && received < args.count && !g_stop.load()) {
+  if (args.count >= 0 && received < args.count && !grconv::program::stop_requested()) {
     std::fprintf(stderr, "grconv-echo: error: timed out after %g s with %lld of %lld samples on %s\n", args.timeout_s,
                  (long long)received, (long long)args.count, topic.dds_name.c_str());
     return 2;
@@ -86,11 +81,7 @@ int main(int argc, char** argv) {
     const std::optional<grconv::topics::NamedTopic> topic = grconv::topics::resolve_topic(args.topic);
     if (!topic) throw grconv::Error("unknown topic '" + args.topic + "' (see --help for the list)");
     // Handlers first: a stop request while DDS is still starting is a clean exit too.
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    grconv::program::stop_on_signals();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
     using grconv::topics::MessageType;
     switch (topic->info->type) {

@@ -1,36 +1,17 @@
 // grconv-edge: the edge node. Camera frames → GR-ConvNet → grasps, published over Cyclone DDS
 // (rt/grconv/grasps, rt/grconv/status at 1 Hz; rt/<ns>/grconv/... with --namespace). Options by flag or by a
 // config file (--config, TOML/INI with the long flag names as keys; flags given on the command line win).
-#include <signal.h>
-
-#include <atomic>
 #include <cstdio>
 #include <exception>
 
 #include <CLI/CLI.hpp>
 
+#include "common/stop_signal.hpp"
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
 #include "grconv-edge/edge_node.hpp"
 #include "model/base/error.hpp"
 #include "model/base/paths.hpp"
-
-namespace {
-
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-void on_signal(int) { g_stop.store(true); }
-
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"grconv-edge: camera -> GR-ConvNet -> grasps over DDS (rt/grconv/grasps, rt/grconv/status)"};
@@ -108,7 +89,7 @@ int main(int argc, char** argv) {
     o.status_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kStatus);
     const std::string uri = grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
-    install_signal_handlers();
+    grconv::program::stop_on_signals();
     grconv::edge::EdgeNode node(o, participant);
     std::fprintf(stderr, "grconv-edge: %s -> %s (%s, hash %s) -> %s; DDS domain %u, CYCLONEDDS_URI=%s\n",
                  o.source.c_str(), o.model_path.empty() ? grconv::default_model_path().c_str() : o.model_path.c_str(),
@@ -119,7 +100,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "grconv-edge: frame threads on SCHED_FIFO %d, memory locked\n", o.realtime_priority);
     bool stopping = false;
     while (!node.wait_for(std::chrono::milliseconds(100))) {
-      if (g_stop.load() && !stopping) {
+      if (grconv::program::stop_requested() && !stopping) {
         std::fprintf(stderr, "grconv-edge: stopping\n");
         node.request_stop();
         stopping = true;

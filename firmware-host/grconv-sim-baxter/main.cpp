@@ -5,7 +5,6 @@
 // --ros1 serves the Baxter SDK's ROS 1 topics instead, with the same dynamics (ros1_sim.cpp).
 #include <CLI/CLI.hpp>
 
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -15,6 +14,7 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/kinematics/joint_dynamics.hpp"
+#include "common/stop_signal.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
@@ -23,9 +23,6 @@
 #include "model/base/error.hpp"
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 using namespace grconv;
 
@@ -188,7 +185,7 @@ int run(const Options& o) {
   auto next = start;
   auto last = start;
   double last_report = -1.0;
-  while (!g_stop) {
+  while (!program::stop_requested()) {
     const auto now = std::chrono::steady_clock::now();
     const double t = std::chrono::duration<double>(now - start).count();
     if (o.duration_s > 0 && t >= o.duration_s) break;
@@ -273,13 +270,12 @@ int main(int argc, char** argv) {
   app.add_option("--gripper-id", o.gripper_id, "ROS 1: the id both grippers report (commands must carry it)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  program::stop_on_signals();
   try {
     if (o.ros1 && !o.robot_namespace.empty()) throw grconv::Error("--namespace is for the DDS topics, not --ros1");
     if (o.ros1) {
 #ifdef GRCONV_WITH_ROS1
-      return sim::run_ros1(o, g_stop);
+      return sim::run_ros1(o);
 #else
       throw grconv::Error("--ros1: this build has no ROS 1 support (GRCONV_WITH_ROS1=OFF)");
 #endif

@@ -2,6 +2,7 @@
 // the newest commands, step the same joint dynamics and grippers, publish the state, record it.
 #include <array>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "calib/kinematics/forward.hpp"
 #include "calib/kinematics/joint_dynamics.hpp"
+#include "common/stop_signal.hpp"
 #include "drivers/ros1/sim_baxter_node.hpp"
 #include "grconv-sim-baxter/sim_options.hpp"
 #include "model/base/error.hpp"
@@ -43,7 +45,7 @@ std::vector<double> vec(const kin::JointVector& v) { return {v.data(), v.data() 
 
 }  // namespace
 
-int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
+int run_ros1(const Options& o) {
   std::signal(SIGUSR1, on_estop);
   std::signal(SIGUSR2, on_toggle);
   ros1::SimBaxterNode node(o.gripper_id, o.gripper_id, /*start_calibrated=*/false);
@@ -63,7 +65,7 @@ int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
   std::array<ros1::SimLimbState, 2> state;
   ros1::SimJointCommand joint_in;
   ros1::SimGripperCommand gripper_in;
-  while (!stop) {
+  while (!program::stop_requested()) {
     const auto now = std::chrono::steady_clock::now();
     const double t = std::chrono::duration<double>(now - start).count();
     if (o.duration_s > 0 && t >= o.duration_s) break;

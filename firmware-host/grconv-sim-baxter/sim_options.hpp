@@ -1,7 +1,6 @@
 #pragma once
 // grconv-sim-baxter's options, shared by its DDS loop (main.cpp) and its ROS 1 loop (ros1_sim.cpp): both run
 // the same joint dynamics and grippers (calib/kinematics/joint_dynamics.hpp) with the same parameters.
-#include <csignal>
 #include <cstdint>
 #include <string>
 
@@ -19,7 +18,8 @@ struct Options {
   uint32_t gripper_id = 65538;  // what the ROS 1 grippers report as their id
 };
 
-// ROS 1: the Baxter SDK's topics on the master at ROS_MASTER_URI (drivers/ros1/sim_baxter_node.hpp).
-int run_ros1(const Options& o, volatile std::sig_atomic_t& stop);
+// ROS 1: the Baxter SDK's topics on the master at ROS_MASTER_URI (drivers/ros1/sim_baxter_node.hpp), until
+// SIGINT/SIGTERM (common/stop_signal.hpp) or --duration.
+int run_ros1(const Options& o);
 
 }  // namespace grconv::sim
