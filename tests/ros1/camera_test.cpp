@@ -55,10 +55,8 @@ bool eventually(F done, std::chrono::milliseconds timeout) {
   return true;
 }
 
-class Ros1Camera : public ::testing::Test {
+class Ros1Camera : public RosMasterTest {
  protected:
-  TempDir dir;
-  std::unique_ptr<RosMaster> master;
   std::unique_ptr<dds::DomainLease> lease;
   const std::string model = source("models/default_int8.grcv");
   const std::string scenes = "cornell:" + source("scenes");
@@ -68,13 +66,8 @@ class Ros1Camera : public ::testing::Test {
     lease = std::make_unique<dds::DomainLease>();
     for (const char* p : {"grconv-edge", "grconv-echo", "grconv-camera-replay"})
       ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
-    if (!std::filesystem::exists("/usr/bin/roscore"))
-      GTEST_SKIP() << "Debian's ros-core is not installed (scripts/setup.sh installs it)";
-    master = std::make_unique<RosMaster>(dir.str());
-    ASSERT_TRUE(master->started());
-    ASSERT_TRUE(master->wait_up(60s)) << "roscore did not start:\n" << ChildProcess::slurp(master->log());
+    RosMasterTest::SetUp();
   }
-  void TearDown() override { master.reset(); }
 
   std::unique_ptr<ChildProcess> start(const std::string& name, std::vector<std::string> args) {
     args.insert(args.begin(), program(name));

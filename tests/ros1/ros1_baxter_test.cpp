@@ -39,14 +39,6 @@ int64_t wall_ns() {
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-// roscpp binds a process to one master at init: the tests of this file share one, killed at exit.
-const RosMaster* shared_master() {
-  static TempDir dir;
-  static RosMaster master(dir.str());
-  static const bool up = master.started() && master.wait_up(60s);
-  return up ? &master : nullptr;
-}
-
 template <class Pred>
 bool eventually(Pred pred, std::chrono::milliseconds timeout = 10s) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -150,9 +142,8 @@ class FakeRobot {
 class Ros1BaxterTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!std::filesystem::exists("/usr/bin/roscore"))
-      GTEST_SKIP() << "Debian's ros-core is not installed (scripts/setup.sh installs it)";
-    ASSERT_NE(shared_master(), nullptr) << "roscore did not start";
+    GRCONV_REQUIRE_ROSCORE();
+    ASSERT_NE(process_master(), nullptr) << "roscore did not start";  // this process's roscpp talks to it
     ros1::init_node("grconv_test");
   }
   static ros1::Ros1BaxterOptions options() {

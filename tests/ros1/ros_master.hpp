@@ -2,7 +2,10 @@
 // A real ROS 1 master for one test: Debian's `roscore -p PORT` on a free loopback port, in its own process
 // group (roscore starts rosmaster and rosout as children), with ROS_MASTER_URI, ROS_IP=127.0.0.1 and
 // ROS_HOME / ROS_LOG_DIR under the test's folder set in this process's environment, which the programs the
-// test starts inherit. The whole group is killed on destruction, pass or fail.
+// test starts inherit. The whole group is killed on destruction, pass or fail. The fixtures: RosMasterTest,
+// a master per test; process_master(), one for a process that calls roscpp itself.
+#include <gtest/gtest.h>
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
@@ -15,8 +18,12 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <thread>
+
+#include "common/child_process.hpp"
+#include "common/shared_data.hpp"
 
 extern char** environ;
 
@@ -98,5 +105,38 @@ class RosMaster {
   pid_t pid_ = -1;
   std::string uri_, log_;
 };
+
+// Skips the test where Debian's roscore is not installed.
+#define GRCONV_REQUIRE_ROSCORE()                                                           \
+  do {                                                                                     \
+    if (!std::filesystem::exists("/usr/bin/roscore"))                                      \
+      GTEST_SKIP() << "Debian's ros-core is not installed (scripts/setup.sh installs it)"; \
+  } while (0)
+
+// A test with a master of its own, started in SetUp (which fails when it is not up within a minute) in the
+// test's folder and killed in TearDown, pass or fail. A fixture's own SetUp calls RosMasterTest::SetUp() last.
+class RosMasterTest : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::unique_ptr<RosMaster> master;
+
+  void SetUp() override {
+    GRCONV_REQUIRE_ROSCORE();
+    master = std::make_unique<RosMaster>(dir.str());
+    ASSERT_TRUE(master->started());
+    ASSERT_TRUE(master->wait_up(std::chrono::seconds(60))) << "roscore did not start:\n"
+                                                           << ChildProcess::slurp(master->log());
+  }
+  void TearDown() override { master.reset(); }
+};
+
+// roscpp binds a process to one master at init: a test process that calls roscpp itself shares one master,
+// killed at exit. Null when it did not come up within a minute.
+inline const RosMaster* process_master() {
+  static TempDir dir;
+  static RosMaster master(dir.str());
+  static const bool up = master.started() && master.wait_up(std::chrono::seconds(60));
+  return up ? &master : nullptr;
+}
 
 }  // namespace grconv::testing

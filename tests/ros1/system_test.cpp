@@ -86,22 +86,16 @@ size_t command_lines(const std::string& text, int64_t* last_ns = nullptr) {
   return n;
 }
 
-class Ros1System : public ::testing::Test {
+class Ros1System : public RosMasterTest {
  protected:
-  TempDir dir;
-  std::unique_ptr<RosMaster> master;
-
   void SetUp() override {
     dds_setup();
     for (const char* p : {"grconv-controller", "grconv-sim-baxter", "grconv-edge"})
       ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
-    if (!std::filesystem::exists("/usr/bin/roscore") || !std::filesystem::exists("/usr/bin/rostopic"))
-      GTEST_SKIP() << "Debian's ros-core / python3-rostopic are not installed (scripts/setup.sh installs them)";
-    master = std::make_unique<RosMaster>(dir.str());
-    ASSERT_TRUE(master->started());
-    ASSERT_TRUE(master->wait_up(60s)) << "roscore did not start:\n" << ChildProcess::slurp(master->log());
+    if (!std::filesystem::exists("/usr/bin/rostopic"))
+      GTEST_SKIP() << "Debian's python3-rostopic is not installed (scripts/setup.sh installs it)";
+    RosMasterTest::SetUp();
   }
-  void TearDown() override { master.reset(); }  // kills roscore's process group, pass or fail
 
   std::unique_ptr<ChildProcess> start(const std::string& path, std::vector<std::string> args, const std::string& tag) {
     args.insert(args.begin(), path);
