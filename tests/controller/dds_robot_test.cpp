@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <thread>
 
+#include "common/loopback_dds.hpp"
 #include "drivers/dds/camera_grasps.hpp"
 #include "drivers/dds/dds_robot.hpp"
-#include "drivers/dds/domain_lease.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/limb_joints.hpp"
 #include "grconv-controller/make_robot.hpp"
@@ -18,12 +18,6 @@ namespace grconv::robot {
 namespace {
 
 using namespace std::chrono_literals;
-
-dds::DomainLease& dds_setup() {
-  ::setenv("CYCLONEDDS_URI", ("file://" + std::string(GRCONV_SOURCE_DIR) + "/drivers/dds/loopback.xml").c_str(), 1);
-  static dds::DomainLease lease;
-  return lease;
-}
 
 const kin::JointVector kQ = (kin::JointVector() << 0.1, -0.5, 0.0, 0.7, 0.0, 1.2, -0.3).finished();
 
@@ -47,7 +41,7 @@ bool read_until(RobotInterface& arm, ArmState& state, Done done) {
 }
 
 TEST(DdsRobot, PublishesJointAndGripperCommandsWithTheCallersStamp) {
-  dds_setup();
+  grconv::testing::dds_env();
   const dds::Participant participant;
   dds::Reader<msg::JointCommand> joint_reader(participant, topics::kLeftJointCommand, topics::kCommandQos);
   dds::Reader<msg::GripperCommand> gripper_reader(participant, topics::kLeftGripperCommand, topics::kCommandQos);
@@ -97,7 +91,7 @@ TEST(DdsRobot, PublishesJointAndGripperCommandsWithTheCallersStamp) {
 }
 
 TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
-  dds_setup();
+  grconv::testing::dds_env();
   const dds::Participant participant;
   dds::Writer<msg::JointState> joint_writer(participant, topics::kJointStates, topics::kStateQos);
   dds::Writer<msg::GripperState> gripper_writer(participant, topics::kRightGripperState, topics::kStateQos);
@@ -159,7 +153,7 @@ TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
 }
 
 TEST(MakeRobot, PicksTheArmBySpecAndNamesTheAcceptedForms) {
-  dds_setup();
+  grconv::testing::dds_env();
   const dds::Participant participant;
   const auto arm = controller::make_robot("dds", participant, {});
   EXPECT_STREQ(arm->name(), "dds arm");

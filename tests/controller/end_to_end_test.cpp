@@ -20,13 +20,12 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/task/pick_place_config.hpp"
+#include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
-#include "common/shared_data.hpp"
-#include "drivers/dds/domain_lease.hpp"
+#include "common/program_test.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/tools/synth/scene_generator.hpp"
-#include "common/child_process.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -36,15 +35,6 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR) + "/" + name; }
-
-// Loopback DDS and a domain of our own for this process and its children.
-dds::DomainLease& dds_setup() {
-  use_loopback_dds();
-  static dds::DomainLease lease;
-  return lease;
-}
 
 struct FrameGrasp {
   json message;                                // what the publisher sends
@@ -99,14 +89,10 @@ struct Tick {
   double gripper_target;
 };
 
+// grconv-sim-baxter --record: one JSON line per tick.
 std::vector<Tick> read_record(const std::string& path) {
   std::vector<Tick> ticks;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const json j = json::parse(line, nullptr, false);
-    if (j.is_discarded()) continue;  // a partial last line
+  for (const json& j : json_lines(ChildProcess::slurp(path))) {
     const json& l = j["left"];
     Tick t;
     t.t = j["t"].get<double>();
@@ -125,14 +111,13 @@ std::vector<Tick> read_record(const std::string& path) {
   return ticks;
 }
 
-class ControllerEndToEnd : public ::testing::Test {
+class ControllerEndToEnd : public ProgramTest {
  protected:
-  TempDir dir;
   task::PickPlaceConfig config;  // the controller's defaults: the demo scene
   FrameGrasp frame;
 
   void SetUp() override {
-    dds_setup();
+    dds_env();
     for (const char* p : {"grconv-controller", "grconv-sim-baxter"})
       ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
     frame = grasps_from_frame(7, 0);
@@ -140,12 +125,6 @@ class ControllerEndToEnd : public ::testing::Test {
     std::ofstream(dir / "grasps.json") << frame.message.dump();
   }
 
-  std::unique_ptr<ChildProcess> start(const std::string& name, std::vector<std::string> args) {
-    args.insert(args.begin(), program(name));
-    static int n = 0;
-    const std::string base = dir / (name + std::to_string(n++));
-    return std::make_unique<ChildProcess>(args, base + ".out", base + ".err");
-  }
   std::unique_ptr<ChildProcess> start_publisher() {
     static int n = 0;
     const std::string base = dir / ("publisher" + std::to_string(n++));
@@ -166,12 +145,6 @@ class ControllerEndToEnd : public ::testing::Test {
     return calib::closing_axis_yaw(config.base_T_camera, frame.camera_points[static_cast<size_t>(i)],
                                    frame.angles[static_cast<size_t>(i)]);
   }
-
-  static json summary_of(const ChildProcess& p) {
-    const std::string out = p.out();
-    const auto nl = out.find_last_of('\n', out.size() >= 2 ? out.size() - 2 : 0);
-    return json::parse(out.substr(nl == std::string::npos ? 0 : nl + 1), nullptr, false);
-  }
 };
 
 TEST_F(ControllerEndToEnd, ReachesTheGraspFromTheFrameAndCompletesPickAndPlace) {
@@ -183,7 +156,7 @@ TEST_F(ControllerEndToEnd, ReachesTheGraspFromTheFrameAndCompletesPickAndPlace) 
   sim->signal(SIGTERM);
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();
   ASSERT_EQ(code, 0) << controller->err();
-  const json summary = summary_of(*controller);
+  const json summary = last_json_line(controller->out());
   ASSERT_FALSE(summary.is_discarded()) << controller->out();
   EXPECT_EQ(summary["result"], "done") << controller->err();
   EXPECT_EQ(summary["cycles"], 1);
@@ -313,7 +286,7 @@ TEST_F(ControllerEndToEnd, HoldsPositionWhenTheGraspPublisherDies) {
   restarted->signal(SIGTERM);
   sim->signal(SIGTERM);
   ASSERT_EQ(code, 0) << controller->err();
-  const json summary = summary_of(*controller);
+  const json summary = last_json_line(controller->out());
   EXPECT_EQ(summary["result"], "done");
   EXPECT_GE(summary["holds"].get<int>(), 1);  // ours; a loaded machine may add a joint-state hiccup
   EXPECT_LE(summary["grasp_error_mm"].get<double>(), 5.0);
@@ -352,7 +325,7 @@ TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();
   ASSERT_EQ(code, 0) << controller->err() << edge->err();
   ASSERT_TRUE(have_array);
-  const json summary = summary_of(*controller);
+  const json summary = last_json_line(controller->out());
   ASSERT_EQ(summary["result"], "done") << controller->err();
   const int index = summary["grasp_index"].get<int>();
   ASSERT_LT(index, static_cast<int>(array.grasps.size()));

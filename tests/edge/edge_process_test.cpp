@@ -20,9 +20,8 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-class EdgeProcess : public ::testing::Test {
+class EdgeProcess : public ProgramTest {
  protected:
-  TempDir dir;
   std::string frames = dir / "frames";
   std::string model;
 
@@ -35,20 +34,7 @@ class EdgeProcess : public ::testing::Test {
   }
   virtual ModelKind model_kind() const { return ModelKind::float32; }
 
-  void add_frames(int count, uint32_t seed0 = 100) {
-    for (int i = 0; i < count; ++i) {
-      cv::Mat rgb, depth;
-      make_scene(seed0 + uint32_t(i), rgb, depth);
-      write_frame(frames, "frame" + std::to_string(10 + i) + "_", rgb, depth);
-    }
-  }
-
-  std::unique_ptr<Process> start(const std::string& name, std::vector<std::string> args) {
-    args.insert(args.begin(), program(name));
-    static int n = 0;
-    const std::string base = dir / (name + std::to_string(n++));
-    return std::make_unique<Process>(args, base + ".out", base + ".err");
-  }
+  void add_frames(int count, uint32_t seed0 = 100) { write_scene_frames(frames, count, seed0); }
 
   struct Counts {
     uint64_t captured = 0, published = 0, dropped = 0, corrupt = 0;

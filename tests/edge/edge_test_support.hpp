@@ -1,6 +1,7 @@
 #pragma once
-// Helpers for the edge tests: the loopback DDS set-up every test uses, frame fixtures on disk, small random
-// models, and child processes (grconv-edge, grconv-echo, grconv) with captured output.
+// Helpers for the edge tests: frame fixtures on disk and small random models. What the process tests of other
+// areas share too (the loopback DDS set-up, the programs as child processes, JSON lines, polling) is in
+// tests/common/, included here.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -28,35 +29,17 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/child_process.hpp"
+#include "common/eventually.hpp"
+#include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
+#include "common/program_test.hpp"
 #include "common/shared_data.hpp"
-#include "drivers/dds/domain_lease.hpp"
 #include "model/runtime/format/model_file.hpp"
 #include "model/runtime/graph/architecture.hpp"
 
 extern char** environ;
 
 namespace grconv::testing {
-
-// Every test process: Cyclone on the project's loopback configuration, in a domain of its own.
-class DdsTestEnvironment {
- public:
-  DdsTestEnvironment() {
-    use_loopback_dds();
-    lease_ = std::make_unique<dds::DomainLease>();
-  }
-  uint32_t domain() const { return lease_->id(); }
-
- private:
-  std::unique_ptr<dds::DomainLease> lease_;
-};
-
-inline DdsTestEnvironment& dds_env() {
-  static DdsTestEnvironment env;
-  return env;
-}
-
-inline std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR) + "/" + name; }
 
 using Process = ChildProcess;
 
@@ -69,30 +52,6 @@ inline int run_program(const std::vector<std::string>& args, const std::string& 
   const int code = p.wait(timeout);
   if (output) *output = p.out() + p.err();
   return code;
-}
-
-// One JSON object per line; a last line cut short (a subscriber killed mid-write) is ignored.
-inline std::vector<nlohmann::json> json_lines(const std::string& text) {
-  std::vector<nlohmann::json> lines;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    if (in.eof() && text.back() != '\n') break;
-    lines.push_back(nlohmann::json::parse(line));
-  }
-  return lines;
-}
-
-// Polls until `done()` or the timeout; true when done.
-template <class F>
-bool eventually(F done, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return true;
 }
 
 // Random GR-ConvNet3 float weights (fan-in scaled, identity batch norm, deterministic). pos_bias lifts the Q
@@ -149,6 +108,16 @@ inline void write_frame(const std::string& dir, const std::string& stem, const c
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   ASSERT_TRUE(cv::imwrite(dir + "/" + stem + "r.png", bgr));
   ASSERT_TRUE(cv::imwrite(dir + "/" + stem + "d.tiff", depth));
+}
+
+// `count` frames in `dir` for a replay: source: frame10_, frame11_, ... of make_scene(seed0), make_scene(seed0 + 1),
+// ...
+inline void write_scene_frames(const std::string& dir, int count, uint32_t seed0, int width = 640, int height = 480) {
+  for (int i = 0; i < count; ++i) {
+    cv::Mat rgb, depth;
+    make_scene(seed0 + uint32_t(i), rgb, depth, width, height);
+    write_frame(dir, "frame" + std::to_string(10 + i) + "_", rgb, depth);
+  }
 }
 
 // The models the process tests run: the small random one as float, and the same quantized to int8 by the

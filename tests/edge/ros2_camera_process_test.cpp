@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <map>
 
-#include "common/stamp_latency.hpp"
+#include "common/camera_topic_checks.hpp"
 #include "drivers/dds/dds.hpp"
 #include "edge_test_support.hpp"
 #include "sensor_msgs.h"
@@ -22,9 +22,8 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-class Ros2Camera : public ::testing::Test {
+class Ros2Camera : public ProgramTest {
  protected:
-  TempDir dir;
   std::string frames = dir / "frames";
   std::string model;
 
@@ -37,18 +36,7 @@ class Ros2Camera : public ::testing::Test {
   }
 
   void add_frames(int count, int width = 320, int height = 240) {
-    for (int i = 0; i < count; ++i) {
-      cv::Mat rgb, depth;
-      make_scene(300 + uint32_t(i), rgb, depth, width, height);
-      write_frame(frames, "frame" + std::to_string(10 + i) + "_", rgb, depth);
-    }
-  }
-
-  std::unique_ptr<Process> start(const std::string& name, std::vector<std::string> args) {
-    args.insert(args.begin(), program(name));
-    static int n = 0;
-    const std::string base = dir / (name + std::to_string(n++));
-    return std::make_unique<Process>(args, base + ".out", base + ".err");
+    write_scene_frames(frames, count, 300, width, height);
   }
 
   static std::vector<json> statuses(const Process& echo) { return json_lines(echo.out()); }
@@ -91,75 +79,24 @@ TEST_F(Ros2Camera, GraspsEqualTheReplaySourceOnTheSameFrames) {
       EXPECT_EQ(a["image_width"], 320);
       // 16-bit millimetres round the depth: the network sees other depth values, so only 32FC1 is exact.
       if (std::string(depth_encoding) != "32FC1") continue;
-      ASSERT_EQ(a["grasps"].size(), ref["grasps"].size()) << it->second;
-      ASSERT_GT(a["grasps"].size(), 0u);
-      for (size_t i = 0; i < a["grasps"].size(); ++i) {
-        const json &g = a["grasps"][i], &r = ref["grasps"][i];
-        EXPECT_EQ(g["u"].get<double>(), r["u"].get<double>()) << it->second << " grasp " << i;
-        EXPECT_EQ(g["v"].get<double>(), r["v"].get<double>()) << it->second << " grasp " << i;
-        EXPECT_NEAR(g["angle"].get<double>(), r["angle"].get<double>(), 1e-4) << it->second << " grasp " << i;
-        EXPECT_NEAR(g["quality"].get<double>(), r["quality"].get<double>(), 1e-4) << it->second << " grasp " << i;
-        EXPECT_NEAR(g["z"].get<double>(), r["z"].get<double>(), 1e-5) << it->second << " grasp " << i;
-      }
+      ASSERT_NO_FATAL_FAILURE(expect_same_grasps(a, ref, it->second));
+      for (size_t i = 0; i < a["grasps"].size(); ++i)
+        EXPECT_NEAR(a["grasps"][i]["z"].get<double>(), ref["grasps"][i]["z"].get<double>(), 1e-5)
+            << it->second << " grasp " << i;
     }
   }
 }
 
 TEST_F(Ros2Camera, ReportsWaitingForSourceWhenTheDriverDiesAndRecovers) {
   add_frames(2);
-  auto status = start("grconv-echo", {"rt/grconv/status", "--timeout", "300"});
-  auto edge = start("grconv-edge", {"--source", "ros2:dying_cam", "--model", model, "--status-period", "0.25"});
-  const std::vector<std::string> replay_args = {"--to",   "ros2:dying_cam",        frames, "--rate", "5",
-                                                "--loop", "--wait-for-subscriber", "30"};
-  auto state_after = [&](size_t from, const std::string& state, uint64_t min_captured) {
-    const auto s = statuses(*status);
-    for (size_t i = from; i < s.size(); ++i)
-      if (s[i]["state"] == state && s[i]["frames_captured"].get<uint64_t>() >= min_captured) return true;
-    return false;
-  };
-  ASSERT_TRUE(eventually([&] { return state_after(0, "waiting-for-source", 0); }, 30s)) << status->out();
-  auto driver = start("grconv-camera-replay", replay_args);
-  ASSERT_TRUE(eventually([&] { return state_after(0, "running", 3); }, 60s)) << edge->err() << driver->err();
-  driver->signal(SIGKILL);
-  driver->wait(10s);
-  const size_t killed_at = statuses(*status).size();
-  ASSERT_TRUE(eventually([&] { return state_after(killed_at, "waiting-for-source", 3); }, 10s)) << status->out();
-  const uint64_t captured = statuses(*status).back()["frames_captured"];
-  const size_t waiting_at = statuses(*status).size();
-  auto driver2 = start("grconv-camera-replay", replay_args);
-  ASSERT_TRUE(eventually([&] { return state_after(waiting_at, "running", captured + 3); }, 60s))
-      << edge->err() << driver2->err();
-  driver2->signal(SIGTERM);
-  edge->signal(SIGTERM);
-  EXPECT_EQ(edge->wait(30s), 0) << edge->err();
-  status->signal(SIGTERM);
-  status->wait(10s);
+  expect_waiting_for_source_until_the_driver_returns(dir, "ros2:dying_cam", frames, model);
 }
 
 // Camera stamp → GraspArray received by a subscriber, with the bundled int8 model on 640x480 frames at 10 Hz
 // (docs/edge.md quotes the numbers this prints).
 TEST_F(Ros2Camera, LatencyFromCameraStampToGraspArray) {
   add_frames(4, 640, 480);
-  const std::string bundled = std::string(GRCONV_SOURCE_DIR) + "/models/default_int8.grcv";
-  auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "60", "--timeout", "120", "--info"});
-  auto edge = start("grconv-edge", {"--source", "ros2:latency_cam", "--model", bundled, "--frames", "60"});
-  auto replay = start("grconv-camera-replay",
-                      {"--to", "ros2:latency_cam", frames, "--rate", "10", "--loop", "--wait-for-subscriber", "30"});
-  ASSERT_EQ(edge->wait(120s), 0) << edge->err() << replay->err();
-  echo->signal(SIGTERM);
-  echo->wait(10s);
-  replay->signal(SIGTERM);
-  replay->wait(10s);
-  const StampLatency latency = stamp_to_reception(json_lines(echo->out()));
-  const std::vector<double>& ms = latency.sorted_ms;
-  const double p50 = latency.p50, p99 = latency.p99;
-  ASSERT_GE(ms.size(), 30u) << edge->err();
-  std::printf("ros2 camera stamp -> GraspArray received: p50 %.1f ms, p99 %.1f ms over %zu frames\n", p50, p99,
-              ms.size());
-  RecordProperty("p50_ms", std::to_string(p50));
-  RecordProperty("p99_ms", std::to_string(p99));
-  EXPECT_GT(ms.front(), 0) << "the stamp is the camera's, before the grasps";
-  EXPECT_LT(p50, 2000) << "a frame's grasps come within seconds";
+  measure_stamp_latency(dir, "ros2", "ros2:latency_cam", frames, source_path("models/default_int8.grcv"));
 }
 
 // A peer of our own writes the messages, so the test chooses stamps, encodings and sizes.

@@ -21,9 +21,8 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-class ControllerFaults : public ::testing::Test {
+class ControllerFaults : public ProgramTest {
  protected:
-  TempDir dir;
   std::unique_ptr<dds::Participant> participant;
   std::string config = dir / "controller.json";
 
@@ -34,26 +33,15 @@ class ControllerFaults : public ::testing::Test {
     participant = std::make_unique<dds::Participant>();
     std::ofstream(config) << far_home_config();
   }
-  std::unique_ptr<Process> start(const std::string& name, std::vector<std::string> args) {
-    args.insert(args.begin(), program(name));
-    static int n = 0;
-    const std::string base = dir / (name + std::to_string(n++));
-    return std::make_unique<Process>(args, base + ".out", base + ".err");
-  }
   std::unique_ptr<Process> controller() {
     return start("grconv-controller", {"--config", config, "--cycles", "1", "--timeout", "60"});
-  }
-  static json summary_of(const Process& p) {
-    const std::string out = p.out();
-    const auto nl = out.find_last_of('\n', out.size() >= 2 ? out.size() - 2 : 0);
-    return json::parse(out.substr(nl == std::string::npos ? 0 : nl + 1), nullptr, false);
   }
   // Stops a controller that is waiting for a grasp (nothing to pick in an empty feed) and returns its summary.
   static json stop_at_home(Process& c) {
     EXPECT_TRUE(eventually([&] { return log_has(c, "at home: waiting for a grasp"); }, 30s)) << c.err();
     c.signal(SIGTERM);
     EXPECT_EQ(c.wait(10s), 0) << c.err();
-    return summary_of(c);
+    return last_json_line(c.out());
   }
 };
 

@@ -22,22 +22,15 @@ TEST(EdgeRestart, ControllerHoldsWhileTheEdgeNodeIsDeadAndResumesWhenItIsBack) {
   TempDir dir;
   const std::string frames = dir / "frames", config = dir / "controller.json";
   std::filesystem::create_directories(frames);
-  for (int i = 0; i < 2; ++i) {
-    cv::Mat rgb, depth;
-    make_scene(400 + uint32_t(i), rgb, depth);
-    write_frame(frames, "frame" + std::to_string(10 + i) + "_", rgb, depth);
-  }
+  write_scene_frames(frames, 2, 400);
   const std::string model = write_random_model(dir / "random_c2.grcv", 2, 21);
   std::ofstream(config) << far_home_config();
   const double grasp_timeout_s = 0.5;  // the controller's default
 
   const dds::Participant participant;
   BusRecorder bus(participant);
-  int n = 0;
   auto start = [&](const std::string& name, std::vector<std::string> args) {
-    args.insert(args.begin(), program(name));
-    const std::string base = dir / (name + std::to_string(n++));
-    return std::make_unique<Process>(args, base + ".out", base + ".err");
+    return start_program(dir, name, std::move(args));
   };
   const std::vector<std::string> edge_args = {"--source", "replay:" + frames, "--loop", "--model",
                                               model,      "--rate",           "10"};

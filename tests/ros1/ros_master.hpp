@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "common/child_process.hpp"
+#include "common/program_test.hpp"
 #include "common/shared_data.hpp"
 
 extern char** environ;
@@ -113,11 +114,11 @@ class RosMaster {
       GTEST_SKIP() << "Debian's ros-core is not installed (scripts/setup.sh installs it)"; \
   } while (0)
 
-// A test with a master of its own, started in SetUp (which fails when it is not up within a minute) in the
-// test's folder and killed in TearDown, pass or fail. A fixture's own SetUp calls RosMasterTest::SetUp() last.
-class RosMasterTest : public ::testing::Test {
+// A test of our programs (ProgramTest) with a master of its own, started in SetUp (which fails when it is not
+// up within a minute) in the test's folder and killed in TearDown, pass or fail. A fixture's own SetUp calls
+// RosMasterTest::SetUp() last.
+class RosMasterTest : public ProgramTest {
  protected:
-  TempDir dir;
   std::unique_ptr<RosMaster> master;
 
   void SetUp() override {

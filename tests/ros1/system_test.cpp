@@ -20,9 +20,9 @@
 #include <regex>
 #include <sstream>
 
-#include "common/child_process.hpp"
-#include "common/shared_data.hpp"
-#include "drivers/dds/domain_lease.hpp"
+#include "common/json_lines.hpp"
+#include "common/loopback_dds.hpp"
+#include "common/program_test.hpp"
 #include "ros1/ros_master.hpp"
 
 namespace grconv::testing {
@@ -31,20 +31,10 @@ namespace {
 using namespace std::chrono_literals;
 using nlohmann::json;
 
-std::string program(const std::string& name) { return std::string(GRCONV_BIN_DIR) + "/" + name; }
-std::string source(const std::string& path) { return std::string(GRCONV_SOURCE_DIR) + "/" + path; }
-
 int64_t wall_ns() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-// The grasps still travel over DDS (edge → controller): loopback only, in a domain of our own.
-dds::DomainLease& dds_setup() {
-  ::setenv("CYCLONEDDS_URI", ("file://" + source("drivers/dds/loopback.xml")).c_str(), 1);
-  static dds::DomainLease lease;
-  return lease;
 }
 
 struct Sample {
@@ -54,16 +44,12 @@ struct Sample {
   bool enabled;
 };
 
+// grconv-sim-baxter --record: one JSON line per tick.
 std::vector<Sample> read_record(const std::string& path) {
   std::vector<Sample> out;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    const json j = json::parse(line, nullptr, false);
-    if (j.is_discarded()) continue;  // a partial last line
+  for (const json& j : json_lines(ChildProcess::slurp(path)))
     out.push_back({j["t"].get<double>(), j["left"]["q"].get<std::vector<double>>(),
                    j["left"]["gripper_target"].get<double>(), j["enabled"].get<bool>()});
-  }
   return out;
 }
 
@@ -89,7 +75,7 @@ size_t command_lines(const std::string& text, int64_t* last_ns = nullptr) {
 class Ros1System : public RosMasterTest {
  protected:
   void SetUp() override {
-    dds_setup();
+    dds_env();  // the grasps still travel over DDS (edge → controller)
     for (const char* p : {"grconv-controller", "grconv-sim-baxter", "grconv-edge"})
       ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
     if (!std::filesystem::exists("/usr/bin/rostopic"))
@@ -109,13 +95,13 @@ class Ros1System : public RosMasterTest {
   std::unique_ptr<ChildProcess> start_controller() {
     return start(program("grconv-controller"),
                  {"--joint-sink", "ros1", "--cycles", "1", "--timeout", "150", "--grasp-timeout", "30",
-                  "--scene-camera", source("scenes/camera.json")},
+                  "--scene-camera", source_path("scenes/camera.json")},
                  "controller");
   }
   std::unique_ptr<ChildProcess> start_edge() {
     return start(program("grconv-edge"),
-                 {"--source", "cornell:" + source("scenes"), "--model", source("models/default_int8.grcv"), "--rate",
-                  "2", "--frames", "1000"},
+                 {"--source", "cornell:" + source_path("scenes"), "--model", source_path("models/default_int8.grcv"),
+                  "--rate", "2", "--frames", "1000"},
                  "edge");
   }
   std::unique_ptr<ChildProcess> rostopic(std::vector<std::string> args, const std::string& tag) {
@@ -131,11 +117,6 @@ class Ros1System : public RosMasterTest {
       std::this_thread::sleep_for(50ms);
     }
     return false;
-  }
-  static json summary_of(const ChildProcess& p) {
-    const std::string out = p.out();
-    const auto nl = out.find_last_of('\n', out.size() >= 2 ? out.size() - 2 : 0);
-    return json::parse(out.substr(nl == std::string::npos ? 0 : nl + 1), nullptr, false);
   }
   // The last "average rate: X" rostopic hz printed.
   static double hz_of(const std::string& text) {
@@ -176,7 +157,7 @@ TEST_F(Ros1System, PickAndPlaceCompletesWithTheGripperIdFromItsState) {
   sim->signal(SIGTERM);
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();
   ASSERT_EQ(code, 0) << controller->err();
-  const json summary = summary_of(*controller);
+  const json summary = last_json_line(controller->out());
   ASSERT_FALSE(summary.is_discarded()) << controller->out();
   EXPECT_EQ(summary["result"], "done") << controller->err();
   EXPECT_EQ(summary["joint_sink"], "ros1");
@@ -219,7 +200,7 @@ TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
   sim->signal(SIGTERM);
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();
   EXPECT_EQ(code, 3) << controller->err();
-  const json summary = summary_of(*controller);
+  const json summary = last_json_line(controller->out());
   EXPECT_EQ(summary["result"], "fault");
   EXPECT_NE(summary["fault"].get<std::string>().find("e-stopped"), std::string::npos) << summary.dump();
 
@@ -273,7 +254,7 @@ TEST_F(Ros1System, ALostMasterStopsTheController) {
   sim->signal(SIGTERM);
   sim->wait(10s);
   EXPECT_EQ(code, 3) << controller->err();
-  const json summary = summary_of(*controller);
+  const json summary = last_json_line(controller->out());
   EXPECT_EQ(summary["result"], "fault");
   EXPECT_NE(summary["fault"].get<std::string>().find("lost the ROS master"), std::string::npos) << summary.dump();
 }

@@ -1,0 +1,99 @@
+#pragma once
+// What the ROS 2 and the ROS 1 camera tests (tests/edge/ros2_camera_process_test.cpp, tests/ros1/camera_test.cpp)
+// check the same way, whichever transport carries the camera driver's topics (grconv-camera-replay --to
+// ros2:NS or ros1:NS, read by grconv-edge --source ros2:NS or ros1:NS).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/eventually.hpp"
+#include "common/json_lines.hpp"
+#include "common/program_test.hpp"
+#include "common/stamp_latency.hpp"
+
+namespace grconv::testing {
+
+// The grasps of GraspArray `a` equal those of `ref`, the same frame through a file source: the same pixel
+// centres, angle and quality within 1e-4. `frame` names it in a failure.
+inline void expect_same_grasps(const nlohmann::json& a, const nlohmann::json& ref, const std::string& frame) {
+  ASSERT_EQ(a["grasps"].size(), ref["grasps"].size()) << frame;
+  ASSERT_GT(a["grasps"].size(), 0u);
+  for (size_t i = 0; i < a["grasps"].size(); ++i) {
+    const nlohmann::json &g = a["grasps"][i], &r = ref["grasps"][i];
+    EXPECT_EQ(g["u"].get<double>(), r["u"].get<double>()) << frame << " grasp " << i;
+    EXPECT_EQ(g["v"].get<double>(), r["v"].get<double>()) << frame << " grasp " << i;
+    EXPECT_NEAR(g["angle"].get<double>(), r["angle"].get<double>(), 1e-4) << frame << " grasp " << i;
+    EXPECT_NEAR(g["quality"].get<double>(), r["quality"].get<double>(), 1e-4) << frame << " grasp " << i;
+  }
+}
+
+// grconv-edge on camera topics `source` (ros2:NS or ros1:NS, with `model`) whose driver, grconv-camera-replay
+// looping over `frames`, starts late, is killed and comes back: the status topic says waiting-for-source
+// before the driver starts and after it dies, and running, with more frames captured, once it is back.
+inline void expect_waiting_for_source_until_the_driver_returns(const TempDir& dir, const std::string& source,
+                                                               const std::string& frames, const std::string& model) {
+  using namespace std::chrono_literals;
+  auto status = start_program(dir, "grconv-echo", {"rt/grconv/status", "--timeout", "300"});
+  auto edge = start_program(dir, "grconv-edge", {"--source", source, "--model", model, "--status-period", "0.25"});
+  const std::vector<std::string> replay_args = {
+      "--to", source, frames, "--rate", "5", "--loop", "--wait-for-subscriber", "30"};
+  auto state_after = [&](size_t from, const std::string& state, uint64_t min_captured) {
+    const auto s = json_lines(status->out());
+    for (size_t i = from; i < s.size(); ++i)
+      if (s[i]["state"] == state && s[i]["frames_captured"].get<uint64_t>() >= min_captured) return true;
+    return false;
+  };
+  ASSERT_TRUE(eventually([&] { return state_after(0, "waiting-for-source", 0); }, 30s)) << status->out();
+  auto driver = start_program(dir, "grconv-camera-replay", replay_args);
+  ASSERT_TRUE(eventually([&] { return state_after(0, "running", 3); }, 60s)) << edge->err() << driver->err();
+  driver->signal(SIGKILL);
+  driver->wait(10s);
+  const size_t killed_at = json_lines(status->out()).size();
+  ASSERT_TRUE(eventually([&] { return state_after(killed_at, "waiting-for-source", 3); }, 10s)) << status->out();
+  const uint64_t captured = json_lines(status->out()).back()["frames_captured"];
+  const size_t waiting_at = json_lines(status->out()).size();
+  auto driver2 = start_program(dir, "grconv-camera-replay", replay_args);
+  ASSERT_TRUE(eventually([&] { return state_after(waiting_at, "running", captured + 3); }, 60s))
+      << edge->err() << driver2->err();
+  driver2->signal(SIGTERM);
+  edge->signal(SIGTERM);
+  EXPECT_EQ(edge->wait(30s), 0) << edge->err();
+  status->signal(SIGTERM);
+  status->wait(10s);
+}
+
+// The camera stamp → GraspArray reception latency over 60 frames of `frames` at 10 Hz through camera topics
+// `source`, with `model`. Prints "<transport> camera stamp -> GraspArray received: p50 …, p99 …" (docs/edge.md
+// quotes it) and records p50_ms and p99_ms; at least 30 frames, the first positive, p50 under 2 s.
+inline void measure_stamp_latency(const TempDir& dir, const std::string& transport, const std::string& source,
+                                  const std::string& frames, const std::string& model) {
+  using namespace std::chrono_literals;
+  auto echo = start_program(dir, "grconv-echo", {"rt/grconv/grasps", "--count", "60", "--timeout", "120", "--info"});
+  auto edge = start_program(dir, "grconv-edge", {"--source", source, "--model", model, "--frames", "60"});
+  auto replay = start_program(dir, "grconv-camera-replay",
+                              {"--to", source, frames, "--rate", "10", "--loop", "--wait-for-subscriber", "30"});
+  ASSERT_EQ(edge->wait(120s), 0) << edge->err() << replay->err();
+  echo->signal(SIGTERM);
+  echo->wait(10s);
+  replay->signal(SIGTERM);
+  replay->wait(10s);
+  const StampLatency latency = stamp_to_reception(json_lines(echo->out()));
+  const std::vector<double>& ms = latency.sorted_ms;
+  ASSERT_GE(ms.size(), 30u) << edge->err();
+  std::printf("%s camera stamp -> GraspArray received: p50 %.1f ms, p99 %.1f ms over %zu frames\n", transport.c_str(),
+              latency.p50, latency.p99, ms.size());
+  ::testing::Test::RecordProperty("p50_ms", std::to_string(latency.p50));
+  ::testing::Test::RecordProperty("p99_ms", std::to_string(latency.p99));
+  EXPECT_GT(ms.front(), 0) << "the stamp is the camera's, before the grasps";
+  EXPECT_LT(latency.p50, 2000) << "a frame's grasps come within seconds";
+}
+
+}  // namespace grconv::testing
