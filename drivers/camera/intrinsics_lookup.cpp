@@ -11,9 +11,7 @@
 namespace grconv::camera {
 namespace fs = std::filesystem;
 
-namespace {
-
-calib::CameraIntrinsics from_scene_camera(const synth::SceneCamera& c) {
+calib::CameraIntrinsics scene_camera_intrinsics(const synth::SceneCamera& c) {
   calib::CameraIntrinsics k;
   k.width = c.width;
   k.height = c.height;
@@ -23,8 +21,6 @@ calib::CameraIntrinsics from_scene_camera(const synth::SceneCamera& c) {
   k.cy = c.cy;
   return k;
 }
-
-}  // namespace
 
 IntrinsicsChoice find_intrinsics(const std::string& explicit_path, const std::string& folder, NominalCamera nominal) {
   IntrinsicsChoice choice;
@@ -45,7 +41,7 @@ IntrinsicsChoice find_intrinsics(const std::string& explicit_path, const std::st
       return choice;
     }
     if (fs::exists(synth_file, ec)) {
-      choice.known = from_scene_camera(synth::read_scene_camera(synth_file.string()));
+      choice.known = scene_camera_intrinsics(synth::read_scene_camera(synth_file.string()));
       choice.origin = synth_file.string();
       return choice;
     }

@@ -7,6 +7,10 @@
 
 #include "calib/camera.hpp"
 
+namespace grconv::synth {
+struct SceneCamera;
+}
+
 namespace grconv::camera {
 
 enum class NominalCamera {
@@ -26,5 +30,9 @@ IntrinsicsChoice find_intrinsics(const std::string& explicit_path, const std::st
 
 // Nominal intrinsics for a frame of this size (principal point at the centre, no distortion).
 calib::CameraIntrinsics nominal_intrinsics(NominalCamera camera, int width, int height);
+
+// The intrinsics of a synthetic scene's camera (model/base/scene_camera.hpp: `grconv synth`'s camera.json, the
+// synthetic source's frames): its size and pinhole, no distortion.
+calib::CameraIntrinsics scene_camera_intrinsics(const synth::SceneCamera& camera);
 
 }  // namespace grconv::camera

@@ -23,6 +23,7 @@
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
+#include "drivers/camera/intrinsics_lookup.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/tools/synth/scene_generator.hpp"
@@ -50,13 +51,7 @@ FrameGrasp grasps_from_frame(uint64_t seed, int index) {
   cv::Mat rgb, depth;
   gen.render(scene, rgb, depth);
   const synth::SceneCamera& cam = gen.config().camera;
-  calib::CameraIntrinsics k;
-  k.width = cam.width;
-  k.height = cam.height;
-  k.fx = cam.fx;
-  k.fy = cam.fy;
-  k.cx = cam.cx;
-  k.cy = cam.cy;
+  const calib::CameraIntrinsics k = camera::scene_camera_intrinsics(cam);
   FrameGrasp out;
   out.message = {
       {"rate_hz", 30.0}, {"image_width", cam.width}, {"image_height", cam.height}, {"grasps", json::array()}};

@@ -3,6 +3,7 @@
 #include <climits>
 #include <cstdio>
 
+#include "drivers/camera/intrinsics_lookup.hpp"
 #include "model/base/error.hpp"
 #include "model/tools/synth/scene_generator.hpp"
 
@@ -12,13 +13,7 @@ namespace {
 class SyntheticSource final : public FrameSource {
  public:
   SyntheticSource(uint64_t seed, const SourceOptions& options) : FrameSource(options), generator_(seed) {
-    const synth::SceneCamera& c = generator_.config().camera;
-    intrinsics_.width = c.width;
-    intrinsics_.height = c.height;
-    intrinsics_.fx = c.fx;
-    intrinsics_.fy = c.fy;
-    intrinsics_.cx = c.cx;
-    intrinsics_.cy = c.cy;
+    intrinsics_ = scene_camera_intrinsics(generator_.config().camera);
     intrinsics_.validate();
     if (options_.crop == CropMode::full) throw Error("synthetic source: crop 'full' needs square frames");
   }
