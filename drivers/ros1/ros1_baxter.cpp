@@ -13,20 +13,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 
 #include "calib/kinematics/baxter.hpp"
+#include "drivers/clock/clock.hpp"
 #include "drivers/ros1/baxter_topics.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::ros1 {
 namespace {
-
-int64_t wall_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 std::string estop_text(const baxter_core_msgs::AssemblyState& s) {
   using A = baxter_core_msgs::AssemblyState;
@@ -93,7 +87,7 @@ struct Ros1Baxter::Impl {
 
   void on_joints(const sensor_msgs::JointState& m) {
     // Arrival time, not the stamp: the robot's clock is not ours, and the watchdog judges what we received.
-    const int64_t arrival = wall_ns();
+    const int64_t arrival = clock::wall_ns();
     if (m.position.size() != m.name.size()) {
       std::lock_guard lock(mutex);
       joint_problem("joint state has " + std::to_string(m.name.size()) + " names but " +
@@ -149,7 +143,7 @@ struct Ros1Baxter::Impl {
 
   void on_gripper(const baxter_core_msgs::EndEffectorState& g) {
     using E = baxter_core_msgs::EndEffectorState;
-    const int64_t arrival = wall_ns();
+    const int64_t arrival = clock::wall_ns();
     std::lock_guard lock(mutex);
     if (!have_gripper_id || g.id != gripper_id) {
       char line[96];
@@ -225,7 +219,7 @@ void Ros1Baxter::activate() {
     std::lock_guard lock(m.mutex);
     m.stopping = false;
   }
-  activated_ns_ = wall_ns();
+  activated_ns_ = clock::wall_ns();
   sender_ = std::thread([this] { sender_loop(); });
   master_watch_ = std::thread([this] { master_loop(); });
   active_ = true;

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -12,6 +11,7 @@
 #include "calib/kinematics/forward.hpp"
 #include "calib/kinematics/joint_dynamics.hpp"
 #include "common/stop_signal.hpp"
+#include "drivers/clock/clock.hpp"
 #include "drivers/ros1/sim_baxter_node.hpp"
 #include "grconv-sim-baxter/sim_options.hpp"
 #include "model/base/error.hpp"
@@ -22,12 +22,6 @@ namespace {
 volatile std::sig_atomic_t g_estop = 0, g_toggle_joint_states = 0;
 void on_estop(int) { g_estop = 1; }
 void on_toggle(int) { g_toggle_joint_states = 1; }
-
-int64_t wall_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 struct Limb {
   kin::Limb limb;
@@ -100,7 +94,7 @@ int run_ros1(const Options& o) {
       state[k].gripper_position = l.gripper.position();
       state[k].gripper_moving = l.gripper.moving();
     }
-    const int64_t wall = wall_ns();
+    const int64_t wall = clock::wall_ns();
     node.publish(state, wall);
     for (const std::string& e : node.drain_events()) std::fprintf(stderr, "[sim-baxter %7.2f] %s\n", t, e.c_str());
     if (record.is_open()) {

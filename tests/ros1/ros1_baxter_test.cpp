@@ -15,13 +15,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <ctime>
 #include <mutex>
 #include <thread>
 
 #include "calib/kinematics/baxter.hpp"
 #include "common/counting_new.hpp"
+#include "common/eventually.hpp"
 #include "common/shared_data.hpp"
+#include "drivers/clock/clock.hpp"
 #include "drivers/ros1/baxter_topics.hpp"
 #include "drivers/ros1/ros1_baxter.hpp"
 #include "model/base/error.hpp"
@@ -33,21 +34,7 @@ namespace {
 using namespace std::chrono_literals;
 using E = baxter_core_msgs::EndEffectorState;
 
-int64_t wall_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-template <class Pred>
-bool eventually(Pred pred, std::chrono::milliseconds timeout = 10s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using grconv::clock::wall_ns;
 
 // The robot, as the test plays it: 100 Hz joint states (17 names, alphabetical), robot and gripper states;
 // it records what it receives. It enables when asked (unless stopped).
@@ -151,15 +138,20 @@ class Ros1BaxterTest : public ::testing::Test {
     o.node_name = "grconv_test";
     return o;
   }
+  // Configures `arm` for the left limb and activates it; true once a read finds the robot enabled, with the
+  // limb's joints in `s`.
+  static bool activate_left(ros1::Ros1Baxter& arm, robot::ArmState& s) {
+    arm.configure(kin::Limb::left);
+    arm.activate();
+    return eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled() && s.have_joints; }, 10s);
+  }
 };
 
 TEST_F(Ros1BaxterTest, ReadsTheLimbByNameEnablesAndSendsPositionCommands) {
   FakeRobot robot;
   ros1::Ros1Baxter arm(options());
-  arm.configure(kin::Limb::left);
-  arm.activate();
   robot::ArmState s;
-  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && s.have_joints && arm.robot_enabled(); }));
+  ASSERT_TRUE(activate_left(arm, s));
   const kin::ArmModel model = kin::baxter_arm(kin::Limb::left);
   for (int i = 0; i < kin::kArmDof; ++i) EXPECT_DOUBLE_EQ(s.q[i], robot.position_of(model.joint_name(i))) << i;
   EXPECT_LT(std::abs(wall_ns() - s.joints_ns), 200'000'000);
@@ -174,10 +166,12 @@ TEST_F(Ros1BaxterTest, ReadsTheLimbByNameEnablesAndSendsPositionCommands) {
     arm.write(c, wall_ns());
     std::this_thread::sleep_for(10ms);
   }
-  ASSERT_TRUE(eventually([&] {
-    std::lock_guard lock(robot.mutex);
-    return !robot.commands.empty() && robot.commands.back().command[0] == 0.19;
-  }));
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard lock(robot.mutex);
+        return !robot.commands.empty() && robot.commands.back().command[0] == 0.19;
+      },
+      10s));
   std::lock_guard lock(robot.mutex);
   const baxter_core_msgs::JointCommand& last = robot.commands.back();
   EXPECT_EQ(last.mode, baxter_core_msgs::JointCommand::POSITION_MODE);
@@ -194,10 +188,8 @@ TEST_F(Ros1BaxterTest, RefusesBadSetPointsWithNothingSent) {
   c.send_joints = true;
   c.q = kin::baxter_neutral();
   EXPECT_THROW(arm.write(c, wall_ns()), Error);  // not active
-  arm.configure(kin::Limb::left);
-  arm.activate();
   robot::ArmState s;
-  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled(); }));
+  ASSERT_TRUE(activate_left(arm, s));
   c.q[3] = std::nan("");
   EXPECT_THROW(arm.write(c, wall_ns()), Error);
   c.q = kin::baxter_neutral();
@@ -211,10 +203,8 @@ TEST_F(Ros1BaxterTest, RefusesBadSetPointsWithNothingSent) {
 TEST_F(Ros1BaxterTest, GripperUsesTheIdFromItsStateCalibratesOnceAndSendsOneGoPerGoal) {
   FakeRobot robot;
   ros1::Ros1Baxter arm(options());
-  arm.configure(kin::Limb::left);
-  arm.activate();
   robot::ArmState s;
-  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled(); }));
+  ASSERT_TRUE(activate_left(arm, s));
   robot::ArmCommand c;
   c.send_gripper = true;
   c.gripper_position = 0;
@@ -223,11 +213,13 @@ TEST_F(Ros1BaxterTest, GripperUsesTheIdFromItsStateCalibratesOnceAndSendsOneGoPe
     arm.write(c, wall_ns());
     std::this_thread::sleep_for(10ms);
   }
-  ASSERT_TRUE(eventually([&] {
-    std::lock_guard lock(robot.mutex);
-    return std::any_of(robot.gripper_commands.begin(), robot.gripper_commands.end(),
-                       [](const auto& g) { return g.command == "go"; });
-  }));
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard lock(robot.mutex);
+        return std::any_of(robot.gripper_commands.begin(), robot.gripper_commands.end(),
+                           [](const auto& g) { return g.command == "go"; });
+      },
+      10s));
   std::this_thread::sleep_for(300ms);
   std::lock_guard lock(robot.mutex);
   ASSERT_EQ(robot.gripper_commands.size(), 2u);
@@ -241,10 +233,8 @@ TEST_F(Ros1BaxterTest, GripperUsesTheIdFromItsStateCalibratesOnceAndSendsOneGoPe
 TEST_F(Ros1BaxterTest, EstopStopsEverythingAndNeverReEnables) {
   FakeRobot robot;
   ros1::Ros1Baxter arm(options());
-  arm.configure(kin::Limb::left);
-  arm.activate();
   robot::ArmState s;
-  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled(); }));
+  ASSERT_TRUE(activate_left(arm, s));
   robot::ArmCommand c;
   c.send_joints = true;
   c.q = kin::baxter_neutral();
@@ -299,10 +289,8 @@ TEST_F(Ros1BaxterTest, NoRobotStateIsAFaultNamingTheSoftwareVersion) {
 TEST_F(Ros1BaxterTest, ReadAndWriteAllocateNothingInTheSteadyState) {
   FakeRobot robot;
   ros1::Ros1Baxter arm(options());
-  arm.configure(kin::Limb::left);
-  arm.activate();
   robot::ArmState s;
-  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled() && s.have_joints; }));
+  ASSERT_TRUE(activate_left(arm, s));
   robot::ArmCommand c;
   c.send_joints = c.send_gripper = true;
   c.q = kin::baxter_neutral();

@@ -12,7 +12,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -23,6 +22,7 @@
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
+#include "drivers/clock/clock.hpp"
 #include "ros1/ros_master.hpp"
 
 namespace grconv::testing {
@@ -30,12 +30,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using nlohmann::json;
-
-int64_t wall_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 struct Sample {
   double t;
@@ -190,7 +184,7 @@ TEST_F(Ros1System, EstopMidMotionStopsTheCommandsAndTheControllerExitsNonZero) {
     std::this_thread::sleep_for(50ms);
   ASSERT_TRUE(controller->running()) << controller->err();
   ASSERT_EQ(controller->err().find("pick-and-place 1 done"), std::string::npos) << "finished before the e-stop";
-  const int64_t estop_ns = wall_ns();
+  const int64_t estop_ns = clock::wall_ns();
   sim->signal(SIGUSR1);  // the red button
   const int code = controller->wait(10s);
   std::this_thread::sleep_for(1500ms);  // anything still on its way arrives now
