@@ -2,14 +2,16 @@
 // the newest commands, step the same joint dynamics and grippers, publish the state, record it.
 #include <array>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "calib/kinematics/forward.hpp"
 #include "calib/kinematics/joint_dynamics.hpp"
+#include "common/stop_signal.hpp"
+#include "drivers/clock/clock.hpp"
 #include "drivers/ros1/sim_baxter_node.hpp"
 #include "grconv-sim-baxter/sim_options.hpp"
 #include "model/base/error.hpp"
@@ -20,12 +22,6 @@ namespace {
 volatile std::sig_atomic_t g_estop = 0, g_toggle_joint_states = 0;
 void on_estop(int) { g_estop = 1; }
 void on_toggle(int) { g_toggle_joint_states = 1; }
-
-int64_t wall_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 struct Limb {
   kin::Limb limb;
@@ -43,7 +39,7 @@ std::vector<double> vec(const kin::JointVector& v) { return {v.data(), v.data() 
 
 }  // namespace
 
-int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
+int run_ros1(const Options& o) {
   std::signal(SIGUSR1, on_estop);
   std::signal(SIGUSR2, on_toggle);
   ros1::SimBaxterNode node(o.gripper_id, o.gripper_id, /*start_calibrated=*/false);
@@ -63,7 +59,7 @@ int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
   std::array<ros1::SimLimbState, 2> state;
   ros1::SimJointCommand joint_in;
   ros1::SimGripperCommand gripper_in;
-  while (!stop) {
+  while (!program::stop_requested()) {
     const auto now = std::chrono::steady_clock::now();
     const double t = std::chrono::duration<double>(now - start).count();
     if (o.duration_s > 0 && t >= o.duration_s) break;
@@ -98,7 +94,7 @@ int run_ros1(const Options& o, volatile std::sig_atomic_t& stop) {
       state[k].gripper_position = l.gripper.position();
       state[k].gripper_moving = l.gripper.moving();
     }
-    const int64_t wall = wall_ns();
+    const int64_t wall = clock::wall_ns();
     node.publish(state, wall);
     for (const std::string& e : node.drain_events()) std::fprintf(stderr, "[sim-baxter %7.2f] %s\n", t, e.c_str());
     if (record.is_open()) {
