@@ -24,16 +24,16 @@ import sys
 # cycle per core, from Arm's Software Optimization Guides (SOG). sdot/usdot: 16 MACs each; A76/A78/N1 issue
 # two 128-bit dot products per cycle (V0, V1), A55 one. usmmla: 32 MACs, none of these cores has I8MM (the
 # figure is what an A76-class core would give at the same two-per-cycle rate, for the model's sake only).
-# smull/smull2 (the plain NEON path): 4 MACs each, one per cycle on V0 (A76/A78/N1) and on A55.
+# smlal/smlal2 by element (the plain NEON path, int16): 4 MACs each, one per cycle on V0 (A76/A78/N1) and on A55.
 CORES = {
-    "cortex-a76": {"sdot": 32, "usdot": 32, "usmmla": 64, "smull": 4, "dotprod": True, "i8mm": False},
-    "cortex-a78": {"sdot": 32, "usdot": 32, "usmmla": 64, "smull": 4, "dotprod": True, "i8mm": False},
-    "cortex-a55": {"sdot": 16, "usdot": 16, "usmmla": 32, "smull": 4, "dotprod": True, "i8mm": False},
-    "neoverse-n1": {"sdot": 32, "usdot": 32, "usmmla": 64, "smull": 4, "dotprod": True, "i8mm": False},
+    "cortex-a76": {"sdot": 32, "usdot": 32, "usmmla": 64, "smlal": 4, "dotprod": True, "i8mm": False},
+    "cortex-a78": {"sdot": 32, "usdot": 32, "usmmla": 64, "smlal": 4, "dotprod": True, "i8mm": False},
+    "cortex-a55": {"sdot": 16, "usdot": 16, "usmmla": 32, "smlal": 4, "dotprod": True, "i8mm": False},
+    "neoverse-n1": {"sdot": 32, "usdot": 32, "usmmla": 64, "smlal": 4, "dotprod": True, "i8mm": False},
 }
 
-# MACs per instruction (int8 lanes × products; smull/smull2: 4 int16 products into 4 int32 lanes).
-MACS = {"sdot": 16, "usdot": 16, "sudot": 16, "usmmla": 32, "smull": 4, "smull2": 4}
+# MACs per instruction (int8 lanes × products; smlal/smlal2: 4 int16 products into 4 int32 lanes).
+MACS = {"sdot": 16, "usdot": 16, "sudot": 16, "usmmla": 32, "smlal": 4, "smlal2": 4}
 
 # The hot loops: (name, object, ISA, function regex on the demangled name, MAC instruction family, -mattr).
 # conv_tile<T, OCB, P, E>: OCB blocks of 4 output channels × P pixels; E 0 = u8 out, 2 = float heads.
@@ -53,10 +53,12 @@ LOOPS = [
      r"conv_tile<[^,]*NeonUsdot, 1, 12, \(.*?Epilogue\)2>", "usdot", "+dotprod,+i8mm"),
     ("i8mm usdot tap pairs 1x10 (heads)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
      r"conv_tile_tap_pairs<[^,]*NeonUsdot, 10, \(.*?Epilogue\)2>", "usdot", "+dotprod,+i8mm"),
-    ("neon smull 2x8 (conv1-conv5)", "conv_neon.cpp.o", "neon",
-     r"conv_tile<[^,]*NeonMull, 2, 8, \(.*?Epilogue\)0>", "smull", ""),
-    ("neon smull 1x12 (heads)", "conv_neon.cpp.o", "neon",
-     r"conv_tile<[^,]*NeonMull, 1, 12, \(.*?Epilogue\)2>", "smull", ""),
+    ("neon smlal 2x8 (conv1-conv5)", "conv_neon.cpp.o", "neon",
+     r"conv_tile<[^,]*NeonMull, 2, 8, \(.*?Epilogue\)0>", "smlal", ""),
+    ("neon smlal 1x12 (one block)", "conv_neon.cpp.o", "neon",
+     r"conv_tile<[^,]*NeonMull, 1, 12, \(.*?Epilogue\)2>", "smlal", ""),
+    ("neon smlal tap pairs 1x10 (heads)", "conv_neon.cpp.o", "neon",
+     r"conv_tile_tap_pairs<[^,]*NeonMull, 10, \(.*?Epilogue\)2>", "smlal", ""),
 ]
 
 BRANCH = re.compile(r"^(b\.[a-z]+|b|cbz|cbnz|tbz|tbnz)$")
@@ -87,7 +89,7 @@ def branch_target(mnemonic, ops):
 
 
 def mac_family(mnemonic):
-    return {"smull2": "smull", "sudot": "usdot"}.get(mnemonic, mnemonic)
+    return {"smlal2": "smlal", "sudot": "usdot"}.get(mnemonic, mnemonic)
 
 
 def innermost_loops(insns, family):
@@ -175,11 +177,20 @@ def analyse_loops(objdump, obj_dir, mca, asm_dir=None):
             entry["tail_macs_per_iter"] = sum(MACS.get(mn, 0) for _, mn, _ in tail if mac_family(mn) == family)
         for cpu, limits in CORES.items():
             r = run_mca(mca, cpu, mattr, asm)
+            # No loop runs faster than its MAC instructions issue at the SOG rate. LLVM 14's Cortex-A55 model
+            # charges the indexed 128-bit forms (sdot/sudot v.4b[i], smlal v.h[i]) half a cycle, twice that
+            # rate, so there the issue limit, not llvm-mca's count, can be what binds: both are kept.
+            r["mca_cycles_per_iter"] = r["cycles_per_iter"]
+            r["mca_pct_of_limit"] = 100.0 * macs / r["cycles_per_iter"] / limits[family]
+            r["issue_limit_binds"] = r["cycles_per_iter"] < macs / limits[family]
+            r["cycles_per_iter"] = max(r["cycles_per_iter"], macs / limits[family])
             r["mac_per_cycle"] = macs / r["cycles_per_iter"]
             r["limit"] = limits[family]
             r["pct_of_limit"] = 100.0 * r["mac_per_cycle"] / limits[family]
             if tail is not None:
-                r["tail_cycles_per_iter"] = run_mca(mca, cpu, mattr, loop_asm(tail))["cycles_per_iter"]
+                tail_macs = entry["tail_macs_per_iter"]
+                r["tail_cycles_per_iter"] = max(run_mca(mca, cpu, mattr, loop_asm(tail))["cycles_per_iter"],
+                                                tail_macs / limits[family])
             entry["cores"][cpu] = r
         results.append(entry)
     return results
@@ -227,7 +238,7 @@ def layer_loop(layer, isa):
         if heads:
             return "i8mm usdot tap pairs 1x10 (heads)"
         return "i8mm usmmla 8x8 (conv2-conv5)" if layer["in_c"] >= 8 else "i8mm usdot 2x7 (conv1)"
-    return "neon smull 1x12 (heads)" if heads else "neon smull 2x8 (conv1-conv5)"
+    return "neon smlal tap pairs 1x10 (heads)" if heads else "neon smlal 2x8 (conv1-conv5)"
 
 
 def cs(c):
@@ -279,6 +290,12 @@ def other_stages_ms(board, threads):
     return (pre + dec) * HOST_SPEEDUP[board["core"]]
 
 
+def bottleneck(r):
+    if r["issue_limit_binds"]:
+        return f"issue limit (llvm-mca alone: {r['mca_cycles_per_iter']:.1f} cycles, {r['mca_pct_of_limit']:.0f} %)"
+    return r["bottleneck"]
+
+
 def markdown(loops, layers_by_c, out):
     w = out.write
     w("<!-- written by scripts/arm_estimate.sh: STATIC ESTIMATES (llvm-mca + roofline), no board measured -->\n")
@@ -289,7 +306,7 @@ def markdown(loops, layers_by_c, out):
         for cpu, r in l["cores"].items():
             w(f"| {l['loop']} (`{l['isa']}`) | {l['instructions']} | {l['macs_per_iter']} | {cpu} | "
               f"{r['sched_model']} | {r['cycles_per_iter']:.2f} | {r['mac_per_cycle']:.1f} | {r['limit']} | "
-              f"{r['pct_of_limit']:.0f} % | {r['bottleneck']} |\n")
+              f"{r['pct_of_limit']:.0f} % | {bottleneck(r)} |\n")
     w("\n")
     for c, layers in layers_by_c.items():
         board = BOARDS[0]
@@ -334,7 +351,7 @@ def main():
             for cpu, r in l["cores"].items():
                 print(f"{l['loop']:32s} {cpu:12s} {r['sched_model']:18s} {r['cycles_per_iter']:7.2f} cyc/iter "
                       f"{l['macs_per_iter']:4d} MAC/iter {r['mac_per_cycle']:5.1f} MAC/cyc "
-                      f"{r['pct_of_limit']:4.0f} % of {r['limit']}  [{r['bottleneck']}]")
+                      f"{r['pct_of_limit']:4.0f} % of {r['limit']}  [{bottleneck(r)}]")
         return
     if not a.layers:
         ap.error("report needs --layers")

@@ -25,8 +25,9 @@ struct NeonSdot : NeonBase {
     return vreinterpretq_s32_u32(vdupq_n_u32(v ^ 0x80808080u));  // u8 → u8 − 128 as int8
   }
   static V dot(V acc, V x, V w) { return vdotq_s32(acc, vreinterpretq_s8_s32(x), vreinterpretq_s8_s32(w)); }
-  // 4 groups of a pixel, re-biased with one eor for all 4 (and for every channel block of the tile).
-  static V load_quad(const uint8_t* p) { return vreinterpretq_s32_u8(veorq_u8(vld1q_u8(p), vdupq_n_u8(0x80))); }
+  // 4 groups of a pixel; rebias_quad re-biases all 4 with one eor (for every channel block of the tile).
+  static V load_quad(const uint8_t* p) { return vreinterpretq_s32_u8(vld1q_u8(p)); }
+  static V rebias_quad(V x) { return vreinterpretq_s32_u8(veorq_u8(vreinterpretq_u8_s32(x), vdupq_n_u8(0x80))); }
   template <int L>
   static V dot_lane(V acc, V x, V w) {
     return vdotq_laneq_s32(acc, vreinterpretq_s8_s32(w), vreinterpretq_s8_s32(x), L);

@@ -26,6 +26,7 @@ struct NeonUsdot : NeonBase {
   static V dot(V acc, V x, V w) { return vusdotq_s32(acc, vreinterpretq_u8_s32(x), vreinterpretq_s8_s32(w)); }
   // 4 groups of a pixel; sudot by element takes the signed weights as the vector, the u8 group by lane.
   static V load_quad(const uint8_t* p) { return vreinterpretq_s32_u8(vld1q_u8(p)); }
+  static V rebias_quad(V x) { return x; }
   template <int L>
   static V dot_lane(V acc, V x, V w) {
     return vsudotq_laneq_s32(acc, vreinterpretq_s8_s32(w), vreinterpretq_u8_s32(x), L);

@@ -23,6 +23,8 @@
 //   rdbp(x, exponent, mask, threshold_base), shift_left(x, count) (one count for all lanes),
 //   sat_left_shift(x, left), cvt_f32_mul(acc, scale_ptr, out_floats), store_u8(dst, v, n),
 //   load_u8(src, n), widen_row(dst_i16, src_u8, bytes).
+// Optional (aarch64): load_quad(p), rebias_quad(x), dot_lane<L>(acc, x, w) (has_quad_steps), kChannelMajorSteps
+// (simd_pack).
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -124,6 +126,13 @@ inline int32_t source_weight(const ConvGeometry& g, const ConvParams& p, bool tr
   return p.weights[((int64_t(o) * g.kernel + ky) * g.kernel + kx) * g.in_c + i];
 }
 
+// Traits with `kChannelMajorSteps = true` take a step's weights channel by channel, [e][lane] (the lanes of
+// one input channel form a vector: aarch64 smlal by element), the others lane by lane, [lane][e].
+template <class T>
+inline constexpr bool channel_major_steps = requires {
+  requires T::kChannelMajorSteps;
+};
+
 template <class T>
 void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void* packed) {
   const PackLayout<T> l(g, transposed);
@@ -144,7 +153,8 @@ void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void
               for (int e = 0; e < T::kStepChannels; ++e) {
                 const int dx = (first + e) / l.cs, i = (first + e) % l.cs;
                 const int32_t w = source_weight(g, p, transposed, l.taps, ry, rx, dy, dx, b * T::kLanes + lane, i);
-                const size_t at = size_t(lane) * T::kStepChannels + e;
+                const size_t at = channel_major_steps<T> ? size_t(e) * T::kLanes + lane
+                                                         : size_t(lane) * T::kStepChannels + e;
                 if constexpr (T::kElemBytes == 1) {
                   dst[at] = uint8_t(int8_t(w));
                 } else {
@@ -302,16 +312,74 @@ inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const Pa
   }
 }
 
-// Traits with `load_quad(p)` (4 activation groups in the 4 lanes) and `dot_lane<L>(acc, x, w)` (dot with group L
-// of x in every lane) take 4 steps per activation load in conv_tile.
+// Traits with `load_quad(p)` (4 activation groups in the 4 lanes), `rebias_quad(x)` (what the dot product needs
+// of them: u8 → s8 for sdot, nothing otherwise) and `dot_lane<L>(acc, x, w)` (dot with group L of x in every
+// lane) take 4 steps per activation load in conv_tile.
 template <class T>
 inline constexpr bool has_quad_steps = requires(const uint8_t* p, typename T::V v) {
   T::load_quad(p);
+  T::rebias_quad(v);
   T::template dot_lane<0>(v, v, v);
 };
 
+// Multiply-accumulate instructions per step in the quad loops: dot_lane<L> for L < 4 · quad_split<T> takes step
+// L / quad_split of the quad. 1 for the dot products (one sdot per step); traits whose step needs several
+// dependent instructions (int16 smlal: one per channel) split it, so that the loops interleave them across
+// pixels instead of issuing a dependent pair back to back.
+template <class T>
+inline constexpr int quad_split = [] {
+  if constexpr (requires { T::kQuadSplit; }) return T::kQuadSplit;
+  else return 1;
+}();
+
+// dot_lane<l> for a lane index known once the loop over l is unrolled (the switch folds away).
+template <class T>
+inline typename T::V dot_lane_at(int l, typename T::V acc, typename T::V x, typename T::V w) {
+  if constexpr (quad_split<T> == 2) {
+    switch (l) {
+      case 0: return T::template dot_lane<0>(acc, x, w);
+      case 1: return T::template dot_lane<1>(acc, x, w);
+      case 2: return T::template dot_lane<2>(acc, x, w);
+      case 3: return T::template dot_lane<3>(acc, x, w);
+      case 4: return T::template dot_lane<4>(acc, x, w);
+      case 5: return T::template dot_lane<5>(acc, x, w);
+      case 6: return T::template dot_lane<6>(acc, x, w);
+      default: return T::template dot_lane<7>(acc, x, w);
+    }
+  } else {
+    switch (l) {
+      case 0: return T::template dot_lane<0>(acc, x, w);
+      case 1: return T::template dot_lane<1>(acc, x, w);
+      case 2: return T::template dot_lane<2>(acc, x, w);
+      default: return T::template dot_lane<3>(acc, x, w);
+    }
+  }
+}
+
+// Step l of a quad, all quad_split<T> instructions of it.
+template <class T>
+inline typename T::V dot_step_at(int l, typename T::V acc, typename T::V x, typename T::V w) {
+#pragma GCC unroll 2
+  for (int h = 0; h < quad_split<T>; ++h) acc = dot_lane_at<T>(l * quad_split<T> + h, acc, x, w);
+  return acc;
+}
+
+// Pixels between a quad's load and its re-bias in the pipelined loops: 3 pixels' dot products cover the load
+// latency of an in-order core.
+inline constexpr int kQuadRebiasLag = 3;
+
+// The quad loop of conv_tile is scheduled by its source order (see there). On aarch64 GCC 12's pre-allocation
+// scheduler hoists the next quad's loads above the dot products that still read those registers (the values
+// then live twice: spills), and its load-pair fusion gathers the weight loads into ldp at the end of the loop,
+// where an in-order core issues them back to back; both are off for that function only.
+#if defined(__aarch64__) && defined(__GNUC__) && !defined(__clang__)
+#define GRCONV_SOURCE_ORDER_SCHEDULE __attribute__((optimize("no-schedule-insns", "no-schedule-fusion")))
+#else
+#define GRCONV_SOURCE_ORDER_SCHEDULE
+#endif
+
 template <class T, int OCB, int P, Epilogue E>
-void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
+GRCONV_SOURCE_ORDER_SCHEDULE void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
   using V = typename T::V;
   V acc[OCB][P];
 #pragma GCC unroll 4
@@ -327,26 +395,50 @@ void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>&
     int j = 0;
     if constexpr (has_quad_steps<T>) {
       // Four steps at a time: one 16-byte load gives a pixel's next 4 activation groups, and each dot product
-      // picks its group by lane (aarch64 indexed sdot/sudot), so no broadcast competes with the dot products
-      // for the vector pipes. The 4 steps of one pixel are 16 contiguous bytes of the kernel row.
-      for (; j + 4 <= a.steps; j += 4) {
-        V w[OCB][4];
+      // picks its group by lane (aarch64 indexed sdot/sudot/smlal), so no broadcast competes with the dot
+      // products for the vector pipes. The 4 steps of one pixel are 16 contiguous bytes of the kernel row.
+      // Software-pipelined for in-order cores (Cortex-A55 issues in program order and waits for a load, a
+      // re-bias or a dot product whose input is not ready; GRCONV_SOURCE_ORDER_SCHEDULE keeps this order as
+      // the schedule): the dot products go lane by lane over all blocks and pixels, so the ones into one
+      // accumulator are OCB · P apart; each weight register is reloaded with the next quad's weights right
+      // after its lane, each pixel's activations after its last dot product, and re-biased kQuadRebiasLag
+      // pixels later, when the load has landed. The last quad's reloads are not used; they read 16 bytes past
+      // each pixel's kernel row (the row's halo, kActivationGuardBytes, or the widened rows' slack) and 4
+      // steps of weights past the row (inside the packed blob: the next row or block, or the parameter section
+      // that follows the weights).
+      const int quads = a.steps / 4;
+      if (quads > 0) {
+        V w[OCB][4], xq[P];
 #pragma GCC unroll 4
         for (int b = 0; b < OCB; ++b)
 #pragma GCC unroll 4
-          for (int l = 0; l < 4; ++l) w[b][l] = T::load_w(wrow + b * a.block_bytes + (j + l) * step_bytes);
-        const uint8_t* x = row + 4 * j;
+          for (int l = 0; l < 4; ++l) w[b][l] = T::load_w(wrow + b * a.block_bytes + l * step_bytes);
 #pragma GCC unroll 32
-        for (int p = 0; p < P; ++p) {
-          const V xq = T::load_quad(x + p * a.in_pixel_step);
+        for (int p = 0; p < P; ++p) xq[p] = T::rebias_quad(T::load_quad(row + p * a.in_pixel_step));
+        for (int q = 0; q < quads; ++q) {
+          const uint8_t* wp = wrow + size_t(4 * (q + 1)) * step_bytes;
+          const uint8_t* xp = row + 16 * (q + 1);
+          constexpr int S = quad_split<T>;
+#pragma GCC unroll 8
+          for (int l = 0; l < 4 * S; ++l) {
+#pragma GCC unroll 32
+            for (int p = 0; p < P; ++p) {
 #pragma GCC unroll 4
-          for (int b = 0; b < OCB; ++b) {
-            acc[b][p] = T::template dot_lane<0>(acc[b][p], xq, w[b][0]);
-            acc[b][p] = T::template dot_lane<1>(acc[b][p], xq, w[b][1]);
-            acc[b][p] = T::template dot_lane<2>(acc[b][p], xq, w[b][2]);
-            acc[b][p] = T::template dot_lane<3>(acc[b][p], xq, w[b][3]);
+              for (int b = 0; b < OCB; ++b) acc[b][p] = dot_lane_at<T>(l, acc[b][p], xq[p], w[b][l / S]);
+              if (l == 4 * S - 1) {
+                xq[p] = T::load_quad(xp + p * a.in_pixel_step);
+                if (p >= kQuadRebiasLag) xq[p - kQuadRebiasLag] = T::rebias_quad(xq[p - kQuadRebiasLag]);
+              }
+            }
+            if (l % S == S - 1) {  // the last use of step l / S's weights
+#pragma GCC unroll 4
+              for (int b = 0; b < OCB; ++b) w[b][l / S] = T::load_w(wp + b * a.block_bytes + (l / S) * step_bytes);
+            }
           }
+#pragma GCC unroll 4
+          for (int p = std::max(0, P - kQuadRebiasLag); p < P; ++p) xq[p] = T::rebias_quad(xq[p]);
         }
+        j = 4 * quads;
       }
     }
     for (; j < a.steps; ++j) {
@@ -430,18 +522,18 @@ void conv_tile_tap_pairs(const TileArgs& a, const PackedView<T>& pk, const Stage
         const uint8_t* x = row + 16 * q;
 #pragma GCC unroll 32
         for (int i = 0; i <= P; ++i) {
-          const V xq = T::load_quad(x + i * a.in_pixel_step);
+          const V xq = T::rebias_quad(T::load_quad(x + i * a.in_pixel_step));
           if (i < P) {
-            acc[0][i] = T::template dot_lane<0>(acc[0][i], xq, w0[0]);
-            acc[0][i] = T::template dot_lane<1>(acc[0][i], xq, w0[1]);
-            acc[0][i] = T::template dot_lane<2>(acc[0][i], xq, w0[2]);
-            acc[0][i] = T::template dot_lane<3>(acc[0][i], xq, w0[3]);
+            acc[0][i] = dot_step_at<T>(0, acc[0][i], xq, w0[0]);
+            acc[0][i] = dot_step_at<T>(1, acc[0][i], xq, w0[1]);
+            acc[0][i] = dot_step_at<T>(2, acc[0][i], xq, w0[2]);
+            acc[0][i] = dot_step_at<T>(3, acc[0][i], xq, w0[3]);
           }
           if (i > 0) {
-            acc[0][i - 1] = T::template dot_lane<0>(acc[0][i - 1], xq, w1[0]);
-            acc[0][i - 1] = T::template dot_lane<1>(acc[0][i - 1], xq, w1[1]);
-            acc[0][i - 1] = T::template dot_lane<2>(acc[0][i - 1], xq, w1[2]);
-            acc[0][i - 1] = T::template dot_lane<3>(acc[0][i - 1], xq, w1[3]);
+            acc[0][i - 1] = dot_step_at<T>(0, acc[0][i - 1], xq, w1[0]);
+            acc[0][i - 1] = dot_step_at<T>(1, acc[0][i - 1], xq, w1[1]);
+            acc[0][i - 1] = dot_step_at<T>(2, acc[0][i - 1], xq, w1[2]);
+            acc[0][i - 1] = dot_step_at<T>(3, acc[0][i - 1], xq, w1[3]);
           }
         }
       }

@@ -1,7 +1,8 @@
 // scripts/arm_estimate.py, the static ARM cycle model's extractor, on the aarch64 kernel objects compiled here:
 // every hot loop it names is found, non-empty, holds its multiply-accumulate instruction and gets a cycle
-// count from llvm-mca; the dot-product loops the boards run stay at ≥ 85 % of the Cortex-A76 issue limit in that
-// model (docs/deploy.md). Skipped where the cross compiler, binutils, llvm-mca or /usr/bin/python3 is missing.
+// count from llvm-mca; the loops the boards run (dot products; plain NEON on cores without them) stay at ≥ 85 % of
+// the Cortex-A76 issue limit in that model (docs/deploy.md). Skipped where the cross compiler, binutils, llvm-mca
+// or /usr/bin/python3 is missing.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -62,8 +63,9 @@ TEST(ArmEstimate, ExtractorFindsEveryHotLoopInTheCrossCompiledKernels) {
                                                        {"i8mm usdot 2x7 (conv1)", "sudot"},
                                                        {"i8mm usdot 1x12 (one block)", "sudot"},
                                                        {"i8mm usdot tap pairs 1x10 (heads)", "sudot"},
-                                                       {"neon smull 2x8 (conv1-conv5)", "smull2"},
-                                                       {"neon smull 1x12 (heads)", "smull2"}};
+                                                       {"neon smlal 2x8 (conv1-conv5)", "smlal2"},
+                                                       {"neon smlal 1x12 (one block)", "smlal2"},
+                                                       {"neon smlal tap pairs 1x10 (heads)", "smlal2"}};
   std::map<std::string, nlohmann::json> by_name;
   for (const auto& l : j.at("loops")) by_name[l.at("loop").get<std::string>()] = l;
   for (const auto& [name, instruction] : expected) {
@@ -75,17 +77,24 @@ TEST(ArmEstimate, ExtractorFindsEveryHotLoopInTheCrossCompiledKernels) {
     EXPECT_GT(l.at("mix").value(instruction, 0), 0) << "no " << instruction << " in the loop: " << l.at("mix").dump();
     for (const char* cpu : {"cortex-a76", "cortex-a78", "cortex-a55", "neoverse-n1"}) {
       const auto& r = l.at("cores").at(cpu);
-      EXPECT_GT(r.at("cycles_per_iter").get<double>(), 1.0) << cpu;
-      EXPECT_LE(r.at("pct_of_limit").get<double>(), 100.5) << cpu << ": above the issue limit";
+      EXPECT_GT(r.at("mca_cycles_per_iter").get<double>(), 1.0) << cpu;
+      // Where llvm-mca and the SOG agree on the MAC instruction's rate (the A57 model the big cores run on),
+      // the loop cannot beat the issue limit: more would be a miscount of MACs. The Cortex-A55 model issues
+      // the indexed 128-bit forms at twice the SOG rate, so there the estimate caps at the limit instead.
+      if (std::string(cpu) != "cortex-a55") {
+        EXPECT_LE(r.at("mca_pct_of_limit").get<double>(), 100.5) << cpu << ": above the issue limit";
+      }
     }
   }
-  // The loops the boards run (neon_dotprod on Cortex-A76/A78): at least 85 % of the sdot issue limit in the
-  // model, and no broadcast from a general register left in the main loop.
-  for (const char* name : {"dotprod 2x7 (conv1-conv5)", "dotprod tap pairs 1x10 (heads)"}) {
+  // The loops the boards run (neon_dotprod on Cortex-A76/A78; neon on cores without dot products): at least
+  // 85 % of the issue limit in the model, and no broadcast from a general register left in the main loops.
+  for (const char* name : {"dotprod 2x7 (conv1-conv5)", "dotprod tap pairs 1x10 (heads)",
+                           "neon smlal 2x8 (conv1-conv5)", "neon smlal tap pairs 1x10 (heads)"}) {
     SCOPED_TRACE(name);
     EXPECT_GE(by_name[name].at("cores").at("cortex-a76").at("pct_of_limit").get<double>(), 84.5);
   }
   EXPECT_EQ(by_name["dotprod 2x7 (conv1-conv5)"].at("mix").value("dup", 0), 0);
+  EXPECT_EQ(by_name["neon smlal 2x8 (conv1-conv5)"].at("mix").value("dup", 0), 0);
 }
 
 }  // namespace
