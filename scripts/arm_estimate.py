@@ -37,7 +37,7 @@ MACS = {"sdot": 16, "usdot": 16, "sudot": 16, "usmmla": 32, "smlal": 4, "smlal2"
 
 # The hot loops: (name, object, ISA, function regex on the demangled name, MAC instruction family, -mattr).
 # conv_tile<T, OCB, P, E>: OCB blocks of 4 output channels × P pixels; E 0 = u8 out, 2 = float heads.
-# usmmla_tile<T, CP, P, E>: CP channel pairs × P pixels.
+# usmmla_tile<T, CP, P, E>: CP channel pairs × P pixels (CP = 8: two 8-channel blocks).
 LOOPS = [
     ("dotprod 2x7 (conv1-conv5)", "conv_neon_dotprod.cpp.o", "neon_dotprod",
      r"conv_tile<[^,]*NeonSdot, 2, 7, \(.*?Epilogue\)0>", "sdot", "+dotprod"),
@@ -45,7 +45,9 @@ LOOPS = [
      r"conv_tile<[^,]*NeonSdot, 1, 12, \(.*?Epilogue\)2>", "sdot", "+dotprod"),
     ("dotprod tap pairs 1x10 (heads)", "conv_neon_dotprod.cpp.o", "neon_dotprod",
      r"conv_tile_tap_pairs<[^,]*NeonSdot, 10, \(.*?Epilogue\)2>", "sdot", "+dotprod"),
-    ("i8mm usmmla 8x8 (conv2-conv5)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
+    ("i8mm usmmla 16x6 (conv2-conv5)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
+     r"usmmla_tile<[^,]*NeonUsdot, 8, 6, \(.*?Epilogue\)0>", "usmmla", "+dotprod,+i8mm"),
+    ("i8mm usmmla 8x8 (8-channel tails)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
      r"usmmla_tile<[^,]*NeonUsdot, 4, 8, \(.*?Epilogue\)0>", "usmmla", "+dotprod,+i8mm"),
     ("i8mm usdot 2x7 (conv1)", "conv_neon_i8mm.cpp.o", "neon_i8mm",
      r"conv_tile<[^,]*NeonUsdot, 2, 7, \(.*?Epilogue\)0>", "usdot", "+dotprod,+i8mm"),
@@ -237,7 +239,7 @@ def layer_loop(layer, isa):
     if isa == "neon_i8mm":
         if heads:
             return "i8mm usdot tap pairs 1x10 (heads)"
-        return "i8mm usmmla 8x8 (conv2-conv5)" if layer["in_c"] >= 8 else "i8mm usdot 2x7 (conv1)"
+        return "i8mm usmmla 16x6 (conv2-conv5)" if layer["in_c"] >= 8 else "i8mm usdot 2x7 (conv1)"
     return "neon smlal tap pairs 1x10 (heads)" if heads else "neon smlal 2x8 (conv1-conv5)"
 
 

@@ -368,10 +368,11 @@ inline typename T::V dot_step_at(int l, typename T::V acc, typename T::V x, type
 // latency of an in-order core.
 inline constexpr int kQuadRebiasLag = 3;
 
-// The quad loop of conv_tile is scheduled by its source order (see there). On aarch64 GCC 12's pre-allocation
-// scheduler hoists the next quad's loads above the dot products that still read those registers (the values
-// then live twice: spills), and its load-pair fusion gathers the weight loads into ldp at the end of the loop,
-// where an in-order core issues them back to back; both are off for that function only.
+// Loops scheduled by their source order: the quad loop of conv_tile (see there) and the usmmla tile. On
+// aarch64 GCC 12's pre-allocation scheduler hoists the next quad's loads above the dot products that still
+// read those registers (the values then live twice: spills), and its load-pair fusion gathers the weight loads
+// into ldp at the end of the loop, where an in-order core issues them back to back; both are off for the
+// functions that carry this attribute only.
 #if defined(__aarch64__) && defined(__GNUC__) && !defined(__clang__)
 #define GRCONV_SOURCE_ORDER_SCHEDULE __attribute__((optimize("no-schedule-insns", "no-schedule-fusion")))
 #else

@@ -7,9 +7,11 @@
 // usmmla Vd.4S += A · Bᵀ with A = Vn as 2 rows × 8 u8 and B = Vm as 2 rows × 8 s8: 32 MACs per instruction
 // (usdot: 16). Mapping: the rows of A are 2 output pixels (8 consecutive bytes of the kernel row each, one
 // 64-bit load per pixel), the rows of B are 2 output channels (their 8 weights for those bytes, packed), so one
-// accumulator holds [p0·o0, p0·o1, p1·o0, p1·o1]. A tile is P ≤ 8 pixels × 8 output channels (4 channel
-// pairs; 2 pairs for a block tail of ≤ 4 channels): per 8-byte step 4 weight loads + P activation loads feed
-// 4 · P/2 usmmla, against 2 weight loads + 2P broadcasts for 4 · P/2 usdot of half the MACs each.
+// accumulator holds [p0·o0, p0·o1, p1·o0, p1·o1]. The main tile is P ≤ 6 pixels × 16 output channels (8
+// channel pairs of two consecutive 8-channel blocks): per 8-byte step P 64-bit activation loads and 8 weight
+// loads feed 8 · P/2 usmmla, 24 at P = 6, so each loaded register feeds 3 or 8 usmmla (the 8-channel tile's
+// 4 · P/2 = 16 took 4 + 8 loads, and a single-load-pipe core is load-bound there). Where fewer than 13
+// channels are left the tile is P ≤ 8 pixels × 8 channels (4 pairs), or 2 pairs for a tail of ≤ 4 channels.
 //
 // As in the engine, a kernel row is one contiguous run of k · channel_stride bytes (the taps of a kernel row
 // are adjacent pixels); it is cut into ceil(k · cs / 8) steps of 8 bytes. Weights are zero for the padded
@@ -41,10 +43,11 @@ namespace {
 // USMMLA applies from 8 input channels (one whole 8-byte step per pixel); conv1's 4 channels stay on usdot.
 inline bool usmmla_applies(const ConvGeometry& g) { return g.in_c >= 8; }
 
-inline constexpr int kMmlaBlock = 8;         // output channels per tile (4 pairs)
-inline constexpr int kMmlaStepBytes = 8;     // input bytes per usmmla row
-inline constexpr int kMmlaMaxPixels = 8;     // 16 accumulators + 4 weights + activation rows fit 32 registers
-inline constexpr size_t kMmlaStepPack = 64;  // packed weight bytes of one (block, step): 4 pairs × 16 bytes
+inline constexpr int kMmlaBlock = 8;          // output channels per tile (4 pairs)
+inline constexpr int kMmlaStepBytes = 8;      // input bytes per usmmla row
+inline constexpr int kMmlaMaxPixels = 8;      // 16 accumulators + 4 weights + activation rows fit 32 registers
+inline constexpr int kMmlaWideMaxPixels = 6;  // 16 channels: 24 accumulators + 3 activation rows + weights
+inline constexpr size_t kMmlaStepPack = 64;   // packed weight bytes of one (block, step): 4 pairs × 16 bytes
 
 template <class T>
 struct MmlaLayout {
@@ -107,9 +110,10 @@ void usmmla_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, vo
               el.total_bytes - el.params_offset);
 }
 
-// One tile: P pixels (the pixels of A's rows, P odd: the last row repeats) × 2·CP output channels.
+// One tile: P pixels (the pixels of A's rows, P odd: the last row repeats) × 2·CP output channels, CP = 8
+// spanning two consecutive 8-channel blocks of the pack.
 template <class T, int CP, int P, Epilogue E>
-void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
+GRCONV_SOURCE_ORDER_SCHEDULE void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
   using V = typename T::V;
   constexpr int PP = (P + 1) / 2;
   int32x4_t acc[PP][CP];
@@ -118,30 +122,48 @@ void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T
   for (int pp = 0; pp < PP; ++pp) {
     row0[pp] = 2 * pp * a.in_pixel_step;
     row1[pp] = (2 * pp + 1 < P ? 2 * pp + 1 : 2 * pp) * a.in_pixel_step;
-#pragma GCC unroll 4
+#pragma GCC unroll 8
     for (int cp = 0; cp < CP; ++cp) acc[pp][cp] = vdupq_n_s32(0);
   }
   for (int ky = 0; ky < a.taps; ++ky) {
     const uint8_t* row = a.in + ky * a.in_row_stride;
-    const uint8_t* wrow = a.weights + size_t(ky) * a.steps * kMmlaStepPack;
+    const uint8_t* w = a.weights + size_t(ky) * a.steps * kMmlaStepPack;
+    const uint8_t* first[PP];
+    const uint8_t* second[PP];
+#pragma GCC unroll 8
+    for (int pp = 0; pp < PP; ++pp) {
+      first[pp] = row + row0[pp];
+      second[pp] = row + row1[pp];
+    }
     for (int j = 0; j < a.steps; ++j) {
-      int8x16_t w[CP];
-#pragma GCC unroll 4
-      for (int cp = 0; cp < CP; ++cp)
-        w[cp] = vld1q_s8(reinterpret_cast<const int8_t*>(wrow + j * kMmlaStepPack + cp * 16));
-      const uint8_t* x = row + j * kMmlaStepBytes;
+      // A's rows: the first pixel's 8 bytes by ldr d, the second's straight into the upper half (ld1 {v.d}[1]:
+      // one load, where two vld1_u8 became ldr d + ldr d + mov v.d[1]). Then the weights one channel pair at a
+      // time, each feeding PP usmmla, so the loads interleave with the multiplies; GRCONV_SOURCE_ORDER_SCHEDULE
+      // keeps that order (GCC's pre-allocation scheduler hoists all 8 weight loads, and 24 accumulators + 8
+      // weights + the rows of A spill).
+      uint8x16_t xa[PP];
 #pragma GCC unroll 8
       for (int pp = 0; pp < PP; ++pp) {
-        const uint8x16_t xa = vcombine_u8(vld1_u8(x + row0[pp]), vld1_u8(x + row1[pp]));
-#pragma GCC unroll 4
-        for (int cp = 0; cp < CP; ++cp) acc[pp][cp] = vusmmlaq_s32(acc[pp][cp], xa, w[cp]);
+        uint64_t hi;
+        std::memcpy(&hi, second[pp], 8);
+        const uint64x2_t lo = vreinterpretq_u64_u8(vcombine_u8(vld1_u8(first[pp]), vdup_n_u8(0)));
+        xa[pp] = vreinterpretq_u8_u64(vsetq_lane_u64(hi, lo, 1));
+        first[pp] += kMmlaStepBytes;
+        second[pp] += kMmlaStepBytes;
       }
+#pragma GCC unroll 8
+      for (int cp = 0; cp < CP; ++cp) {
+        const int8x16_t wv = vld1q_s8(reinterpret_cast<const int8_t*>(w + (cp / 4) * a.block_bytes + (cp % 4) * 16));
+#pragma GCC unroll 8
+        for (int pp = 0; pp < PP; ++pp) acc[pp][cp] = vusmmlaq_s32(acc[pp][cp], xa[pp], wv);
+      }
+      w += kMmlaStepPack;
     }
   }
   // [p0o0 p0o1 p1o0 p1o1] + [p0o2 p0o3 p1o2 p1o3] → [p0o0..3], [p1o0..3], plus the bias.
   constexpr int OCB = CP / 2;
   V out[OCB][P];
-#pragma GCC unroll 2
+#pragma GCC unroll 4
   for (int q = 0; q < OCB; ++q) {
     const V bias = T::load(a.bias + q * T::kLanes);
 #pragma GCC unroll 8
@@ -156,7 +178,8 @@ void usmmla_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T
 
 template <class T, int CP, Epilogue E>
 struct UsmmlaTable {
-  static constexpr auto table = make_pixel_table<T, kMmlaMaxPixels>([]<int P>() { return &usmmla_tile<T, CP, P, E>; });
+  static constexpr int kMaxP = CP == 8 ? kMmlaWideMaxPixels : kMmlaMaxPixels;
+  static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &usmmla_tile<T, CP, P, E>; });
 };
 
 // One output row (or one sub-pixel phase of it); the RowJob of the engine, weights in the usmmla layout.
@@ -164,18 +187,23 @@ template <class T, Epilogue E>
 void usmmla_row(const RowJob& job, const MmlaLayout<T>& l, const PackedView<T>& pk, const StageParams<T>& sp,
                 int out_c) {
   TileArgs a = row_tile_args(job, l.block_bytes, out_c);
-  for (int b = 0; b < l.blocks; ++b) {
-    const bool full = out_c - b * kMmlaBlock > kMmlaBlock / 2;  // a tail of ≤ 4 channels needs 2 pairs
+  for (int b = 0; b < l.blocks;) {
+    const int left = out_c - b * kMmlaBlock;
+    // 16 channels when the next block is more than a pair-tail; else 8 (4 pairs), or 2 pairs for ≤ 4 channels.
+    const int cp = left > kMmlaBlock + kMmlaBlock / 2 ? 8 : left > kMmlaBlock / 2 ? 4 : 2;
     a.weights = job.sub_weights + size_t(b) * l.block_bytes;
     a.bias = job.sub_bias + b * kMmlaBlock;
     a.first_channel = b * kMmlaBlock;
+    const int max_p = cp == 8 ? kMmlaWideMaxPixels : kMmlaMaxPixels;
     for (int x = 0; x < job.count;) {
-      const int p = even_tile_width(job.count - x, kMmlaMaxPixels);
+      const int p = even_tile_width(job.count - x, max_p);
       place_u8_tile<E>(a, job, x);
-      if (full) UsmmlaTable<T, 4, E>::table.fn[p](a, pk, sp);
+      if (cp == 8) UsmmlaTable<T, 8, E>::table.fn[p](a, pk, sp);
+      else if (cp == 4) UsmmlaTable<T, 4, E>::table.fn[p](a, pk, sp);
       else UsmmlaTable<T, 2, E>::table.fn[p](a, pk, sp);
       x += p;
     }
+    b += cp == 8 ? 2 : 1;
   }
 }
 

@@ -56,16 +56,13 @@ TEST(ArmEstimate, ExtractorFindsEveryHotLoopInTheCrossCompiledKernels) {
   fs::remove_all(dir);
 
   // Every loop of the model, with the instruction that must be in it.
-  const std::map<std::string, std::string> expected = {{"dotprod 2x7 (conv1-conv5)", "sdot"},
-                                                       {"dotprod 1x12 (one block)", "sdot"},
-                                                       {"dotprod tap pairs 1x10 (heads)", "sdot"},
-                                                       {"i8mm usmmla 8x8 (conv2-conv5)", "usmmla"},
-                                                       {"i8mm usdot 2x7 (conv1)", "sudot"},
-                                                       {"i8mm usdot 1x12 (one block)", "sudot"},
-                                                       {"i8mm usdot tap pairs 1x10 (heads)", "sudot"},
-                                                       {"neon smlal 2x8 (conv1-conv5)", "smlal2"},
-                                                       {"neon smlal 1x12 (one block)", "smlal2"},
-                                                       {"neon smlal tap pairs 1x10 (heads)", "smlal2"}};
+  const std::map<std::string, std::string> expected = {
+      {"dotprod 2x7 (conv1-conv5)", "sdot"},           {"dotprod 1x12 (one block)", "sdot"},
+      {"dotprod tap pairs 1x10 (heads)", "sdot"},      {"i8mm usmmla 16x6 (conv2-conv5)", "usmmla"},
+      {"i8mm usmmla 8x8 (8-channel tails)", "usmmla"}, {"i8mm usdot 2x7 (conv1)", "sudot"},
+      {"i8mm usdot 1x12 (one block)", "sudot"},        {"i8mm usdot tap pairs 1x10 (heads)", "sudot"},
+      {"neon smlal 2x8 (conv1-conv5)", "smlal2"},      {"neon smlal 1x12 (one block)", "smlal2"},
+      {"neon smlal tap pairs 1x10 (heads)", "smlal2"}};
   std::map<std::string, nlohmann::json> by_name;
   for (const auto& l : j.at("loops")) by_name[l.at("loop").get<std::string>()] = l;
   for (const auto& [name, instruction] : expected) {
