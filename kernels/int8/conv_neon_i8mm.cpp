@@ -68,9 +68,9 @@ void conv_transpose_run(const ConvGeometry& g, const void* packed, const Activat
 // usdot: half of every 8-channel usmmla block would be padding.
 constinit const Int8Kernels neon_i8mm_kernels = {
     .isa = Isa::neon_i8mm,
-    .conv = {"conv_u8s8_8x8_usmmla_4c_usdot__neon_i8mm", conv_packed_size, conv_pack, simd_conv_scratch_size<T>,
+    .conv = {"conv_u8s8_16x6_usmmla_4c_usdot__neon_i8mm", conv_packed_size, conv_pack, simd_conv_scratch_size<T>,
              conv_run},
-    .conv_transpose = {"conv_transpose_u8s8_subpixel_8x8_usmmla_4c_usdot__neon_i8mm", conv_transpose_packed_size,
+    .conv_transpose = {"conv_transpose_u8s8_subpixel_16x6_usmmla_4c_usdot__neon_i8mm", conv_transpose_packed_size,
                        conv_transpose_pack, simd_conv_transpose_scratch_size<T>, conv_transpose_run},
     .heads = simd_heads_op<T>("heads_u8s8_f32_4c_usdot__neon_i8mm"),
     .quantize_input = simd_quantize_input<T>,
