@@ -209,7 +209,6 @@ struct StageParams {
   typename T::V zero_point, clamp_min, clamp_max;
   // residual
   typename T::V r_zero_point, r_mult, r_left, r_right, r_mask, r_threshold, fine_mask, fine_threshold, fine_shift;
-  bool r_left_shift = false;
   // The usual residual multiplier (s_res / s_out · 2^8: a left shift, no right shift, not INT32_MIN): with
   // |r − zero_point| ≤ 255 the shift cannot saturate below 2^23, so the term is one shift and one high multiply.
   bool r_fast = false;
@@ -230,7 +229,6 @@ StageParams<T> make_stage_params(const OutputStage& st) {
   s.r_right = T::set1(rr);
   s.r_mask = T::set1(int32_t((int64_t(1) << rr) - 1));
   s.r_threshold = T::set1(int32_t((int64_t(1) << rr) - 1) >> 1);
-  s.r_left_shift = rl > 0;
   s.r_fast = rr == 0 && rl <= 22 && st.residual_multiplier != std::numeric_limits<int32_t>::min();
   s.r_left_count = rl;
   const int32_t fine_mask = (1 << kResidualFineBits) - 1;
@@ -263,41 +261,80 @@ struct TileArgs {
   int64_t plane_pixel_step;  // floats between consecutive tile pixels
 };
 
-// Output stage of a tile, straight from the registers.
+// Output stage of `count` pixels of one channel block (first channel c0, n ≤ kLanes of them valid), from
+// accumulators in memory. Out of line and looped: a tile hands its accumulators over through the stack (one
+// vector store and load each), so the per-channel and per-call constants stay in registers, the tiles stay
+// small, and the left-shift / INT32_MIN-multiplier / residual-term cases are chosen once per call instead of per
+// pixel. Unrolled in the tile, the same stage had 23 live accumulators beside its constants: GCC rebuilt the
+// constants and re-tested the flags for every pixel (~100 instructions per vector, ~200 with the residual).
+template <class T, Epilogue E, bool kLeft, bool kSat, bool kResidualFast>
+[[gnu::noinline]] void store_block(const typename T::V* acc, int count, int c0, int n, uint8_t* out,
+                                   int64_t out_pixel_step, const uint8_t* residual, int64_t residual_pixel_step,
+                                   const PackedView<T>& pk, const StageParams<T>& sp) {
+  using V = typename T::V;
+  const V mult = T::load(pk.multiplier + c0), left = T::load(pk.left + c0), right = T::load(pk.right + c0);
+  const V mask = T::load(pk.round_mask + c0), threshold = T::load(pk.round_threshold + c0);
+  // Locals, not sp's members: a byte store may alias sp, which would reload them after every pixel.
+  const StageParams<T> c = sp;
+  for (int p = 0; p < count; ++p) {
+    V v = requantize<T, kLeft>(acc[p], mult, left, right, mask, threshold, kSat);
+    if constexpr (E == Epilogue::u8_residual) {
+      const V r = T::sub(T::load_u8(residual + p * residual_pixel_step, n), c.r_zero_point);
+      const V rq = kResidualFast ? T::srdhm_unsaturated(T::shift_left(r, c.r_left_count), c.r_mult)
+                                 : requantize<T, true>(r, c.r_mult, c.r_left, c.r_right, c.r_mask, c.r_threshold);
+      v = T::rdbp(T::add(v, rq), c.fine_shift, c.fine_mask, c.fine_threshold);
+    }
+    v = T::min(T::max(T::add(v, c.zero_point), c.clamp_min), c.clamp_max);
+    T::store_u8(out + p * out_pixel_step, v, n);
+  }
+}
+
+template <class T, Epilogue E>
+using StoreBlockFn = void (*)(const typename T::V*, int, int, int, uint8_t*, int64_t, const uint8_t*, int64_t,
+                              const PackedView<T>&, const StageParams<T>&);
+
+// The store_block variant of a call's flags (index: left shift · 4 + saturating multiply · 2 + fast residual).
+template <class T, Epilogue E>
+inline StoreBlockFn<T, E> store_block_for(const PackedView<T>& pk, const StageParams<T>& sp) {
+  static constexpr StoreBlockFn<T, E> kVariants[8] = {
+      store_block<T, E, false, false, false>, store_block<T, E, false, false, true>,
+      store_block<T, E, false, true, false>,  store_block<T, E, false, true, true>,
+      store_block<T, E, true, false, false>,  store_block<T, E, true, false, true>,
+      store_block<T, E, true, true, false>,   store_block<T, E, true, true, true>};
+  const bool fast = E == Epilogue::u8_residual && sp.r_fast;
+  return kVariants[(pk.any_left_shift ? 4 : 0) + (pk.int_min_multiplier ? 2 : 0) + (fast ? 1 : 0)];
+}
+
+// Output stage of a tile.
 template <class T, int OCB, int P, Epilogue E>
 inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const PackedView<T>& pk,
                        const StageParams<T>& sp) {
-  using V = typename T::V;
+  if constexpr (E == Epilogue::f32_heads) {
 #pragma GCC unroll 4
-  for (int b = 0; b < OCB; ++b) {
-    const int c0 = a.first_channel + b * T::kLanes;
-    const int n = std::min(T::kLanes, a.out_c - c0);
-    if (n <= 0) break;
-    if constexpr (E == Epilogue::f32_heads) {
+    for (int b = 0; b < OCB; ++b) {
+      const int c0 = a.first_channel + b * T::kLanes;
+      const int n = std::min(T::kLanes, a.out_c - c0);
+      if (n <= 0) break;
       alignas(64) float values[T::kLanes];
       for (int p = 0; p < P; ++p) {
         T::cvt_f32_mul(acc[b][p], pk.scale + c0, values);
         for (int o = 0; o < n; ++o) a.planes[c0 + o][p * a.plane_pixel_step] = values[o];
       }
-    } else {
-      const V mult = T::load(pk.multiplier + c0), left = T::load(pk.left + c0), right = T::load(pk.right + c0);
-      const V mask = T::load(pk.round_mask + c0), threshold = T::load(pk.round_threshold + c0);
+    }
+  } else {
+    const StoreBlockFn<T, E> store = store_block_for<T, E>(pk, sp);
+    // A copy: were acc's own address passed, it would escape and the tile's loop would keep it in memory.
+    typename T::V spilled[OCB][P];
+#pragma GCC unroll 4
+    for (int b = 0; b < OCB; ++b)
 #pragma GCC unroll 32
-      for (int p = 0; p < P; ++p) {
-        V v = pk.any_left_shift
-                  ? requantize<T, true>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier)
-                  : requantize<T, false>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier);
-        if constexpr (E == Epilogue::u8_residual) {
-          const V r = T::sub(T::load_u8(a.residual + p * a.residual_pixel_step + b * T::kLanes, n), sp.r_zero_point);
-          const V rq = sp.r_fast ? T::srdhm_unsaturated(T::shift_left(r, sp.r_left_count), sp.r_mult)
-                       : sp.r_left_shift
-                           ? requantize<T, true>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold)
-                           : requantize<T, false>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold);
-          v = T::rdbp(T::add(v, rq), sp.fine_shift, sp.fine_mask, sp.fine_threshold);
-        }
-        v = T::min(T::max(T::add(v, sp.zero_point), sp.clamp_min), sp.clamp_max);
-        T::store_u8(a.out + p * a.out_pixel_step + b * T::kLanes, v, n);
-      }
+      for (int p = 0; p < P; ++p) spilled[b][p] = acc[b][p];
+    for (int b = 0; b < OCB; ++b) {
+      const int c0 = a.first_channel + b * T::kLanes;
+      const int n = std::min(T::kLanes, a.out_c - c0);
+      if (n <= 0) break;
+      store(spilled[b], P, c0, n, a.out + b * T::kLanes, a.out_pixel_step,
+            E == Epilogue::u8_residual ? a.residual + b * T::kLanes : nullptr, a.residual_pixel_step, pk, sp);
     }
   }
 }
@@ -369,7 +406,12 @@ void conv_tile(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>&
 // feeds every output of the tile it touches (up to KW dot products instead of one). This is what makes layers
 // with a single block of output channels (C = 16: conv1, conv5, conv6; the heads) compute-bound rather than
 // bound by one broadcast load per dot product.
-template <class T, int KW, int P, Epilogue E>
+//
+// kPixelBytes > 0 fixes the input pixel step at compile time (the network's C = 16 conv1 and conv5): the up to
+// P + KW − 1 broadcast addresses of a step are then displacements of one register. With the step a run-time
+// value GCC kept up to 29 products xi · step live, spilled them, and rebuilt them for every kernel row
+// (~170 scalar instructions per row of 189 dot products on conv1).
+template <class T, int KW, int P, Epilogue E, int kPixelBytes = 0>
 void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
   using V = typename T::V;
   V acc[1][P];
@@ -377,7 +419,9 @@ void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<
 #pragma GCC unroll 32
   for (int p = 0; p < P; ++p) acc[0][p] = bias;
   const size_t step_bytes = size_t(T::kLanes) * T::kStepChannels * T::kElemBytes;
-  const int per_pixel = a.steps / KW;  // dot steps per input pixel (channel_stride / kStepChannels)
+  const int64_t pixel_step = kPixelBytes > 0 ? kPixelBytes : a.in_pixel_step;
+  // dot steps per input pixel (channel_stride / kStepChannels)
+  const int per_pixel = kPixelBytes > 0 ? kPixelBytes / (T::kStepChannels * T::kElemBytes) : a.steps / KW;
   for (int ky = 0; ky < a.taps; ++ky) {
     const uint8_t* row = a.in + ky * a.in_row_stride;
     const uint8_t* wrow = a.weights + size_t(ky) * a.steps * step_bytes;
@@ -388,7 +432,7 @@ void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<
       const uint8_t* x = row + 4 * j;
 #pragma GCC unroll 64
       for (int xi = 0; xi < P + KW - 1; ++xi) {
-        const V xb = T::bcast(x + xi * a.in_pixel_step);
+        const V xb = T::bcast(x + xi * pixel_step);
 #pragma GCC unroll 16
         for (int kx = 0; kx < KW; ++kx) {
           const int p = xi - kx;
@@ -480,10 +524,11 @@ struct TapPairTileTable {
 };
 
 // Register budget: KW weights + P accumulators + a broadcast within T::kRegisters.
-template <class T, int KW, Epilogue E>
+template <class T, int KW, Epilogue E, int kPixelBytes = 0>
 struct KwTileTable {
   static constexpr int kMaxP = std::min(24, T::kRegisters - KW - 2);
-  static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile_kw<T, KW, P, E>; });
+  static constexpr auto table =
+      make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile_kw<T, KW, P, E, kPixelBytes>; });
 };
 
 // ---- One output row (or one sub-pixel phase of it) --------------------------------------------------------
@@ -568,7 +613,13 @@ void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk,
       }
       if constexpr (E != Epilogue::u8_residual && T::kKernelWidthBlocking) {
         if (kw_path) {
-          if (job.taps == 2) KwTileTable<T, 2, E>::table.fn[p](a, pk, sp);
+          // The network's C = 16 conv1 (9 taps of 4 channels) and conv5 (2 taps of 32) with a fixed pixel step.
+          constexpr bool kFixedSteps = E == Epilogue::u8;
+          if (kFixedSteps && job.taps == 2 && job.in_pixel_step == 32)
+            KwTileTable<T, 2, E, kFixedSteps ? 32 : 0>::table.fn[p](a, pk, sp);
+          else if (kFixedSteps && job.taps == 9 && job.in_pixel_step == 4)
+            KwTileTable<T, 9, E, kFixedSteps ? 4 : 0>::table.fn[p](a, pk, sp);
+          else if (job.taps == 2) KwTileTable<T, 2, E>::table.fn[p](a, pk, sp);
           else KwTileTable<T, 9, E>::table.fn[p](a, pk, sp);
           x += p;
           continue;

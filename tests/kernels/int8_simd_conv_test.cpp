@@ -209,18 +209,23 @@ TEST_P(SimdConv, TileWidthsStridesAndEveryPadding) {
         }
 }
 
-// One channel block at stride 1 with 2- or 9-tap rows (the kernel-width blocked tiles on AVX-512): every
-// tile width, channel tails, sub-pixel phases.
+// One channel block at stride 1 with 2- or 9-tap rows (the kernel-width blocked tiles on AVX-512, with a fixed
+// pixel step for 4- and 32-byte pixels): every tile width, channel tails, sub-pixel phases.
 TEST_P(SimdConv, KernelWidthBlockedTiles) {
   uint32_t seed = 3000;
   for (int out_c : {3, 16})
     for (int w = 1; w <= 47; w += (w < 26 ? 1 : 7)) {
-      ConvCase nine{plain(2 + w % 2, w, 4 + 12 * (w % 2), out_c, 9, 1, 4, 4 - w % 3, 4, 8 - w % 5)};
+      // 4-byte pixels (1–4 channels: the fixed-step tiles of C = 16 conv1) and 16-byte pixels.
+      ConvCase nine{plain(2 + w % 2, w, w % 2 ? 16 : 1 + w % 4, out_c, 9, 1, 4, 4 - w % 3, 4, 8 - w % 5)};
       nine.sensitive = w % 3 == 0;
       if (nine.g.out_w >= 1 && k8::check_geometry(nine.g, false)[0] == '\0') run_conv_case(set_, nine, seed++);
       ConvCase two{plain(3, w, 16, out_c, 2, 1, w % 2, 0, 0, w % 2)};
       two.sensitive = w % 3 == 1;
       run_conv_case(set_, two, seed++);
+      // 32-byte pixels (29–32 channels): the fixed-step tiles of C = 16 conv5, here as a plain convolution.
+      ConvCase two32{plain(2 + w % 2, w, 29 + w % 4, out_c, 2, 1, 1 - w % 2, w % 2, w % 2, 0)};
+      two32.sensitive = w % 3 == 0;
+      run_conv_case(set_, two32, seed++);
       ConvCase sub{transposed(2, w, 32, out_c, 4, 2, 1 + w % 2, 1, w % 2), true};
       sub.sensitive = w % 3 == 2;
       run_conv_case(set_, sub, seed++);
