@@ -26,6 +26,7 @@ struct Avx512Vnni {
   static constexpr int kMaxP2 = 12;
   static constexpr int kRegisters = 32;
   static constexpr bool kKernelWidthBlocking = true;
+  static constexpr bool kOutOfLineStage = true;  // conv_simd_impl.hpp: store_block
   using V = __m512i;
 
   static V load_w(const uint8_t* p) { return _mm512_load_si512(p); }

@@ -22,7 +22,8 @@
 //   load(p) / set1(v) / add / sub / max / min, srdhm(a, b), srdhm_unsaturated(a, b) (b ≠ INT32_MIN),
 //   rdbp(x, exponent, mask, threshold_base), shift_left(x, count) (one count for all lanes),
 //   sat_left_shift(x, left), cvt_f32_mul(acc, scale_ptr, out_floats), store_u8(dst, v, n),
-//   load_u8(src, n), widen_row(dst_i16, src_u8, bytes).
+//   load_u8(src, n), widen_row(dst_i16, src_u8, bytes). Optional: kOutOfLineStage (store_block instead of the
+//   output stage unrolled in the tile), load_quad / dot_lane (has_quad_steps).
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -212,6 +213,7 @@ struct StageParams {
   // The usual residual multiplier (s_res / s_out · 2^8: a left shift, no right shift, not INT32_MIN): with
   // |r − zero_point| ≤ 255 the shift cannot saturate below 2^23, so the term is one shift and one high multiply.
   bool r_fast = false;
+  bool r_left_shift = false;
   int r_left_count = 0;
 };
 
@@ -230,6 +232,7 @@ StageParams<T> make_stage_params(const OutputStage& st) {
   s.r_mask = T::set1(int32_t((int64_t(1) << rr) - 1));
   s.r_threshold = T::set1(int32_t((int64_t(1) << rr) - 1) >> 1);
   s.r_fast = rr == 0 && rl <= 22 && st.residual_multiplier != std::numeric_limits<int32_t>::min();
+  s.r_left_shift = rl > 0;
   s.r_left_count = rl;
   const int32_t fine_mask = (1 << kResidualFineBits) - 1;
   s.fine_mask = T::set1(fine_mask);
@@ -305,26 +308,21 @@ inline StoreBlockFn<T, E> store_block_for(const PackedView<T>& pk, const StagePa
   return kVariants[(pk.any_left_shift ? 4 : 0) + (pk.int_min_multiplier ? 2 : 0) + (fast ? 1 : 0)];
 }
 
+// Traits that set kOutOfLineStage (AVX-512: 32 registers, 24-accumulator tiles) take the output stage out of
+// line (store_block); the others keep it unrolled in the tile, which measured 1–5 % faster with AVX-VNNI's
+// 12-accumulator ymm tiles (16 registers, ≤ 6 pixels per call to amortise the call over).
+template <class T>
+inline constexpr bool out_of_line_stage = requires { requires T::kOutOfLineStage; };
+
 // Output stage of a tile.
 template <class T, int OCB, int P, Epilogue E>
 inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const PackedView<T>& pk,
                        const StageParams<T>& sp) {
-  if constexpr (E == Epilogue::f32_heads) {
-#pragma GCC unroll 4
-    for (int b = 0; b < OCB; ++b) {
-      const int c0 = a.first_channel + b * T::kLanes;
-      const int n = std::min(T::kLanes, a.out_c - c0);
-      if (n <= 0) break;
-      alignas(64) float values[T::kLanes];
-      for (int p = 0; p < P; ++p) {
-        T::cvt_f32_mul(acc[b][p], pk.scale + c0, values);
-        for (int o = 0; o < n; ++o) a.planes[c0 + o][p * a.plane_pixel_step] = values[o];
-      }
-    }
-  } else {
+  using V = typename T::V;
+  if constexpr (E != Epilogue::f32_heads && out_of_line_stage<T>) {
     const StoreBlockFn<T, E> store = store_block_for<T, E>(pk, sp);
     // A copy: were acc's own address passed, it would escape and the tile's loop would keep it in memory.
-    typename T::V spilled[OCB][P];
+    V spilled[OCB][P];
 #pragma GCC unroll 4
     for (int b = 0; b < OCB; ++b)
 #pragma GCC unroll 32
@@ -335,6 +333,39 @@ inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const Pa
       if (n <= 0) break;
       store(spilled[b], P, c0, n, a.out + b * T::kLanes, a.out_pixel_step,
             E == Epilogue::u8_residual ? a.residual + b * T::kLanes : nullptr, a.residual_pixel_step, pk, sp);
+    }
+    return;
+  }
+#pragma GCC unroll 4
+  for (int b = 0; b < OCB; ++b) {
+    const int c0 = a.first_channel + b * T::kLanes;
+    const int n = std::min(T::kLanes, a.out_c - c0);
+    if (n <= 0) break;
+    if constexpr (E == Epilogue::f32_heads) {
+      alignas(64) float values[T::kLanes];
+      for (int p = 0; p < P; ++p) {
+        T::cvt_f32_mul(acc[b][p], pk.scale + c0, values);
+        for (int o = 0; o < n; ++o) a.planes[c0 + o][p * a.plane_pixel_step] = values[o];
+      }
+    } else {
+      const V mult = T::load(pk.multiplier + c0), left = T::load(pk.left + c0), right = T::load(pk.right + c0);
+      const V mask = T::load(pk.round_mask + c0), threshold = T::load(pk.round_threshold + c0);
+#pragma GCC unroll 32
+      for (int p = 0; p < P; ++p) {
+        V v = pk.any_left_shift
+                  ? requantize<T, true>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier)
+                  : requantize<T, false>(acc[b][p], mult, left, right, mask, threshold, pk.int_min_multiplier);
+        if constexpr (E == Epilogue::u8_residual) {
+          const V r = T::sub(T::load_u8(a.residual + p * a.residual_pixel_step + b * T::kLanes, n), sp.r_zero_point);
+          const V rq = sp.r_fast ? T::srdhm_unsaturated(T::shift_left(r, sp.r_left_count), sp.r_mult)
+                       : sp.r_left_shift
+                           ? requantize<T, true>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold)
+                           : requantize<T, false>(r, sp.r_mult, sp.r_left, sp.r_right, sp.r_mask, sp.r_threshold);
+          v = T::rdbp(T::add(v, rq), sp.fine_shift, sp.fine_mask, sp.fine_threshold);
+        }
+        v = T::min(T::max(T::add(v, sp.zero_point), sp.clamp_min), sp.clamp_max);
+        T::store_u8(a.out + p * a.out_pixel_step + b * T::kLanes, v, n);
+      }
     }
   }
 }
