@@ -68,6 +68,34 @@ struct Avx512Vnni {
     return _mm512_mask_add_epi32(q, _mm512_cmpgt_epi32_mask(remainder, threshold), q, _mm512_set1_epi32(1));
   }
   static V shift_left(V x, int count) { return _mm512_sll_epi32(x, _mm_cvtsi32_si128(count)); }
+
+  // The fused ReLU output stage (conv_simd_impl.hpp, store_block_relu) on 64-bit products: even channels in the
+  // low dwords of the qwords, odd channels in the high dwords. The odd product is shifted by e − 1 only, which
+  // leaves its result in the high dword (the low one is discarded by the blend): e ≥ 1 on every real channel.
+  // Padded channels (multiplier 0, e = 0) compute values that are never stored.
+  struct FusedRelu {
+    V mult, mult_odd, add_even, add_odd, shift_even, shift_odd;
+  };
+  static FusedRelu fused_relu(const int32_t* multiplier, const int32_t* right, int32_t zero_point) {
+    const V m = _mm512_loadu_si512(multiplier), e = _mm512_loadu_si512(right);
+    const V e_even = _mm512_and_si512(e, _mm512_set1_epi64(0xFFFFFFFF)), e_odd = _mm512_srli_epi64(e, 32);
+    // 2^30 + (1 + 2 · zero_point) · 2^(30 + e): the srdhm nudge, half of the divisor, the zero point.
+    const V half_and_zero = _mm512_set1_epi64(1 + 2 * int64_t(zero_point)), nudge = _mm512_set1_epi64(int64_t(1) << 30);
+    const V thirty = _mm512_set1_epi64(30);
+    FusedRelu c;
+    c.mult = m;
+    c.mult_odd = _mm512_srli_epi64(m, 32);
+    c.add_even = _mm512_add_epi64(nudge, _mm512_sllv_epi64(half_and_zero, _mm512_add_epi64(e_even, thirty)));
+    c.add_odd = _mm512_add_epi64(nudge, _mm512_sllv_epi64(half_and_zero, _mm512_add_epi64(e_odd, thirty)));
+    c.shift_even = _mm512_add_epi64(e_even, _mm512_set1_epi64(31));
+    c.shift_odd = _mm512_sub_epi64(e_odd, _mm512_set1_epi64(1));
+    return c;
+  }
+  static V requantize_relu(V acc, const FusedRelu& c) {
+    const V even = _mm512_add_epi64(_mm512_mul_epi32(acc, c.mult), c.add_even);
+    const V odd = _mm512_add_epi64(_mm512_mul_epi32(_mm512_srli_epi64(acc, 32), c.mult_odd), c.add_odd);
+    return _mm512_mask_blend_epi32(0xAAAA, _mm512_srav_epi64(even, c.shift_even), _mm512_srav_epi64(odd, c.shift_odd));
+  }
   static V sat_left_shift(V x, V left) {
     const V y = _mm512_sllv_epi32(x, left);
     const __mmask16 overflow = _mm512_cmpneq_epi32_mask(_mm512_srav_epi32(y, left), x);

@@ -40,6 +40,10 @@ namespace {
 
 inline constexpr size_t align64(size_t n) { return (n + 63) / 64 * 64; }
 
+// Largest right shift of the fused ReLU output stage (store_block_relu): the zero point · 2^(31 + shift) it adds
+// to the 64-bit product must stay below 2^62.
+inline constexpr int kFusedMaxRight = 22;
+
 // ---- Packed-weight layout (a pure function of the geometry, so pack, run and sizes agree) ----------------
 
 template <class T>
@@ -89,6 +93,7 @@ struct PackedView {
   const float* scale;
   bool any_left_shift;
   bool int_min_multiplier;  // some multiplier is INT32_MIN: the high multiply must saturate
+  bool right_shifts_only;   // every channel shifts right by 1..kFusedMaxRight (store_block_relu applies)
 
   PackedView(const PackLayout<T>& l, const void* packed) {
     const auto* base = static_cast<const uint8_t*>(packed);
@@ -103,6 +108,7 @@ struct PackedView {
     const int32_t flags = reinterpret_cast<const int32_t*>(scale + l.oc_padded)[0];
     any_left_shift = (flags & 1) != 0;
     int_min_multiplier = (flags & 2) != 0;
+    right_shifts_only = (flags & 4) != 0;
   }
 };
 
@@ -170,7 +176,7 @@ void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void
   int32_t* mask = right + l.oc_padded;
   int32_t* threshold = mask + l.oc_padded;
   auto* scale = reinterpret_cast<float*>(threshold + l.oc_padded);
-  int32_t any_left = 0, int_min = 0;
+  int32_t any_left = 0, int_min = 0, right_only = 1;
   for (int o = 0; o < l.oc_padded; ++o) {
     const bool real = o < g.out_c;
     mult[o] = real && p.multiplier ? p.multiplier[o] : 0;
@@ -182,8 +188,9 @@ void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void
     scale[o] = real && p.output_scale ? p.output_scale[o] : 0.0f;
     any_left |= left[o] > 0;
     int_min |= mult[o] == std::numeric_limits<int32_t>::min();
+    if (real) right_only &= right[o] >= 1 && right[o] <= kFusedMaxRight;
   }
-  reinterpret_cast<int32_t*>(scale + l.oc_padded)[0] = any_left | (int_min << 1);
+  reinterpret_cast<int32_t*>(scale + l.oc_padded)[0] = any_left | (int_min << 1) | (right_only << 2);
 }
 
 // ---- Vector fixed point (lane by lane equal to fixed_point.hpp) -------------------------------------------
@@ -208,6 +215,8 @@ struct BlockParams {
 template <class T>
 struct StageParams {
   typename T::V zero_point, clamp_min, clamp_max;
+  int32_t zero_point_value = 0;
+  bool relu = false;  // clamp_min ≥ zero_point: negative outputs clamp to the zero point or above
   // residual
   typename T::V r_zero_point, r_mult, r_left, r_right, r_mask, r_threshold, fine_mask, fine_threshold, fine_shift;
   // The usual residual multiplier (s_res / s_out · 2^8: a left shift, no right shift, not INT32_MIN): with
@@ -223,6 +232,8 @@ StageParams<T> make_stage_params(const OutputStage& st) {
   s.zero_point = T::set1(st.zero_point);
   s.clamp_min = T::set1(st.clamp_min);
   s.clamp_max = T::set1(st.clamp_max);
+  s.zero_point_value = st.zero_point;
+  s.relu = st.clamp_min >= st.zero_point;
   const int32_t rs = st.residual_shift;
   const int32_t rl = rs > 0 ? rs : 0, rr = rs > 0 ? 0 : -rs;
   s.r_zero_point = T::set1(st.residual ? st.residual->zero_point : 0);
@@ -292,6 +303,33 @@ template <class T, Epilogue E, bool kLeft, bool kSat, bool kResidualFast>
   }
 }
 
+// Traits with a fused 64-bit ReLU requantization (AVX-512): `FusedRelu fused_relu(multiplier, right, zero_point)`
+// (the per-channel constants of one block) and `requantize_relu(acc, constants)`.
+template <class T>
+inline constexpr bool has_fused_relu = requires(typename T::V v, const int32_t* p) {
+  T::requantize_relu(v, T::fused_relu(p, p, 0));
+};
+
+// The output stage of a ReLU layer (clamp_min ≥ zero point) whose channels all shift right by 1..kFusedMaxRight,
+// with no INT32_MIN multiplier: the two roundings and the zero point as ONE rounding shift of the 64-bit product,
+//   v = (acc · m + 2^30 + (1 + 2 · zero_point) · 2^(30 + e)) >> (31 + e)
+// = floor((srdhm(acc, m) + 2^(e − 1)) / 2^e) + zero_point (nested floors of integer divisions merge): the
+// rounding divide rounded half UP. rounding_divide_by_pot rounds half away from zero, which differs only for a
+// negative srdhm, and there both are ≤ 0, so v ≤ zero_point ≤ clamp_min: the same byte after the clamp.
+// About half the operations of the two-step stage (no sign correction, no 32-bit rounding and shifts).
+template <class T>
+[[gnu::noinline]] void store_block_relu(const typename T::V* acc, int count, int c0, int n, uint8_t* out,
+                                        int64_t out_pixel_step, const uint8_t*, int64_t, const PackedView<T>& pk,
+                                        const StageParams<T>& sp) {
+  using V = typename T::V;
+  const auto constants = T::fused_relu(pk.multiplier + c0, pk.right + c0, sp.zero_point_value);
+  const V clamp_min = sp.clamp_min, clamp_max = sp.clamp_max;
+  for (int p = 0; p < count; ++p) {
+    const V v = T::min(T::max(T::requantize_relu(acc[p], constants), clamp_min), clamp_max);
+    T::store_u8(out + p * out_pixel_step, v, n);
+  }
+}
+
 template <class T, Epilogue E>
 using StoreBlockFn = void (*)(const typename T::V*, int, int, int, uint8_t*, int64_t, const uint8_t*, int64_t,
                               const PackedView<T>&, const StageParams<T>&);
@@ -304,6 +342,8 @@ inline StoreBlockFn<T, E> store_block_for(const PackedView<T>& pk, const StagePa
       store_block<T, E, false, true, false>,  store_block<T, E, false, true, true>,
       store_block<T, E, true, false, false>,  store_block<T, E, true, false, true>,
       store_block<T, E, true, true, false>,   store_block<T, E, true, true, true>};
+  if constexpr (E == Epilogue::u8 && has_fused_relu<T>)
+    if (sp.relu && pk.right_shifts_only && !pk.int_min_multiplier) return store_block_relu<T>;
   const bool fast = E == Epilogue::u8_residual && sp.r_fast;
   return kVariants[(pk.any_left_shift ? 4 : 0) + (pk.int_min_multiplier ? 2 : 0) + (fast ? 1 : 0)];
 }

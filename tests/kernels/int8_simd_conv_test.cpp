@@ -32,6 +32,8 @@ struct ConvCase {
   Fence fence = Fence::none;
   bool sensitive = false;           // small weights and inputs near the zero point, shift 0: no error hides in rounding
   bool int_min_multiplier = false;  // channel 0 gets multiplier INT32_MIN (the saturating high-multiply path)
+  int right_shift = 0;  // > 0: every channel shifts right by this much, no left shifts, ReLU clamp at or above
+                        // the zero point (the fused output stage on AVX-512 when ≤ kFusedMaxRight)
 };
 
 std::string describe(const ConvCase& c) {
@@ -79,14 +81,17 @@ void run_conv_case(const k8::Int8Kernels& k, const ConvCase& c, uint32_t seed) {
   else in.fill_random(rng);
   Activation residual(g.out_h, g.out_w, g.out_c, 1, res_zp, c.fence == Fence::none ? Fence::none : Fence::before);
   residual.fill_random(rng);
-  RandomLayer layer(g, in_zp, rng, !c.residual, c.sensitive);
+  RandomLayer layer(g, in_zp, rng, !c.residual && c.right_shift == 0, c.sensitive);
   if (c.int_min_multiplier) layer.multiplier[0] = INT32_MIN;
+  if (c.right_shift > 0)
+    for (auto& s : layer.shift) s = -c.right_shift;
   if (c.residual)
     for (auto& s : layer.shift) s = std::min(s + k8::kResidualFineBits, k8::kMaxShift);  // in 2^-8 output steps
 
   k8::OutputStage stage;
   stage.zero_point = out_zp;
   stage.clamp_min = c.relu && !c.sensitive ? out_zp : std::uniform_int_distribution<int>(0, 20)(rng);
+  if (c.right_shift > 0) stage.clamp_min = std::min(255, out_zp + int(seed % 3 == 0) * 2);
   stage.clamp_max = std::uniform_int_distribution<int>(235, 255)(rng);
   if (c.residual) {
     stage.residual = &residual.view;
@@ -280,6 +285,31 @@ TEST_P(SimdConv, SmallAccumulatorsSeeEveryTap) {
   ConvCase r{plain(6, 15, 64, 64, 3, 1, 1, 1, 1, 1)};
   r.sensitive = true, r.residual = true;
   run_conv_case(set_, r, seed++);
+}
+
+// ReLU layers whose channels all shift right (the quantizer's usual case): on AVX-512 the fused one-rounding
+// output stage. Every tile kind (two blocks, one block, kernel-width, sub-pixel), channel tails, clamp_min at and
+// above the zero point, small weights with shift 1 (exact halves everywhere), the largest fused shift (22) and
+// one more (23: the two-step stage).
+TEST_P(SimdConv, ReluRightShiftsOnly) {
+  uint32_t seed = 40000;
+  std::vector<ConvCase> shapes = {
+      {plain(5, 23, 4, 32, 9, 1, 4, 4, 4, 4)},       {plain(4, 21, 4, 16, 9, 1, 4, 4, 4, 4)},
+      {plain(6, 26, 16, 32, 4, 2, 1, 1, 1, 1)},      {plain(5, 14, 64, 64, 3, 1, 1, 1, 1, 1)},
+      {plain(4, 13, 20, 17, 3, 1, 1, 1, 1, 1)},      {plain(3, 31, 8, 5, 3, 2, 1, 0, 1, 2)},
+      {transposed(5, 9, 64, 32, 4, 2, 1, 1, 1), true}, {transposed(6, 11, 32, 16, 4, 2, 2, 1, 1), true},
+      {transposed(4, 7, 12, 9, 3, 2, 1, 1, 0), true},
+  };
+  for (const ConvCase& shape : shapes)
+    for (int variant = 0; variant < 5; ++variant) {
+      ConvCase c = shape;
+      c.relu = true;
+      const int typical = 12 + int(seed % 8);
+      c.right_shift = variant == 0 ? typical : variant == 1 ? 1 : variant == 2 ? 22 : variant == 3 ? 23 : typical;
+      c.sensitive = variant == 1;  // weights in [−2, 2]: outputs near the zero point, exact halves at shift 1
+      run_conv_case(set_, c, seed++);
+      if (HasFatalFailure()) return;
+    }
 }
 
 TEST_P(SimdConv, ResidualWithChannelTails) {
