@@ -352,7 +352,9 @@ inline StoreBlockFn<T, E> store_block_for(const PackedView<T>& pk, const StagePa
 // line (store_block); the others keep it unrolled in the tile, which measured 1–5 % faster with AVX-VNNI's
 // 12-accumulator ymm tiles (16 registers, ≤ 6 pixels per call to amortise the call over).
 template <class T>
-inline constexpr bool out_of_line_stage = requires { requires T::kOutOfLineStage; };
+inline constexpr bool out_of_line_stage = requires {
+  requires T::kOutOfLineStage;
+};
 
 // Output stage of a tile.
 template <class T, int OCB, int P, Epilogue E>
@@ -598,8 +600,8 @@ struct TapPairTileTable {
 template <class T, int KW, Epilogue E, int kPixelBytes = 0>
 struct KwTileTable {
   static constexpr int kMaxP = std::min(24, T::kRegisters - KW - 2);
-  static constexpr auto table =
-      make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile_kw<T, KW, P, E, kPixelBytes>; });
+  static constexpr auto table = make_pixel_table<T, kMaxP>(
+      []<int P>() { return &conv_tile_kw<T, KW, P, E, kPixelBytes>; });
 };
 
 // ---- One output row (or one sub-pixel phase of it) --------------------------------------------------------

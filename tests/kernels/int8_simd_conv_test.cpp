@@ -294,9 +294,9 @@ TEST_P(SimdConv, SmallAccumulatorsSeeEveryTap) {
 TEST_P(SimdConv, ReluRightShiftsOnly) {
   uint32_t seed = 40000;
   std::vector<ConvCase> shapes = {
-      {plain(5, 23, 4, 32, 9, 1, 4, 4, 4, 4)},       {plain(4, 21, 4, 16, 9, 1, 4, 4, 4, 4)},
-      {plain(6, 26, 16, 32, 4, 2, 1, 1, 1, 1)},      {plain(5, 14, 64, 64, 3, 1, 1, 1, 1, 1)},
-      {plain(4, 13, 20, 17, 3, 1, 1, 1, 1, 1)},      {plain(3, 31, 8, 5, 3, 2, 1, 0, 1, 2)},
+      {plain(5, 23, 4, 32, 9, 1, 4, 4, 4, 4)},         {plain(4, 21, 4, 16, 9, 1, 4, 4, 4, 4)},
+      {plain(6, 26, 16, 32, 4, 2, 1, 1, 1, 1)},        {plain(5, 14, 64, 64, 3, 1, 1, 1, 1, 1)},
+      {plain(4, 13, 20, 17, 3, 1, 1, 1, 1, 1)},        {plain(3, 31, 8, 5, 3, 2, 1, 0, 1, 2)},
       {transposed(5, 9, 64, 32, 4, 2, 1, 1, 1), true}, {transposed(6, 11, 32, 16, 4, 2, 2, 1, 1), true},
       {transposed(4, 7, 12, 9, 3, 2, 1, 1, 0), true},
   };
