@@ -23,7 +23,8 @@
 //   rdbp(x, exponent, mask, threshold_base), shift_left(x, count) (one count for all lanes),
 //   sat_left_shift(x, left), cvt_f32_mul(acc, scale_ptr, out_floats), store_u8(dst, v, n),
 //   load_u8(src, n), widen_row(dst_i16, src_u8, bytes). Optional: kOutOfLineStage (store_block instead of the
-//   output stage unrolled in the tile), load_quad / dot_lane (has_quad_steps).
+//   output stage unrolled in the tile), fused_relu / requantize_relu (has_fused_relu), load_quad / dot_lane
+//   (has_quad_steps).
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -219,10 +220,10 @@ struct StageParams {
   bool relu = false;  // clamp_min ≥ zero_point: negative outputs clamp to the zero point or above
   // residual
   typename T::V r_zero_point, r_mult, r_left, r_right, r_mask, r_threshold, fine_mask, fine_threshold, fine_shift;
+  bool r_left_shift = false;
   // The usual residual multiplier (s_res / s_out · 2^8: a left shift, no right shift, not INT32_MIN): with
   // |r − zero_point| ≤ 255 the shift cannot saturate below 2^23, so the term is one shift and one high multiply.
   bool r_fast = false;
-  bool r_left_shift = false;
   int r_left_count = 0;
 };
 
@@ -242,8 +243,8 @@ StageParams<T> make_stage_params(const OutputStage& st) {
   s.r_right = T::set1(rr);
   s.r_mask = T::set1(int32_t((int64_t(1) << rr) - 1));
   s.r_threshold = T::set1(int32_t((int64_t(1) << rr) - 1) >> 1);
-  s.r_fast = rr == 0 && rl <= 22 && st.residual_multiplier != std::numeric_limits<int32_t>::min();
   s.r_left_shift = rl > 0;
+  s.r_fast = rr == 0 && rl <= 22 && st.residual_multiplier != std::numeric_limits<int32_t>::min();
   s.r_left_count = rl;
   const int32_t fine_mask = (1 << kResidualFineBits) - 1;
   s.fine_mask = T::set1(fine_mask);
