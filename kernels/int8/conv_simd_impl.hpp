@@ -22,9 +22,9 @@
 //   load(p) / set1(v) / add / sub / max / min, srdhm(a, b), srdhm_unsaturated(a, b) (b ≠ INT32_MIN),
 //   rdbp(x, exponent, mask, threshold_base), shift_left(x, count) (one count for all lanes),
 //   sat_left_shift(x, left), cvt_f32_mul(acc, scale_ptr, out_floats), store_u8(dst, v, n),
-//   load_u8(src, n), widen_row(dst_i16, src_u8, bytes).
-// Optional (aarch64): load_quad(p), rebias_quad(x), dot_lane<L>(acc, x, w) (has_quad_steps), kChannelMajorSteps
-// (simd_pack).
+//   load_u8(src, n), widen_row(dst_i16, src_u8, bytes). Optional: kOutOfLineStage (store_block instead of the
+//   output stage unrolled in the tile; AVX-512), and (aarch64) load_quad(p), rebias_quad(x), dot_lane<L>(acc, x, w)
+//   (has_quad_steps), kChannelMajorSteps (simd_pack).
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -40,6 +40,10 @@ namespace grconv::kernels::int8 {
 namespace {
 
 inline constexpr size_t align64(size_t n) { return (n + 63) / 64 * 64; }
+
+// Largest right shift of the fused ReLU output stage (store_block_relu): the zero point · 2^(31 + shift) it adds
+// to the 64-bit product must stay below 2^62.
+inline constexpr int kFusedMaxRight = 22;
 
 // ---- Packed-weight layout (a pure function of the geometry, so pack, run and sizes agree) ----------------
 
@@ -90,6 +94,7 @@ struct PackedView {
   const float* scale;
   bool any_left_shift;
   bool int_min_multiplier;  // some multiplier is INT32_MIN: the high multiply must saturate
+  bool right_shifts_only;   // every channel shifts right by 1..kFusedMaxRight (store_block_relu applies)
 
   PackedView(const PackLayout<T>& l, const void* packed) {
     const auto* base = static_cast<const uint8_t*>(packed);
@@ -104,6 +109,7 @@ struct PackedView {
     const int32_t flags = reinterpret_cast<const int32_t*>(scale + l.oc_padded)[0];
     any_left_shift = (flags & 1) != 0;
     int_min_multiplier = (flags & 2) != 0;
+    right_shifts_only = (flags & 4) != 0;
   }
 };
 
@@ -179,7 +185,7 @@ void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void
   int32_t* mask = right + l.oc_padded;
   int32_t* threshold = mask + l.oc_padded;
   auto* scale = reinterpret_cast<float*>(threshold + l.oc_padded);
-  int32_t any_left = 0, int_min = 0;
+  int32_t any_left = 0, int_min = 0, right_only = 1;
   for (int o = 0; o < l.oc_padded; ++o) {
     const bool real = o < g.out_c;
     mult[o] = real && p.multiplier ? p.multiplier[o] : 0;
@@ -191,8 +197,9 @@ void simd_pack(const ConvGeometry& g, const ConvParams& p, bool transposed, void
     scale[o] = real && p.output_scale ? p.output_scale[o] : 0.0f;
     any_left |= left[o] > 0;
     int_min |= mult[o] == std::numeric_limits<int32_t>::min();
+    if (real) right_only &= right[o] >= 1 && right[o] <= kFusedMaxRight;
   }
-  reinterpret_cast<int32_t*>(scale + l.oc_padded)[0] = any_left | (int_min << 1);
+  reinterpret_cast<int32_t*>(scale + l.oc_padded)[0] = any_left | (int_min << 1) | (right_only << 2);
 }
 
 // ---- Vector fixed point (lane by lane equal to fixed_point.hpp) -------------------------------------------
@@ -217,6 +224,8 @@ struct BlockParams {
 template <class T>
 struct StageParams {
   typename T::V zero_point, clamp_min, clamp_max;
+  int32_t zero_point_value = 0;
+  bool relu = false;  // clamp_min ≥ zero_point: negative outputs clamp to the zero point or above
   // residual
   typename T::V r_zero_point, r_mult, r_left, r_right, r_mask, r_threshold, fine_mask, fine_threshold, fine_shift;
   bool r_left_shift = false;
@@ -232,6 +241,8 @@ StageParams<T> make_stage_params(const OutputStage& st) {
   s.zero_point = T::set1(st.zero_point);
   s.clamp_min = T::set1(st.clamp_min);
   s.clamp_max = T::set1(st.clamp_max);
+  s.zero_point_value = st.zero_point;
+  s.relu = st.clamp_min >= st.zero_point;
   const int32_t rs = st.residual_shift;
   const int32_t rl = rs > 0 ? rs : 0, rr = rs > 0 ? 0 : -rs;
   s.r_zero_point = T::set1(st.residual ? st.residual->zero_point : 0);
@@ -273,11 +284,109 @@ struct TileArgs {
   int64_t plane_pixel_step;  // floats between consecutive tile pixels
 };
 
-// Output stage of a tile, straight from the registers.
+// Output stage of `count` pixels of one channel block (first channel c0, n ≤ kLanes of them valid), from
+// accumulators in memory. Out of line and looped: a tile hands its accumulators over through the stack (one
+// vector store and load each), so the per-channel and per-call constants stay in registers, the tiles stay
+// small, and the left-shift / INT32_MIN-multiplier / residual-term cases are chosen once per call instead of per
+// pixel. Unrolled in the tile, the same stage had 23 live accumulators beside its constants: GCC rebuilt the
+// constants and re-tested the flags for every pixel (~100 instructions per vector, ~200 with the residual).
+template <class T, Epilogue E, bool kLeft, bool kSat, bool kResidualFast>
+[[gnu::noinline]] void store_block(const typename T::V* acc, int count, int c0, int n, uint8_t* out,
+                                   int64_t out_pixel_step, const uint8_t* residual, int64_t residual_pixel_step,
+                                   const PackedView<T>& pk, const StageParams<T>& sp) {
+  using V = typename T::V;
+  const V mult = T::load(pk.multiplier + c0), left = T::load(pk.left + c0), right = T::load(pk.right + c0);
+  const V mask = T::load(pk.round_mask + c0), threshold = T::load(pk.round_threshold + c0);
+  // Locals, not sp's members: a byte store may alias sp, which would reload them after every pixel.
+  const StageParams<T> c = sp;
+  for (int p = 0; p < count; ++p) {
+    V v = requantize<T, kLeft>(acc[p], mult, left, right, mask, threshold, kSat);
+    if constexpr (E == Epilogue::u8_residual) {
+      const V r = T::sub(T::load_u8(residual + p * residual_pixel_step, n), c.r_zero_point);
+      const V rq = kResidualFast ? T::srdhm_unsaturated(T::shift_left(r, c.r_left_count), c.r_mult)
+                                 : requantize<T, true>(r, c.r_mult, c.r_left, c.r_right, c.r_mask, c.r_threshold);
+      v = T::rdbp(T::add(v, rq), c.fine_shift, c.fine_mask, c.fine_threshold);
+    }
+    v = T::min(T::max(T::add(v, c.zero_point), c.clamp_min), c.clamp_max);
+    T::store_u8(out + p * out_pixel_step, v, n);
+  }
+}
+
+// Traits with a fused 64-bit ReLU requantization (AVX-512): `FusedRelu fused_relu(multiplier, right, zero_point)`
+// (the per-channel constants of one block) and `requantize_relu(acc, constants)`.
+template <class T>
+inline constexpr bool has_fused_relu = requires(typename T::V v, const int32_t* p) {
+  T::requantize_relu(v, T::fused_relu(p, p, 0));
+};
+
+// The output stage of a ReLU layer (clamp_min ≥ zero point) whose channels all shift right by 1..kFusedMaxRight,
+// with no INT32_MIN multiplier: the two roundings and the zero point as ONE rounding shift of the 64-bit product,
+//   v = (acc · m + 2^30 + (1 + 2 · zero_point) · 2^(30 + e)) >> (31 + e)
+// = floor((srdhm(acc, m) + 2^(e − 1)) / 2^e) + zero_point (nested floors of integer divisions merge): the
+// rounding divide rounded half UP. rounding_divide_by_pot rounds half away from zero, which differs only for a
+// negative srdhm, and there both are ≤ 0, so v ≤ zero_point ≤ clamp_min: the same byte after the clamp.
+// About half the operations of the two-step stage (no sign correction, no 32-bit rounding and shifts).
+template <class T>
+[[gnu::noinline]] void store_block_relu(const typename T::V* acc, int count, int c0, int n, uint8_t* out,
+                                        int64_t out_pixel_step, const uint8_t*, int64_t, const PackedView<T>& pk,
+                                        const StageParams<T>& sp) {
+  using V = typename T::V;
+  const auto constants = T::fused_relu(pk.multiplier + c0, pk.right + c0, sp.zero_point_value);
+  const V clamp_min = sp.clamp_min, clamp_max = sp.clamp_max;
+  for (int p = 0; p < count; ++p) {
+    const V v = T::min(T::max(T::requantize_relu(acc[p], constants), clamp_min), clamp_max);
+    T::store_u8(out + p * out_pixel_step, v, n);
+  }
+}
+
+template <class T, Epilogue E>
+using StoreBlockFn = void (*)(const typename T::V*, int, int, int, uint8_t*, int64_t, const uint8_t*, int64_t,
+                              const PackedView<T>&, const StageParams<T>&);
+
+// The store_block variant of a call's flags (index: left shift · 4 + saturating multiply · 2 + fast residual).
+template <class T, Epilogue E>
+inline StoreBlockFn<T, E> store_block_for(const PackedView<T>& pk, const StageParams<T>& sp) {
+  static constexpr StoreBlockFn<T, E> kVariants[8] = {
+      store_block<T, E, false, false, false>, store_block<T, E, false, false, true>,
+      store_block<T, E, false, true, false>,  store_block<T, E, false, true, true>,
+      store_block<T, E, true, false, false>,  store_block<T, E, true, false, true>,
+      store_block<T, E, true, true, false>,   store_block<T, E, true, true, true>};
+  if constexpr (E == Epilogue::u8 && has_fused_relu<T>)
+    if (sp.relu && pk.right_shifts_only && !pk.int_min_multiplier) return store_block_relu<T>;
+  const bool fast = E == Epilogue::u8_residual && sp.r_fast;
+  return kVariants[(pk.any_left_shift ? 4 : 0) + (pk.int_min_multiplier ? 2 : 0) + (fast ? 1 : 0)];
+}
+
+// Traits that set kOutOfLineStage (AVX-512: 32 registers, 24-accumulator tiles) take the output stage out of
+// line (store_block); the others keep it unrolled in the tile, which measured 1–5 % faster with AVX-VNNI's
+// 12-accumulator ymm tiles (16 registers, ≤ 6 pixels per call to amortise the call over).
+template <class T>
+inline constexpr bool out_of_line_stage = requires {
+  requires T::kOutOfLineStage;
+};
+
+// Output stage of a tile.
 template <class T, int OCB, int P, Epilogue E>
 inline void store_tile(typename T::V (&acc)[OCB][P], const TileArgs& a, const PackedView<T>& pk,
                        const StageParams<T>& sp) {
   using V = typename T::V;
+  if constexpr (E != Epilogue::f32_heads && out_of_line_stage<T>) {
+    const StoreBlockFn<T, E> store = store_block_for<T, E>(pk, sp);
+    // A copy: were acc's own address passed, it would escape and the tile's loop would keep it in memory.
+    V spilled[OCB][P];
+#pragma GCC unroll 4
+    for (int b = 0; b < OCB; ++b)
+#pragma GCC unroll 32
+      for (int p = 0; p < P; ++p) spilled[b][p] = acc[b][p];
+    for (int b = 0; b < OCB; ++b) {
+      const int c0 = a.first_channel + b * T::kLanes;
+      const int n = std::min(T::kLanes, a.out_c - c0);
+      if (n <= 0) break;
+      store(spilled[b], P, c0, n, a.out + b * T::kLanes, a.out_pixel_step,
+            E == Epilogue::u8_residual ? a.residual + b * T::kLanes : nullptr, a.residual_pixel_step, pk, sp);
+    }
+    return;
+  }
 #pragma GCC unroll 4
   for (int b = 0; b < OCB; ++b) {
     const int c0 = a.first_channel + b * T::kLanes;
@@ -462,7 +571,12 @@ GRCONV_SOURCE_ORDER_SCHEDULE void conv_tile(const TileArgs& a, const PackedView<
 // feeds every output of the tile it touches (up to KW dot products instead of one). This is what makes layers
 // with a single block of output channels (C = 16: conv1, conv5, conv6; the heads) compute-bound rather than
 // bound by one broadcast load per dot product.
-template <class T, int KW, int P, Epilogue E>
+//
+// kPixelBytes > 0 fixes the input pixel step at compile time (the network's C = 16 conv1 and conv5): the up to
+// P + KW − 1 broadcast addresses of a step are then displacements of one register. With the step a run-time
+// value GCC kept up to 29 products xi · step live, spilled them, and rebuilt them for every kernel row
+// (~170 scalar instructions per row of 189 dot products on conv1).
+template <class T, int KW, int P, Epilogue E, int kPixelBytes = 0>
 void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<T>& sp) {
   using V = typename T::V;
   V acc[1][P];
@@ -470,7 +584,9 @@ void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<
 #pragma GCC unroll 32
   for (int p = 0; p < P; ++p) acc[0][p] = bias;
   const size_t step_bytes = size_t(T::kLanes) * T::kStepChannels * T::kElemBytes;
-  const int per_pixel = a.steps / KW;  // dot steps per input pixel (channel_stride / kStepChannels)
+  const int64_t pixel_step = kPixelBytes > 0 ? kPixelBytes : a.in_pixel_step;
+  // dot steps per input pixel (channel_stride / kStepChannels)
+  const int per_pixel = kPixelBytes > 0 ? kPixelBytes / (T::kStepChannels * T::kElemBytes) : a.steps / KW;
   for (int ky = 0; ky < a.taps; ++ky) {
     const uint8_t* row = a.in + ky * a.in_row_stride;
     const uint8_t* wrow = a.weights + size_t(ky) * a.steps * step_bytes;
@@ -481,7 +597,7 @@ void conv_tile_kw(const TileArgs& a, const PackedView<T>& pk, const StageParams<
       const uint8_t* x = row + 4 * j;
 #pragma GCC unroll 64
       for (int xi = 0; xi < P + KW - 1; ++xi) {
-        const V xb = T::bcast(x + xi * a.in_pixel_step);
+        const V xb = T::bcast(x + xi * pixel_step);
 #pragma GCC unroll 16
         for (int kx = 0; kx < KW; ++kx) {
           const int p = xi - kx;
@@ -573,10 +689,11 @@ struct TapPairTileTable {
 };
 
 // Register budget: KW weights + P accumulators + a broadcast within T::kRegisters.
-template <class T, int KW, Epilogue E>
+template <class T, int KW, Epilogue E, int kPixelBytes = 0>
 struct KwTileTable {
   static constexpr int kMaxP = std::min(24, T::kRegisters - KW - 2);
-  static constexpr auto table = make_pixel_table<T, kMaxP>([]<int P>() { return &conv_tile_kw<T, KW, P, E>; });
+  static constexpr auto table = make_pixel_table<T, kMaxP>(
+      []<int P>() { return &conv_tile_kw<T, KW, P, E, kPixelBytes>; });
 };
 
 // ---- One output row (or one sub-pixel phase of it) --------------------------------------------------------
@@ -661,7 +778,13 @@ void run_row(const RowJob& job, const PackLayout<T>& l, const PackedView<T>& pk,
       }
       if constexpr (E != Epilogue::u8_residual && T::kKernelWidthBlocking) {
         if (kw_path) {
-          if (job.taps == 2) KwTileTable<T, 2, E>::table.fn[p](a, pk, sp);
+          // The network's C = 16 conv1 (9 taps of 4 channels) and conv5 (2 taps of 32) with a fixed pixel step.
+          constexpr bool kFixedSteps = E == Epilogue::u8;
+          if (kFixedSteps && job.taps == 2 && job.in_pixel_step == 32)
+            KwTileTable<T, 2, E, kFixedSteps ? 32 : 0>::table.fn[p](a, pk, sp);
+          else if (kFixedSteps && job.taps == 9 && job.in_pixel_step == 4)
+            KwTileTable<T, 9, E, kFixedSteps ? 4 : 0>::table.fn[p](a, pk, sp);
+          else if (job.taps == 2) KwTileTable<T, 2, E>::table.fn[p](a, pk, sp);
           else KwTileTable<T, 9, E>::table.fn[p](a, pk, sp);
           x += p;
           continue;

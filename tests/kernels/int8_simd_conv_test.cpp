@@ -32,6 +32,8 @@ struct ConvCase {
   Fence fence = Fence::none;
   bool sensitive = false;           // small weights and inputs near the zero point, shift 0: no error hides in rounding
   bool int_min_multiplier = false;  // channel 0 gets multiplier INT32_MIN (the saturating high-multiply path)
+  int right_shift = 0;  // > 0: every channel shifts right by this much, no left shifts, ReLU clamp at or above
+                        // the zero point (the fused output stage on AVX-512 when ≤ kFusedMaxRight)
 };
 
 std::string describe(const ConvCase& c) {
@@ -79,14 +81,17 @@ void run_conv_case(const k8::Int8Kernels& k, const ConvCase& c, uint32_t seed) {
   else in.fill_random(rng);
   Activation residual(g.out_h, g.out_w, g.out_c, 1, res_zp, c.fence == Fence::none ? Fence::none : Fence::before);
   residual.fill_random(rng);
-  RandomLayer layer(g, in_zp, rng, !c.residual, c.sensitive);
+  RandomLayer layer(g, in_zp, rng, !c.residual && c.right_shift == 0, c.sensitive);
   if (c.int_min_multiplier) layer.multiplier[0] = INT32_MIN;
+  if (c.right_shift > 0)
+    for (auto& s : layer.shift) s = -c.right_shift;
   if (c.residual)
     for (auto& s : layer.shift) s = std::min(s + k8::kResidualFineBits, k8::kMaxShift);  // in 2^-8 output steps
 
   k8::OutputStage stage;
   stage.zero_point = out_zp;
   stage.clamp_min = c.relu && !c.sensitive ? out_zp : std::uniform_int_distribution<int>(0, 20)(rng);
+  if (c.right_shift > 0) stage.clamp_min = std::min(255, out_zp + int(seed % 3 == 0) * 2);
   stage.clamp_max = std::uniform_int_distribution<int>(235, 255)(rng);
   if (c.residual) {
     stage.residual = &residual.view;
@@ -209,18 +214,23 @@ TEST_P(SimdConv, TileWidthsStridesAndEveryPadding) {
         }
 }
 
-// One channel block at stride 1 with 2- or 9-tap rows (the kernel-width blocked tiles on AVX-512): every
-// tile width, channel tails, sub-pixel phases.
+// One channel block at stride 1 with 2- or 9-tap rows (the kernel-width blocked tiles on AVX-512, with a fixed
+// pixel step for 4- and 32-byte pixels): every tile width, channel tails, sub-pixel phases.
 TEST_P(SimdConv, KernelWidthBlockedTiles) {
   uint32_t seed = 3000;
   for (int out_c : {3, 16})
     for (int w = 1; w <= 47; w += (w < 26 ? 1 : 7)) {
-      ConvCase nine{plain(2 + w % 2, w, 4 + 12 * (w % 2), out_c, 9, 1, 4, 4 - w % 3, 4, 8 - w % 5)};
+      // 4-byte pixels (1–4 channels: the fixed-step tiles of C = 16 conv1) and 16-byte pixels.
+      ConvCase nine{plain(2 + w % 2, w, w % 2 ? 16 : 1 + w % 4, out_c, 9, 1, 4, 4 - w % 3, 4, 8 - w % 5)};
       nine.sensitive = w % 3 == 0;
       if (nine.g.out_w >= 1 && k8::check_geometry(nine.g, false)[0] == '\0') run_conv_case(set_, nine, seed++);
       ConvCase two{plain(3, w, 16, out_c, 2, 1, w % 2, 0, 0, w % 2)};
       two.sensitive = w % 3 == 1;
       run_conv_case(set_, two, seed++);
+      // 32-byte pixels (29–32 channels): the fixed-step tiles of C = 16 conv5, here as a plain convolution.
+      ConvCase two32{plain(2 + w % 2, w, 29 + w % 4, out_c, 2, 1, 1 - w % 2, w % 2, w % 2, 0)};
+      two32.sensitive = w % 3 == 0;
+      run_conv_case(set_, two32, seed++);
       ConvCase sub{transposed(2, w, 32, out_c, 4, 2, 1 + w % 2, 1, w % 2), true};
       sub.sensitive = w % 3 == 2;
       run_conv_case(set_, sub, seed++);
@@ -275,6 +285,31 @@ TEST_P(SimdConv, SmallAccumulatorsSeeEveryTap) {
   ConvCase r{plain(6, 15, 64, 64, 3, 1, 1, 1, 1, 1)};
   r.sensitive = true, r.residual = true;
   run_conv_case(set_, r, seed++);
+}
+
+// ReLU layers whose channels all shift right (the quantizer's usual case): on AVX-512 the fused one-rounding
+// output stage. Every tile kind (two blocks, one block, kernel-width, sub-pixel), channel tails, clamp_min at and
+// above the zero point, small weights with shift 1 (exact halves everywhere), the largest fused shift (22) and
+// one more (23: the two-step stage).
+TEST_P(SimdConv, ReluRightShiftsOnly) {
+  uint32_t seed = 40000;
+  std::vector<ConvCase> shapes = {
+      {plain(5, 23, 4, 32, 9, 1, 4, 4, 4, 4)},         {plain(4, 21, 4, 16, 9, 1, 4, 4, 4, 4)},
+      {plain(6, 26, 16, 32, 4, 2, 1, 1, 1, 1)},        {plain(5, 14, 64, 64, 3, 1, 1, 1, 1, 1)},
+      {plain(4, 13, 20, 17, 3, 1, 1, 1, 1, 1)},        {plain(3, 31, 8, 5, 3, 2, 1, 0, 1, 2)},
+      {transposed(5, 9, 64, 32, 4, 2, 1, 1, 1), true}, {transposed(6, 11, 32, 16, 4, 2, 2, 1, 1), true},
+      {transposed(4, 7, 12, 9, 3, 2, 1, 1, 0), true},
+  };
+  for (const ConvCase& shape : shapes)
+    for (int variant = 0; variant < 5; ++variant) {
+      ConvCase c = shape;
+      c.relu = true;
+      const int typical = 12 + int(seed % 8);
+      c.right_shift = variant == 0 ? typical : variant == 1 ? 1 : variant == 2 ? 22 : variant == 3 ? 23 : typical;
+      c.sensitive = variant == 1;  // weights in [−2, 2]: outputs near the zero point, exact halves at shift 1
+      run_conv_case(set_, c, seed++);
+      if (HasFatalFailure()) return;
+    }
 }
 
 TEST_P(SimdConv, ResidualWithChannelTails) {
