@@ -6,6 +6,7 @@
 #include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -50,6 +51,21 @@ void drop_realtime_permissions() {
   if (setrlimit(RLIMIT_RTPRIO, &zero) != 0 || setrlimit(RLIMIT_MEMLOCK, &zero) != 0) std::_Exit(12);
 }
 
+// Runs `body` in a forked child (it ends with std::_Exit) and returns its exit code, -1 when it did not exit.
+// A plain fork, not a gtest death test: the threadsafe style re-executes the binary, which qemu-user (the
+// aarch64 run) cannot do, and the fast style forks with this process's threads in an unknown state anyway.
+template <class Body>
+int exit_code_in_child(Body body) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    body();
+    std::_Exit(99);
+  }
+  int status = 0;
+  if (pid < 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
 TEST(Realtime, PriorityOutsideTheRangeIsRefusedByName) {
   for (int priority : {0, -1, 100}) {
     try {
@@ -89,31 +105,29 @@ TEST(Realtime, PoolWorkersRunOnSchedFifoAtThePriorityAsked) {
 }
 
 TEST(Realtime, RefusalSaysHowToGrantIt) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");  // re-executes the binary: no other thread's state is forked
-  EXPECT_EXIT(
-      {
-        drop_realtime_permissions();
-        ThreadPool pool(2);
-        try {
-          make_pool_realtime(pool, 10);
-        } catch (const std::runtime_error& e) {
-          const std::string m = e.what();
-          std::_Exit(m.find("CAP_SYS_NICE") != std::string::npos && m.find("LimitRTPRIO") != std::string::npos ? 0 : 2);
-        }
-        std::_Exit(3);  // accepted without permission
-      },
-      ::testing::ExitedWithCode(0), "");
-  EXPECT_EXIT(
-      {
-        drop_realtime_permissions();
-        try {
-          lock_memory();
-        } catch (const std::runtime_error& e) {
-          std::_Exit(std::string(e.what()).find("LimitMEMLOCK") != std::string::npos ? 0 : 2);
-        }
-        std::_Exit(3);
-      },
-      ::testing::ExitedWithCode(0), "");
+  EXPECT_EQ(exit_code_in_child([] {
+              drop_realtime_permissions();
+              ThreadPool pool(2);
+              try {
+                make_pool_realtime(pool, 10);
+              } catch (const std::runtime_error& e) {
+                const std::string m = e.what();
+                std::_Exit(
+                    m.find("CAP_SYS_NICE") != std::string::npos && m.find("LimitRTPRIO") != std::string::npos ? 0 : 2);
+              }
+              std::_Exit(3);  // accepted without permission
+            }),
+            0);
+  EXPECT_EQ(exit_code_in_child([] {
+              drop_realtime_permissions();
+              try {
+                lock_memory();
+              } catch (const std::runtime_error& e) {
+                std::_Exit(std::string(e.what()).find("LimitMEMLOCK") != std::string::npos ? 0 : 2);
+              }
+              std::_Exit(3);
+            }),
+            0);
 }
 
 // VmLck of /proc/self/status in kB (-1 when absent).
@@ -136,21 +150,19 @@ TEST(Realtime, LockedMemoryCountsEveryPageTouchedAfterwards) {
   getrlimit(RLIMIT_MEMLOCK, &limit);
   if (geteuid() != 0 && limit.rlim_cur != RLIM_INFINITY)
     GTEST_SKIP() << "not root and RLIMIT_MEMLOCK is " << limit.rlim_cur << " bytes: mlockall would be refused";
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-  EXPECT_EXIT(
-      {
-        try {
-          lock_memory();
-        } catch (const std::runtime_error&) {
-          std::_Exit(4);
-        }
-        const long before = locked_kb();
-        std::vector<char> block(8 << 20);
-        for (size_t i = 0; i < block.size(); i += 4096) block[i] = char(i);
-        const long after = locked_kb();
-        std::_Exit(before >= 0 && after - before >= 8 * 1024 - 64 ? 0 : 5);
-      },
-      ::testing::ExitedWithCode(0), "");
+  EXPECT_EQ(exit_code_in_child([] {
+              try {
+                lock_memory();
+              } catch (const std::runtime_error&) {
+                std::_Exit(4);
+              }
+              const long before = locked_kb();
+              std::vector<char> block(8 << 20);
+              for (size_t i = 0; i < block.size(); i += 4096) block[i] = char(i);
+              const long after = locked_kb();
+              std::_Exit(before >= 0 && after - before >= 8 * 1024 - 64 ? 0 : 5);
+            }),
+            0);
 }
 
 }  // namespace
