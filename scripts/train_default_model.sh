@@ -115,3 +115,20 @@ for m in real_only mixed mixed_from_real; do
     done
   done
 done
+
+# Session 7 (docs/training.md, "Session 7 runs"): from stage 4's epoch 2, the mixes at lr 1e-4 with 40-batch
+# epochs; mix10 = the real frames ten times + the 160 synthetic scenes (71 % real samples). Neither kept the real
+# frames' gain, so neither replaced the default.
+mkdir -p "$work/mix10"
+for k in 0 1 2 3 4 5 6 7 8 9; do
+  mkdir -p "$work/real-x10/c$k"
+  for f in "$real"/*; do ln -sfn "$f" "$work/real-x10/c$k/"; done
+  ln -sfn "$work/real-x10/c$k" "$work/mix10/c$k"
+done
+ln -sfn "$work/synth160" "$work/mix10/synth"
+slow=("${real_common[@]/$work\/default.grcv/$work/stage4/epoch_02.grcv}")
+slow=("${slow[@]/1e-3/1e-4}")
+"$grconv" train "${slow[@]}" --root "$work/mix10" --seed 21 --epochs 5 --steps-per-epoch 40 \
+  --checkpoints "$work/stage7" --out "$work/mix10_slow.grcv"
+"$grconv" train "${slow[@]}" --root "$work/mix" --seed 22 --epochs 5 --steps-per-epoch 40 \
+  --checkpoints "$work/stage8" --out "$work/mix_slow.grcv"
