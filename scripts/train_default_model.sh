@@ -132,3 +132,10 @@ slow=("${slow[@]/1e-3/1e-4}")
   --checkpoints "$work/stage7" --out "$work/mix10_slow.grcv"
 "$grconv" train "${slow[@]}" --root "$work/mix" --seed 22 --epochs 5 --steps-per-epoch 40 \
   --checkpoints "$work/stage8" --out "$work/mix_slow.grcv"
+# Stage 9 (L3): 89 % real samples — the real frames ten times and synthetic scenes 0-39; stopped after 2 epochs.
+mkdir -p "$work/synth40" "$work/mix-real89"
+for f in "$work"/synth160/pcd00[0-3]?{r.png,d.tiff,cpos.txt}; do ln -sfn "$f" "$work/synth40/"; done
+for k in 0 1 2 3 4 5 6 7 8 9; do ln -sfn "$work/real-x10/c$k" "$work/mix-real89/c$k"; done
+ln -sfn "$work/synth40" "$work/mix-real89/synth"
+"$grconv" train "${slow[@]}" --root "$work/mix-real89" --seed 23 --epochs 2 --steps-per-epoch 40 \
+  --checkpoints "$work/stage9" --out "$work/mix_real89.grcv"
