@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/sanitizers.hpp"
 #include "common/shared_data.hpp"
 #include "kernels/cpu/cpu_features.hpp"
 
@@ -152,7 +153,9 @@ TEST(GrconvBench, RealtimeRunsOnSchedFifoOrSaysHowToGrantIt) {
   std::ifstream e(err);
   const std::string message((std::istreambuf_iterator<char>(e)), {});
   EXPECT_NE(message.find("--realtime"), std::string::npos) << message;
-  EXPECT_NE(message.find("LimitMEMLOCK"), std::string::npos) << "memory is locked first: " << message;
+  // Memory is locked first, so its refusal comes first; under ASan mlockall is a no-op that succeeds, and the
+  // SCHED_FIFO refusal is the one seen.
+  EXPECT_NE(message.find(testing::kAddressSanitizer ? "LimitRTPRIO" : "LimitMEMLOCK"), std::string::npos) << message;
   if (std::system((bench + " --realtime 10 --json " + out + " > /dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << "this machine refuses SCHED_FIFO to the test (not root, no CAP_SYS_NICE)";
   EXPECT_EQ(read_json(out)["scheduling"], "SCHED_FIFO 10, memory locked");

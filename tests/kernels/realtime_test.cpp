@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/sanitizers.hpp"
 #include "kernels/threading/realtime.hpp"
 #include "kernels/threading/thread_pool.hpp"
 
@@ -118,6 +119,7 @@ TEST(Realtime, RefusalSaysHowToGrantIt) {
               std::_Exit(3);  // accepted without permission
             }),
             0);
+  if (testing::kAddressSanitizer) return;  // ASan's mlockall succeeds without locking: no refusal to see
   EXPECT_EQ(exit_code_in_child([] {
               drop_realtime_permissions();
               try {
@@ -148,6 +150,7 @@ long locked_kb() {
 TEST(Realtime, LockedMemoryCountsEveryPageTouchedAfterwards) {
   rlimit limit{};
   getrlimit(RLIMIT_MEMLOCK, &limit);
+  if (testing::kAddressSanitizer) GTEST_SKIP() << "ASan makes mlockall a no-op: nothing is locked to count";
   if (geteuid() != 0 && limit.rlim_cur != RLIM_INFINITY)
     GTEST_SKIP() << "not root and RLIMIT_MEMLOCK is " << limit.rlim_cur << " bytes: mlockall would be refused";
   EXPECT_EQ(exit_code_in_child([] {
