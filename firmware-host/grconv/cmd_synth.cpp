@@ -18,7 +18,27 @@ struct SynthArgs {
   std::string out;
   synth::SceneConfig config;
   bool clean = false;
+  std::string setup = "default", depth;
 };
+
+// --setup cornell starts from Cornell's camera and board; explicit camera options then override it.
+void apply_setup(SynthArgs& args, const CLI::App& cmd) {
+  if (args.setup == "cornell") {
+    synth::SceneConfig cornell = synth::cornell_scene_config();
+    const auto given = [&](const char* name) { return cmd.count(name) > 0; };
+    cornell.min_objects = args.config.min_objects;
+    cornell.max_objects = args.config.max_objects;
+    if (given("--camera-height")) cornell.camera.pose.height_m = args.config.camera.pose.height_m;
+    if (given("--tilt")) cornell.camera.pose.tilt_deg = args.config.camera.pose.tilt_deg;
+    if (given("--yaw")) cornell.camera.pose.yaw_deg = args.config.camera.pose.yaw_deg;
+    if (given("--roll")) cornell.camera.pose.roll_deg = args.config.camera.pose.roll_deg;
+    if (given("--fx")) cornell.camera.fx = args.config.camera.fx;
+    if (given("--fy")) cornell.camera.fy = args.config.camera.fy;
+    args.config = cornell;
+  }
+  if (args.depth == "range") args.config.camera.depth_kind = synth::DepthKind::range;
+  if (args.depth == "z") args.config.camera.depth_kind = synth::DepthKind::camera_z;
+}
 
 void run_synth(SynthArgs& args) {
   if (args.clean) {
@@ -58,10 +78,20 @@ void add_synth(CLI::App& root) {
   cmd->add_option("--camera-height", args->config.camera.pose.height_m, "Camera height above the table (m)");
   cmd->add_option("--tilt", args->config.camera.pose.tilt_deg, "Camera tilt from vertical (degrees)");
   cmd->add_option("--yaw", args->config.camera.pose.yaw_deg, "Camera yaw about the table normal (degrees)");
+  cmd->add_option("--roll", args->config.camera.pose.roll_deg, "Camera roll about its optical axis (degrees)");
   cmd->add_option("--fx", args->config.camera.fx, "Focal length x (px)");
   cmd->add_option("--fy", args->config.camera.fy, "Focal length y (px)");
+  cmd->add_option("--setup", args->setup,
+                  "default: a camera 0.7 m above a table; cornell: Cornell's oblique Kinect (0.66 m, 55° tilt, "
+                  "f 575, range depth) over a board on the floor with a backdrop")
+      ->check(CLI::IsMember({"default", "cornell"}));
+  cmd->add_option("--depth", args->depth, "What depth images hold: z (camera z) or range (distance, as Cornell)")
+      ->check(CLI::IsMember({"z", "range"}));
   cmd->add_flag("--clean", args->clean, "No depth noise and no missing depth pixels");
-  cmd->callback([args] { run_synth(*args); });
+  cmd->callback([args, cmd] {
+    apply_setup(*args, *cmd);
+    run_synth(*args);
+  });
 }
 
 }  // namespace

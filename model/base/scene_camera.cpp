@@ -20,7 +20,32 @@ double number(const nlohmann::json& j, const char* key) {
   return j.at(key).get<double>();
 }
 
+// Keys added after the first camera files: absent means the value those files were made with.
+double optional_number(const nlohmann::json& j, const char* key, double absent) {
+  return j.contains(key) ? number(j, key) : absent;
+}
+
+DepthKind depth_kind_from_json(const nlohmann::json& j) {
+  if (!j.contains("depth_kind")) return DepthKind::camera_z;
+  const auto& v = j.at("depth_kind");
+  if (v == "camera_z") return DepthKind::camera_z;
+  if (v == "range") return DepthKind::range;
+  throw Error("camera.json: 'depth_kind' must be \"camera_z\" or \"range\"");
+}
+
 }  // namespace
+
+const char* depth_kind_name(DepthKind kind) { return kind == DepthKind::range ? "range" : "camera_z"; }
+
+SceneCamera cornell_scene_camera() {
+  SceneCamera c;
+  c.fx = c.fy = 575.0;
+  c.pose.height_m = 0.663;
+  c.pose.tilt_deg = 55.4;
+  c.pose.roll_deg = -6.8;
+  c.depth_kind = DepthKind::range;
+  return c;
+}
 
 Eigen::Matrix4d SceneCamera::world_from_camera() const {
   const double t = pose.tilt_deg * kDeg;
@@ -32,6 +57,7 @@ Eigen::Matrix4d SceneCamera::world_from_camera() const {
   r.col(0) = x_axis;
   r.col(1) = y_axis;
   r.col(2) = z_axis;
+  r = r * Eigen::AngleAxisd(pose.roll_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Matrix3d yaw = Eigen::AngleAxisd(pose.yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   m.topLeftCorner<3, 3>() = yaw * r;
@@ -64,6 +90,7 @@ void validate_scene_camera(const SceneCamera& c) {
   if (!(c.pose.height_m > 0.1 && c.pose.height_m < 5.0)) throw Error("camera: height must be in (0.1, 5) m");
   if (!(std::abs(c.pose.tilt_deg) < 60.0)) throw Error("camera: tilt must be within ±60°");
   if (!std::isfinite(c.pose.yaw_deg)) throw Error("camera: yaw must be finite");
+  if (!(std::abs(c.pose.roll_deg) <= 45.0)) throw Error("camera: roll must be within ±45°");
 }
 
 nlohmann::json scene_camera_to_json(const SceneCamera& c) {
@@ -77,6 +104,8 @@ nlohmann::json scene_camera_to_json(const SceneCamera& c) {
   j["height_m"] = c.pose.height_m;
   j["tilt_deg"] = c.pose.tilt_deg;
   j["yaw_deg"] = c.pose.yaw_deg;
+  j["roll_deg"] = c.pose.roll_deg;
+  j["depth_kind"] = depth_kind_name(c.depth_kind);
   const Eigen::Matrix4d m = c.world_from_camera();
   nlohmann::json rows = nlohmann::json::array();
   for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
@@ -84,7 +113,9 @@ nlohmann::json scene_camera_to_json(const SceneCamera& c) {
   j["conventions"] = {
       {"camera_frame", "x right, y down, z forward (OpenCV); pixel centres at integer coordinates"},
       {"world_frame", "table frame: origin on the table surface, z up"},
-      {"depth", "float32 TIFF, camera z in metres, 0 = missing"},
+      {"depth", c.depth_kind == DepthKind::range
+                    ? "float32 TIFF, Euclidean range from the camera centre in metres, 0 = missing"
+                    : "float32 TIFF, camera z in metres, 0 = missing"},
   };
   return j;
 }
@@ -101,6 +132,8 @@ SceneCamera scene_camera_from_json(const nlohmann::json& j) {
   c.pose.height_m = number(j, "height_m");
   c.pose.tilt_deg = number(j, "tilt_deg");
   c.pose.yaw_deg = number(j, "yaw_deg");
+  c.pose.roll_deg = optional_number(j, "roll_deg", 0.0);
+  c.depth_kind = depth_kind_from_json(j);
   validate_scene_camera(c);
   return c;
 }

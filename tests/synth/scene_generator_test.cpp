@@ -130,6 +130,36 @@ TEST(SceneCamera, RefusesImageSizesThatAreNotIntegersInRange) {
   EXPECT_EQ(error_for("width", 320), "accepted");
 }
 
+// Roll turns the camera about its optical axis: the aim point stays at the principal point, the image x axis
+// turns towards the image y axis, and files written before roll and depth_kind existed read as 0° / camera z.
+TEST(SceneCamera, RollTurnsTheImageAboutTheAimPointAndOldFilesReadAsBefore) {
+  SceneCamera level, rolled;
+  rolled.pose.roll_deg = 10.0;
+  const Eigen::Matrix4d wl = level.world_from_camera(), wr = rolled.world_from_camera();
+  EXPECT_NEAR((wl.topRightCorner<3, 1>() - wr.topRightCorner<3, 1>()).norm(), 0.0, 1e-12);  // same centre
+  EXPECT_NEAR((wl.col(2) - wr.col(2)).norm(), 0.0, 1e-12);                                  // same optical axis
+  const Eigen::Vector3d x_rolled = wr.topLeftCorner<3, 3>().col(0);
+  const Eigen::Vector3d expected = std::cos(10 * kPi / 180) * wl.topLeftCorner<3, 3>().col(0) +
+                                   std::sin(10 * kPi / 180) * wl.topLeftCorner<3, 3>().col(1);
+  EXPECT_NEAR((x_rolled - expected).norm(), 0.0, 1e-12);
+
+  rolled.depth_kind = DepthKind::range;
+  const SceneCamera parsed = scene_camera_from_json(scene_camera_to_json(rolled));
+  EXPECT_EQ(parsed.pose.roll_deg, 10.0);
+  EXPECT_EQ(parsed.depth_kind, DepthKind::range);
+  nlohmann::json old = scene_camera_to_json(rolled);
+  old.erase("roll_deg");
+  old.erase("depth_kind");
+  EXPECT_EQ(scene_camera_from_json(old).pose.roll_deg, 0.0);
+  EXPECT_EQ(scene_camera_from_json(old).depth_kind, DepthKind::camera_z);
+  nlohmann::json bad = scene_camera_to_json(rolled);
+  bad["depth_kind"] = "disparity";
+  EXPECT_THROW(scene_camera_from_json(bad), Error);
+  bad = scene_camera_to_json(rolled);
+  bad["roll_deg"] = 90.0;
+  EXPECT_THROW(scene_camera_from_json(bad), Error);
+}
+
 TEST(SceneGenerator, SameSeedSameScenesInAnyOrder) {
   const SceneGenerator gen(11), other(12);
   RgbdFrame a, b, c;
@@ -327,6 +357,70 @@ TEST(SceneRender, CleanModeHasNoHolesAndExactDepth) {
   const SceneTracer tracer(s, config.camera);
   for (int v = 0; v < depth.rows; v += 37)
     for (int u = 0; u < depth.cols; u += 41) EXPECT_NEAR(depth.at<float>(v, u), tracer.trace_pixel(u, v).t, 1e-6);
+}
+
+// Range depth is the length of the camera ray to the surface: camera z times |(x/z, y/z, 1)|; the point it
+// names lies on the surface the tracer hit (the table top at world z = 0).
+TEST(SceneRender, RangeDepthIsTheDistanceAlongTheRay) {
+  SceneConfig config;
+  config.depth_noise = false;
+  config.missing_depth = false;
+  SceneConfig ranged = config;
+  ranged.camera.depth_kind = DepthKind::range;
+  const SceneGenerator z_gen(5, config), range_gen(5, ranged);
+  const SyntheticScene s = z_gen.scene(0);
+  cv::Mat rgb, z, range;
+  z_gen.render(s, rgb, z);
+  range_gen.render(s, rgb, range);
+  const SceneCamera& cam = config.camera;
+  const SceneTracer tracer(s, cam);
+  const Eigen::Matrix4d w = cam.world_from_camera();
+  int table_pixels = 0;
+  for (int v = 0; v < z.rows; v += 13)
+    for (int u = 0; u < z.cols; u += 17) {
+      const double x = (u - cam.cx) / cam.fx, y = (v - cam.cy) / cam.fy;
+      const double r = range.at<float>(v, u);
+      ASSERT_NEAR(r, z.at<float>(v, u) * std::sqrt(x * x + y * y + 1), 2e-6 * r);
+      if (tracer.trace_pixel(u, v).object != kSurfaceTable) continue;
+      const Eigen::Vector3d p_camera = r / std::sqrt(x * x + y * y + 1) * Eigen::Vector3d(x, y, 1);
+      EXPECT_NEAR((w.topLeftCorner<3, 3>() * p_camera + w.topRightCorner<3, 1>()).z(), 0.0, 1e-5);
+      ++table_pixels;
+    }
+  EXPECT_GT(table_pixels, 100);
+}
+
+// The Cornell set-up is measured, so a clean render must reproduce a real frame's depth: the board's range
+// down the image (median over a row) within 1.5 cm where the objects lie (rows 280-400) and within 5 cm from
+// row 240 to the bottom (the real board is not quite a pinhole plane: no pose fits both ends to 3 cm; row 200
+// is 5.6 cm further than the real one), and the backdrop across the top rows.
+TEST(SceneRender, CornellSetupReproducesTheRealFramesDepthProfile) {
+  GRCONV_REQUIRE_SHARED("data/cornell/yoon-dongmin_Cornell-Dataset/pcd0190d.tiff");
+  const cv::Mat real = cv::imread(
+      grconv::testing::shared_path("data/cornell/yoon-dongmin_Cornell-Dataset/pcd0190d.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(real.type(), CV_32FC1);
+  SceneConfig config = cornell_scene_config();
+  config.depth_noise = false;
+  config.missing_depth = false;
+  config.min_objects = config.max_objects = 1;
+  const SceneGenerator gen(3, config);
+  auto row_median = [](const cv::Mat& depth, int row) {
+    std::vector<float> values;
+    for (int u = 40; u < 600; ++u)
+      if (const float d = depth.at<float>(row, u); d > 0) values.push_back(d);
+    std::nth_element(values.begin(), values.begin() + long(values.size() / 2), values.end());
+    return double(values[values.size() / 2]);
+  };
+  int backdrop_scenes = 0;
+  for (int index = 0; index < 6; ++index) {
+    const SyntheticScene s = gen.scene(index);
+    cv::Mat rgb, depth;
+    gen.render(s, rgb, depth);
+    for (int row : {280, 320, 360, 400}) EXPECT_NEAR(row_median(depth, row), row_median(real, row), 0.015) << row;
+    for (int row : {240, 440, 470}) EXPECT_NEAR(row_median(depth, row), row_median(real, row), 0.05) << row;
+    const SceneTracer tracer(s, config.camera);
+    backdrop_scenes += tracer.trace_pixel(config.camera.cx, 20).object == kSurfaceBackdrop;
+  }
+  EXPECT_GE(backdrop_scenes, 5);
 }
 
 TEST(SceneFiles, CornellLayoutIsWrittenAndReadBack) {

@@ -13,7 +13,7 @@ constexpr double kPi = std::numbers::pi;
 
 double floor_mod(double a, double b) { return a - b * std::floor(a / b); }
 
-SceneAppearance random_appearance(SceneRandom& rng) {
+SceneAppearance random_appearance(SceneRandom& rng, const SceneSurroundings& around) {
   SceneAppearance a;
   if (rng.chance(0.7)) {  // white / light grey boards, as in the Cornell set-up
     const double v = rng.uniform(0.78, 0.95);
@@ -24,11 +24,11 @@ SceneAppearance random_appearance(SceneRandom& rng) {
   }
   const double f = rng.uniform(0.15, 0.35);
   a.floor_albedo = {f, 0.9 * f, 0.8 * f};
-  a.table_x0 = -rng.uniform(0.25, 0.5);
-  a.table_x1 = rng.uniform(0.25, 0.5);
-  a.table_y0 = -rng.uniform(0.22, 0.4);
-  a.table_y1 = rng.uniform(0.22, 0.4);
-  a.floor_z = -rng.uniform(0.6, 0.8);
+  a.table_x0 = -rng.uniform(around.half_width_min, around.half_width_max);
+  a.table_x1 = rng.uniform(around.half_width_min, around.half_width_max);
+  a.table_y0 = -rng.uniform(around.near_min, around.near_max);
+  a.table_y1 = rng.uniform(around.far_min, around.far_max);
+  a.floor_z = -rng.uniform(around.floor_drop_min, around.floor_drop_max);
   for (auto& g : a.texture) g = {rng.uniform(3.0, 60.0), rng.uniform(0.0, kPi), rng.uniform(0.0, 0.025)};
   const double azimuth = rng.uniform(0.0, 2 * kPi), elevation = rng.uniform(55.0, 85.0) * kPi / 180.0;
   a.light_dir = {std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
@@ -36,13 +36,21 @@ SceneAppearance random_appearance(SceneRandom& rng) {
   a.specular = rng.uniform(0.0, 0.25);
   a.gain = rng.uniform(0.85, 1.1);
   a.white_balance = {rng.uniform(0.95, 1.05), 1.0, rng.uniform(0.95, 1.05)};
+  if (around.backdrop) {  // drawn last, so scenes without one keep their numbers
+    a.backdrop_y = a.table_y1 - rng.uniform(0.0, 0.06);
+    a.backdrop_x0 = a.table_x0 + rng.uniform(-0.1, 0.2);
+    a.backdrop_x1 = a.table_x1 - rng.uniform(-0.1, 0.2);
+    a.backdrop_top = rng.uniform(0.35, 0.7);
+    const double v = rng.uniform(0.8, 0.95);
+    a.backdrop_albedo = {v, v, v * rng.uniform(0.95, 1.0)};
+  }
   return a;
 }
 
 std::vector<SynthObject> random_layout(SceneRandom& rng, const SceneConfig& config) {
   const int count = rng.integer(config.min_objects, config.max_objects);
   const double cx = rng.uniform(-config.centre_jitter, config.centre_jitter);
-  const double cy = rng.uniform(-0.8 * config.centre_jitter, 0.8 * config.centre_jitter);
+  const double cy = config.centre_y + rng.uniform(-0.8 * config.centre_jitter, 0.8 * config.centre_jitter);
   std::vector<SynthObject> objects;
   for (int i = 0; i < count; ++i) {
     SynthObject object = make_object(ObjectKind(rng.integer(0, kObjectKinds - 1)), rng);
@@ -102,8 +110,34 @@ void validate_scene_config(const SceneConfig& config) {
     throw Error("synthetic scenes: object count range must satisfy 1 <= min <= max <= 8");
   if (!(config.placement_radius > 0 && config.placement_radius < 0.5))
     throw Error("synthetic scenes: placement radius must be in (0, 0.5) m");
+  const auto& around = config.surroundings;
+  if (!(around.floor_drop_min > 0 && around.floor_drop_max >= around.floor_drop_min && around.floor_drop_max < 3))
+    throw Error("synthetic scenes: floor drop must satisfy 0 < min <= max < 3 m");
+  if (!(around.half_width_min > 0.05 && around.half_width_max >= around.half_width_min && around.near_min > 0.05 &&
+        around.near_max >= around.near_min && around.far_min > 0.05 && around.far_max >= around.far_min))
+    throw Error("synthetic scenes: table extents must satisfy 0.05 m < min <= max");
+  if (!(std::abs(config.centre_y) < 0.5))
+    throw Error("synthetic scenes: scene centre must be within 0.5 m of the aim point");
   if (!(config.gripper.max_contact > 0.01) || !(config.gripper.spacing > 0.001) || config.gripper.angle_steps < 1)
     throw Error("synthetic scenes: invalid gripper model");
+}
+
+SceneConfig cornell_scene_config() {
+  SceneConfig c;
+  c.camera = cornell_scene_camera();
+  c.surroundings.floor_drop_min = 0.01;
+  c.surroundings.floor_drop_max = 0.06;
+  c.surroundings.backdrop = true;
+  // Cornell's board fills most of the frame and its backdrop stands at about row 125, ~0.55 m beyond the
+  // aim point; the objects lie near row 290, ~0.12 m nearer than it.
+  c.surroundings.half_width_min = 0.45;
+  c.surroundings.half_width_max = 0.7;
+  c.surroundings.near_min = 0.55;
+  c.surroundings.near_max = 0.8;
+  c.surroundings.far_min = 0.45;
+  c.surroundings.far_max = 0.65;
+  c.centre_y = -0.12;
+  return c;
 }
 
 SceneGenerator::SceneGenerator(uint64_t seed, SceneConfig config) : seed_(seed), config_(std::move(config)) {
@@ -116,7 +150,7 @@ SyntheticScene SceneGenerator::scene(int index) const {
   for (int attempt = 0; attempt < 64; ++attempt) {
     SyntheticScene s;
     s.index = index;
-    s.appearance = random_appearance(rng);
+    s.appearance = random_appearance(rng, config_.surroundings);
     s.objects = random_layout(rng, config_);
     const SceneTracer tracer(s, config_.camera);
     for (const auto& candidate : plan_grasps(s.objects, config_.gripper)) {

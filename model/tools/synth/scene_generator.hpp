@@ -1,13 +1,15 @@
 #pragma once
 // Synthetic RGB-D tabletop scenes with ground-truth grasp rectangles: 1–3 objects from the
-// catalogue (objects.hpp) on a table plane, seen by a pinhole camera ~0.7 m above it (scene_camera.hpp),
-// ray-cast to depth (camera z in metres, with axial and lateral noise, 1 mm quantisation, projector shadows,
-// edge and random dropouts as 0 = missing) and shaded to RGB (Lambert + specular, cast shadows, table texture,
+// catalogue (objects.hpp) on a table plane, seen by a pinhole camera ~0.7 m above it (scene_camera.hpp; or
+// Cornell's oblique Kinect and board set-up, cornell_scene_config),
+// ray-cast to depth (camera z or Euclidean range in metres, with axial and lateral noise, 1 mm quantisation, projector
+// shadows, edge and random dropouts as 0 = missing) and shaded to RGB (Lambert + specular, cast shadows, table texture,
 // sensor noise and blur). Grasps are the antipodal top-down candidates of grasp_planner.hpp that are
 // visible and lie inside the image, projected to rectangles in the reference convention (docs/pipeline.md).
 // Everything is a pure function of (seed, index): any frame can be regenerated alone, in any order.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,18 +24,33 @@
 
 namespace grconv::synth {
 
+// What lies around the table top. Default: a table 0.6–0.8 m above the floor. Cornell's set-up: a white
+// board a few centimetres above a carpet floor, and a white board standing up behind the objects.
+struct SceneSurroundings {
+  double floor_drop_min = 0.6, floor_drop_max = 0.8;  // table top above the floor (m)
+  // Table top extent from the aim point (m): half-width along x, near (−y) and far (+y) edges.
+  double half_width_min = 0.25, half_width_max = 0.5;
+  double near_min = 0.22, near_max = 0.4, far_min = 0.22, far_max = 0.4;
+  bool backdrop = false;  // a vertical board near the table's far edge
+};
+
 struct SceneConfig {
   SceneCamera camera;
+  SceneSurroundings surroundings;
   GripperModel gripper;
   int min_objects = 1, max_objects = 3;
   double placement_radius = 0.11;    // object centres within this distance (m) of the scene centre
-  double centre_jitter = 0.05;       // scene centre drawn within ±this (m) of the camera's aim point
+  double centre_jitter = 0.05;       // scene centre drawn within ±this (m) of (0, centre_y)
+  double centre_y = 0.0;             // m along world y from the camera's aim point (+y: away from the camera)
   bool depth_noise = true;           // axial + lateral noise and 1 mm quantisation
   bool missing_depth = true;         // projector shadows, edge / random / dark-surface dropouts
   double projector_baseline = 0.05;  // m along the camera x axis (structured-light / stereo emitter)
 };
 
 void validate_scene_config(const SceneConfig& config);  // throws grconv::Error
+
+// Cornell's camera (cornell_scene_camera) over a board on the floor with a backdrop behind it.
+SceneConfig cornell_scene_config();
 
 // One ground-truth grasp in image pixels. Corners follow the reference Grasp.as_gr order: p0→p1 along the
 // closing axis, p1→p2 along the jaws; stored as (x = column, y = row) like the Cornell cpos lines.
@@ -51,6 +68,9 @@ struct SceneAppearance {
   Eigen::Vector3d table_albedo, floor_albedo;
   double table_x0 = -0.4, table_x1 = 0.4, table_y0 = -0.3, table_y1 = 0.3;  // table top extent (world m)
   double floor_z = -0.75;
+  // Vertical backdrop board in the plane y = backdrop_y, facing −y; none when backdrop_y is +inf.
+  double backdrop_y = std::numeric_limits<double>::infinity(), backdrop_x0 = 0, backdrop_x1 = 0, backdrop_top = 0;
+  Eigen::Vector3d backdrop_albedo{0.9, 0.9, 0.9};
   std::array<Eigen::Vector3d, 3> texture;  // table gratings: (frequency 1/m, direction rad, amplitude)
   Eigen::Vector3d light_dir;               // towards the light (unit)
   double ambient = 0.4, specular = 0.1, gain = 1.0;
@@ -74,7 +94,8 @@ class SceneGenerator {
   // The layout, appearance and ground truth of scene `index` (no pixels). index >= 0.
   SyntheticScene scene(int index) const;
 
-  // Renders a scene: rgb CV_8UC3 in R,G,B order, depth CV_32FC1 (camera z, metres, 0 = missing). The Mats
+  // Renders a scene: rgb CV_8UC3 in R,G,B order, depth CV_32FC1 (metres, camera z or range as the camera's
+  // depth_kind says, 0 = missing). The Mats
   // are reused when they already have the camera's size and type.
   void render(const SyntheticScene& scene, cv::Mat& rgb, cv::Mat& depth) const;
 

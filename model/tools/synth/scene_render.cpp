@@ -1,5 +1,6 @@
 // SceneGenerator::render: ray-cast colour and depth images of a synthetic scene, with a depth sensor's
-// noise and missing pixels (see scene_generator.hpp for the model).
+// noise and missing pixels; depth as camera z or as range (the camera's depth_kind) (see scene_generator.hpp for the
+// model).
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -26,6 +27,7 @@ Eigen::Vector3d surface_albedo(const SyntheticScene& s, const SurfaceHit& hit, u
   const auto& a = s.appearance;
   if (hit.object >= 0) return s.objects[size_t(hit.object)].albedo;
   const double x = hit.point.x(), y = hit.point.y();
+  if (hit.object == kSurfaceBackdrop) return a.backdrop_albedo * (1.0 + 0.01 * grain(x, hit.point.z(), salt ^ 0xB7));
   if (hit.object == kSurfaceFloor) return a.floor_albedo * (1.0 + 0.15 * grain(x, y, salt ^ 0xF1));
   double k = 1.0 + 0.02 * grain(x, y, salt);
   for (const auto& g : a.texture) k += g.z() * std::sin(2 * kPi * g.x() * (x * std::cos(g.y()) + y * std::sin(g.y())));
@@ -52,6 +54,7 @@ void SceneGenerator::render(const SyntheticScene& s, cv::Mat& rgb, cv::Mat& dept
   const Eigen::Vector3d projector = tracer.camera_centre() +
                                     config_.projector_baseline * tracer.camera_rotation().col(0);
   const Eigen::Vector3d light = a.light_dir.normalized();
+  const bool range_depth = cam.depth_kind == DepthKind::range;
 
   cv::Mat colour(h, w, CV_32FC3);
   for (int v = 0; v < h; ++v) {
@@ -90,6 +93,8 @@ void SceneGenerator::render(const SyntheticScene& s, cv::Mat& rgb, cv::Mat& dept
       } else if (d.object != kSurfaceNone && config_.depth_noise) {
         z += noise.normal(0.0, axial_sigma(z, 0.0));
       }
+      if (range_depth)  // the length of the ray to the hit: Cornell's tiffs hold |p| of each cloud point
+        z *= std::hypot((u + ju - cam.cx) / cam.fx, (v + jv - cam.cy) / cam.fy, 1.0);
       if (config_.depth_noise && z > 0) z = std::round(z * 1000.0) / 1000.0;  // 1 mm steps
       drow[u] = float(std::max(0.0, z));
     }

@@ -47,8 +47,8 @@ SurfaceHit SceneTracer::trace_pixel(double u, double v) const {
       best.part = ref.index;
     }
   }
+  const auto& a = scene_.appearance;
   if (dir.z() < 0) {
-    const auto& a = scene_.appearance;
     const double t_table = -centre_.z() / dir.z();
     const Eigen::Vector3d on_table = centre_ + t_table * dir;
     const bool on_top = on_table.x() >= a.table_x0 && on_table.x() <= a.table_x1 && on_table.y() >= a.table_y0 &&
@@ -66,6 +66,17 @@ SurfaceHit SceneTracer::trace_pixel(double u, double v) const {
         best.object = kSurfaceFloor;
         best.part = -1;
       }
+    }
+  }
+  if (dir.y() > 0 && std::isfinite(a.backdrop_y)) {
+    const double t_back = (a.backdrop_y - centre_.y()) / dir.y();
+    const Eigen::Vector3d on_back = centre_ + t_back * dir;
+    if (t_back > 0 && t_back < best.t && on_back.x() >= a.backdrop_x0 && on_back.x() <= a.backdrop_x1 &&
+        on_back.z() >= a.floor_z && on_back.z() <= a.backdrop_top) {
+      best.t = t_back;
+      best.normal = -Eigen::Vector3d::UnitY();
+      best.object = kSurfaceBackdrop;
+      best.part = -1;
     }
   }
   if (best.object == kSurfaceNone) {

@@ -1,6 +1,6 @@
 #pragma once
 // Ray queries against one synthetic scene: camera rays through a pixel (nearest surface: object part,
-// table top or floor) and occlusion tests for shadow rays. Each part's image bounding box is computed
+// table top, backdrop or floor) and occlusion tests for shadow rays. Each part's image bounding box is computed
 // once, so a camera ray only tests the parts that can cover its pixel.
 #include <vector>
 
@@ -11,7 +11,7 @@
 
 namespace grconv::synth {
 
-inline constexpr int kSurfaceTable = -1, kSurfaceFloor = -2, kSurfaceNone = -3;
+inline constexpr int kSurfaceTable = -1, kSurfaceFloor = -2, kSurfaceNone = -3, kSurfaceBackdrop = -4;
 
 struct SurfaceHit {
   double t = 0;            // camera z of the hit (camera rays have unit z in the camera frame)
@@ -30,7 +30,7 @@ class SceneTracer {
   // Nearest surface along the camera ray through pixel (u, v) (column, row; may be fractional).
   SurfaceHit trace_pixel(double u, double v) const;
 
-  // Does any object part block `from + t·dir` for t in (0, t_max)? (Table and floor cast no shadows.)
+  // Does any object part block `from + t·dir` for t in (0, t_max)? (Table, backdrop and floor cast no shadows.)
   bool occluded(const Eigen::Vector3d& from, const Eigen::Vector3d& dir, double t_max) const;
 
  private:
