@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "grconv/command.hpp"
@@ -127,6 +128,10 @@ void add_train(CLI::App& root) {
   cmd->add_option("--steps-per-epoch", o.steps_per_epoch, "Most batches per epoch (reference 1000)");
   cmd->add_option("--batch-size", o.batch_size, "Batch size");
   cmd->add_option("--lr", o.learning_rate, "Adam learning rate");
+  cmd->add_option("--lr-schedule", o.schedule, "constant (the reference) or cosine (down to --lr-min over the run)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, train::TrainOptions::Schedule>{
+          {"constant", train::TrainOptions::Schedule::constant}, {"cosine", train::TrainOptions::Schedule::cosine}}));
+  cmd->add_option("--lr-min", o.min_learning_rate, "Last learning rate of the cosine schedule");
   cmd->add_option("--dropout", o.dropout, "Dropout probability before the heads (0 = off)");
   cmd->add_flag("!--no-augment", o.augment, "No random rotation / zoom");
   cmd->add_option("--zoom-min", o.zoom_min, "Smallest random zoom factor");

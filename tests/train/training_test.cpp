@@ -199,6 +199,34 @@ TEST_F(TinySynthetic, AShortRunLowersTheLossCheckpointsResumesAndExports) {
   EXPECT_NO_THROW(FloatModel(float_weights_from_model_file(file)));
 }
 
+// The cosine schedule starts at --lr, ends at --lr-min on the run's last step, is halfway at its middle and
+// never rises; a resumed run gets the same rate for the same step because it depends on (epoch, step) only.
+TEST(LearningRate, CosineFallsFromTheRateToTheMinimumOverTheRun) {
+  TrainOptions o;
+  o.learning_rate = 1e-3;
+  o.min_learning_rate = 1e-5;
+  o.epochs = 4;
+  EXPECT_EQ(scheduled_learning_rate(o, 3, 7, 10), 1e-3);  // constant: the reference
+  o.schedule = TrainOptions::Schedule::cosine;
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(o, 1, 1, 10), 1e-3);
+  EXPECT_DOUBLE_EQ(scheduled_learning_rate(o, 4, 10, 10), 1e-5);
+  EXPECT_NEAR(scheduled_learning_rate(o, 2, 10, 11) + scheduled_learning_rate(o, 3, 2, 11), 1e-3 + 1e-5, 1e-9);
+  double before = 1;
+  for (int epoch = 1; epoch <= 4; ++epoch)
+    for (int step = 1; step <= 10; ++step) {
+      const double lr = scheduled_learning_rate(o, epoch, step, 10);
+      EXPECT_LE(lr, before);
+      before = lr;
+    }
+  o.min_learning_rate = 2e-3;
+  EXPECT_THROW(validate_train_options([&] {
+                 TrainOptions bad = o;
+                 bad.root = "somewhere";
+                 return bad;
+               }()),
+               Error);
+}
+
 TEST_F(TinySynthetic, ResumeRefusesADifferentArchitectureAndBadOptions) {
   grconv::testing::TempDir out;
   TrainOptions o = tiny_options(out.str());

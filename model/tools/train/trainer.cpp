@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -81,6 +82,8 @@ nlohmann::json options_json(const TrainOptions& o) {
           {"steps_per_epoch", o.steps_per_epoch},
           {"batch_size", o.batch_size},
           {"learning_rate", o.learning_rate},
+          {"lr_schedule", o.schedule == TrainOptions::Schedule::cosine ? "cosine" : "constant"},
+          {"min_learning_rate", o.min_learning_rate},
           {"optimizer", "adam"},
           {"loss", "sum of smooth_l1 (beta 1, mean) on pos, cos2θ, sin2θ, width/width_norm"},
           {"dropout", o.dropout},
@@ -247,12 +250,21 @@ void validate_train_options(const TrainOptions& o) {
   if (o.steps_per_epoch < 1) throw Error("train: steps per epoch must be >= 1");
   if (o.batch_size < 1 || o.batch_size > 256) throw Error("train: batch size must be in [1, 256]");
   if (!(o.learning_rate > 0 && o.learning_rate < 1)) throw Error("train: learning rate must be in (0, 1)");
+  if (!(o.min_learning_rate > 0 && o.min_learning_rate <= o.learning_rate))
+    throw Error("train: the minimum learning rate must be in (0, learning rate]");
   if (!(o.dropout >= 0 && o.dropout < 1)) throw Error("train: dropout must be in [0, 1)");
   if (!(o.width_norm > 0 && o.width_norm < 10000)) throw Error("train: width normalisation must be positive");
   if (!(o.zoom_min > 0 && o.zoom_min <= 1)) throw Error("train: minimum zoom must be in (0, 1]");
   if (o.threads < 1 || o.threads > 256) throw Error("train: threads must be in [1, 256]");
   if (o.resume && o.checkpoint_dir.empty()) throw Error("train: --resume needs a checkpoint folder");
   if (o.val_limit < 0) throw Error("train: validation limit must be >= 0");
+}
+
+double scheduled_learning_rate(const TrainOptions& o, int epoch, int step, int steps) {
+  if (o.schedule == TrainOptions::Schedule::constant) return o.learning_rate;
+  const double total = double(o.epochs) * steps;
+  const double done = std::clamp((double(epoch - 1) * steps + (step - 1)) / std::max(1.0, total - 1), 0.0, 1.0);
+  return o.min_learning_rate + 0.5 * (o.learning_rate - o.min_learning_rate) * (1 + std::cos(std::numbers::pi * done));
 }
 
 std::string format_progress(const TrainProgress& p) {
@@ -340,6 +352,8 @@ TrainResult train_model(const TrainOptions& o, const ProgressSink& progress) {
     Batch b;
     for (int step = 1; step <= steps; ++step) {
       if (!builder.fill(order, cursor, batch, o.augment ? &rng : nullptr, o.zoom_min, b, result.skipped_images)) break;
+      const double lr = scheduled_learning_rate(o, epoch, step, steps);
+      for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
       optimizer.zero_grad();
       const auto out = net->forward(b.x);
       const LossTerms loss = compute_loss(out, b);

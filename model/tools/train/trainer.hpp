@@ -32,6 +32,10 @@ struct TrainOptions {
   int steps_per_epoch = 1000;
   int batch_size = 8;
   double learning_rate = 1e-3;
+  // constant (the reference) or cosine: from learning_rate down to min_learning_rate over all epochs' steps,
+  // so the last epochs are a settled point rather than one noisy Adam step from the next.
+  enum class Schedule { constant, cosine } schedule = Schedule::constant;
+  double min_learning_rate = 1e-5;
   double dropout = 0.1;  // before each head while training (reference --use-dropout 1 --dropout-prob 0.1)
   bool augment = true;   // random rotation and zoom
   double zoom_min = 0.5;
@@ -47,6 +51,9 @@ struct TrainOptions {
 };
 
 void validate_train_options(const TrainOptions& options);  // throws grconv::Error
+
+// The learning rate of step `step` (1-based) of epoch `epoch` (1-based) with `steps` steps per epoch.
+double scheduled_learning_rate(const TrainOptions& options, int epoch, int step, int steps);
 
 struct StepLosses {
   double total = 0, pos = 0, cos = 0, sin = 0, width = 0;
