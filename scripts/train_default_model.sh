@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Reproduces the committed default model (models/default.grcv, models/default_int8.grcv): synthetic scenes,
-# three training stages, int8 calibration and the held-out evaluation. With a Cornell folder it also runs the
-# fine-tuning experiments on real frames pcd0150-0189 that docs/training.md records (stages 4-6; none has
-# replaced the default yet). docs/training.md says what each stage cost on the 2-vCPU build machine. Needs the
-# training build:
+# Reproduces the committed default model (models/default.grcv, models/default_int8.grcv). Without a Cornell
+# folder: the synthetic base (synthetic scenes, training stages 1-3, int8 calibration, the held-out evaluation).
+# With one: every fine-tuning experiment on real frames pcd0150-0189 that docs/training.md records (stages 4-15),
+# ending with the bundled pair (stage 14 = cornell_default.grcv, and its int8). docs/training.md says what each
+# stage cost on the 2-vCPU build machine. Needs the training build:
 #   GRCONV_INSTALL_TRAINING=1 scripts/setup.sh && cmake --preset training && cmake --build build/training
 # The Cornell grasping dataset is not redistributed here: download it yourself. CORNELL_DIR is any folder that
 # holds pcd0150-pcd0189 (r.png, d.tiff, cpos.txt), flat or in sub-folders; the validation frames pcd0190-0199 are
@@ -139,3 +139,61 @@ for k in 0 1 2 3 4 5 6 7 8 9; do ln -sfn "$work/real-x10/c$k" "$work/mix-real89/
 ln -sfn "$work/synth40" "$work/mix-real89/synth"
 "$grconv" train "${slow[@]}" --root "$work/mix-real89" --seed 23 --epochs 2 --steps-per-epoch 40 \
   --checkpoints "$work/stage9" --out "$work/mix_real89.grcv"
+
+# Session 8 (docs/training.md, "Session 8 runs"): scenes from Cornell's own set-up (`grconv synth --setup cornell`:
+# its oblique Kinect, range depth, board and backdrop, measured from the tiffs), so that the real frames are not
+# the only examples of that camera. Training: seed 21 (480 scenes); held-out test: seed 23 (200).
+[[ -f "$work/csynth/pcd0479cpos.txt" ]] || "$grconv" synth --setup cornell --seed 21 --count 480 --out "$work/csynth"
+[[ -f "$work/ctest/pcd0199cpos.txt" ]] || "$grconv" synth --setup cornell --seed 23 --count 200 --out "$work/ctest"
+# Layouts: mixc = real x5 + Cornell-set-up scenes + the 160 default-camera scenes (23 % real samples); csonly =
+# no real frame at all; mixr10 = real x10 instead (37 % real).
+mkdir -p "$work/mixc" "$work/csonly" "$work/mixr10"
+for k in 0 1 2 3 4; do ln -sfn "$work/real-x5/c$k" "$work/mixc/c$k"; done
+for k in 0 1 2 3 4 5 6 7 8 9; do ln -sfn "$work/real-x10/c$k" "$work/mixr10/c$k"; done
+for layout in mixc csonly mixr10; do
+  ln -sfn "$work/csynth" "$work/$layout/csynth"
+  ln -sfn "$work/synth160" "$work/$layout/synth"
+done
+cornell_common=(--dataset cornell --val-root "$val" --val-limit 10 --channels 16 --input rgbd --input-size 224
+                --width-norm 150 --zoom-min 0.5 --batch-size 8 --dropout 0.1 --threads 1 --steps-per-epoch 60)
+# Stage 10 (r1): from the default, constant lr 1e-3, 8 epochs of 60 batches. Stage 11 (r2): the same without real frames.
+"$grconv" train "${cornell_common[@]}" --init "$work/default.grcv" --lr 1e-3 --root "$work/mixc" --seed 21 \
+  --epochs 8 --checkpoints "$work/stage10" --out "$work/cornell_mix.grcv"
+"$grconv" train "${cornell_common[@]}" --init "$work/default.grcv" --lr 1e-3 --root "$work/csonly" --seed 22 \
+  --epochs 8 --checkpoints "$work/stage11" --out "$work/cornell_synthetic_only.grcv"
+# Stages 12-13 (r3, r4): from stage 10's epoch 7, a cosine schedule 5e-4 -> 1e-5 over 8 epochs on mixc and mixr10.
+for stage in 12 13; do
+  layout=$([[ $stage == 12 ]] && echo mixc || echo mixr10)
+  "$grconv" train "${cornell_common[@]}" --init "$work/stage10/epoch_07.grcv" --lr 5e-4 --lr-schedule cosine \
+    --lr-min 1e-5 --root "$work/$layout" --seed $((19 + stage)) --epochs 8 --checkpoints "$work/stage$stage" \
+    --out "$work/${layout}_cosine.grcv"
+done
+# Stage 14 (r5, the bundled default): from stage 13's epoch 6 on mixr20 (real x20, 55 % real samples), cosine
+# 3e-4 -> 1e-5 over 6 epochs; its output is the best validation epoch (2). Stage 15 (r6): from stage 13's epoch 5
+# on mixr10, cosine 2e-4 -> 1e-6.
+mkdir -p "$work/mixr20"
+for k in $(seq 0 19); do
+  mkdir -p "$work/real-x20/c$k"
+  for f in "$real"/*; do ln -sfn "$f" "$work/real-x20/c$k/"; done
+  ln -sfn "$work/real-x20/c$k" "$work/mixr20/c$k"
+done
+ln -sfn "$work/csynth" "$work/mixr20/csynth"
+ln -sfn "$work/synth160" "$work/mixr20/synth"
+"$grconv" train "${cornell_common[@]}" --init "$work/stage13/epoch_06.grcv" --lr 3e-4 --lr-schedule cosine \
+  --lr-min 1e-5 --root "$work/mixr20" --seed 41 --epochs 6 --checkpoints "$work/stage14" \
+  --out "$work/cornell_default.grcv"
+"$grconv" train "${cornell_common[@]}" --init "$work/stage13/epoch_05.grcv" --lr 2e-4 --lr-schedule cosine \
+  --lr-min 1e-6 --root "$work/mixr10" --seed 42 --epochs 6 --checkpoints "$work/stage15" \
+  --out "$work/mixr10_slow_cosine.grcv"
+
+# The bundled pair: stage 14's model and its int8 on the real + synthetic calibration folder.
+"$grconv" quantize --model "$work/cornell_default.grcv" --calib "$work/calib" --max-frames 16 \
+  --out "$work/cornell_default_int8.grcv"
+for m in cornell_default cornell_default_int8; do
+  for d in parity corrected; do
+    "$grconv" eval --model "$work/$m.grcv" --dataset cornell --root "$val" --decode $d --json "$work/$m.cornell.$d.json"
+  done
+  "$grconv" eval --model "$work/$m.grcv" --dataset cornell --root "$work/test" --json "$work/$m.test.json"
+  "$grconv" eval --model "$work/$m.grcv" --dataset cornell --root "$work/ctest" --json "$work/$m.ctest.json"
+done
+echo "train_default_model: $work/cornell_default.grcv and $work/cornell_default_int8.grcv are models/default.grcv and models/default_int8.grcv"

@@ -24,12 +24,12 @@ struct RealFrameCase {
   int expected_correct;  // of 10
 };
 
-// docs/training.md, The default model, Results.
+// docs/training.md, The default model, Results (stage 14; the synthetic-only model before it found 1 of 10).
 constexpr RealFrameCase kCases[] = {
-    {"default.grcv", "parity", 1},
-    {"default.grcv", "corrected", 1},
-    {"default_int8.grcv", "parity", 1},
-    {"default_int8.grcv", "corrected", 1},
+    {"default.grcv", "parity", 8},
+    {"default.grcv", "corrected", 8},
+    {"default_int8.grcv", "parity", 8},
+    {"default_int8.grcv", "corrected", 9},
 };
 
 TEST(BundledModelRealFrames, GrconvEvalFindsTheExpectedGraspsOnTheSharedCornellFrames) {

@@ -27,15 +27,21 @@ TEST(BundledModel, DefaultPathIsTheInt8ModelAndBothFilesCarryTheirProvenance) {
   EXPECT_EQ(float_file.arch.channels, 16);
   EXPECT_EQ(float_file.arch.input_channels, 4);
   ASSERT_TRUE(float_file.metadata.contains("training")) << "the default model must be our own training's result";
-  // Stage 3 of docs/training.md: width target /150, C = 16 (the dataset is recorded as its layout, Cornell).
+  // Stage 14 of docs/training.md: width target /150, C = 16, fine-tuned on a layout of real Cornell frames and
+  // synthetic scenes whose folders the model file records (the dataset is recorded as its layout, Cornell).
   EXPECT_EQ(float_file.metadata["training"]["options"]["width_norm"], 150.0);
   EXPECT_EQ(float_file.metadata["training"]["options"]["channels"], 16);
+  ASSERT_TRUE(float_file.metadata["training"].contains("data"));
+  EXPECT_GT(float_file.metadata["training"]["data"]["train"]["folders"].size(), 1u);
+  // Both files tell the corrected decoder the width scale they were trained at.
+  EXPECT_EQ(float_file.metadata["decode"]["width_scale"], 150.0);
 
   const ModelFile int8_file = read_model_file(kModels + "default_int8.grcv");
   EXPECT_EQ(int8_file.kind, ModelKind::int8);
   EXPECT_EQ(int8_file.arch.channels, 16);
   ASSERT_TRUE(int8_file.metadata.contains("int8") && int8_file.metadata["int8"].contains("calibration"));
   EXPECT_EQ(int8_file.metadata["int8"]["calibration"]["method"], "mse");
+  EXPECT_EQ(int8_file.metadata["decode"]["width_scale"], 150.0);
 }
 
 TEST(BundledModel, FindsTheGraspsOfTheSampleScenesInFloatAndInt8) {
