@@ -24,6 +24,7 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
 #include "edge/edge_test_support.hpp"
+#include "model/tools/synth/scene_generator.hpp"
 
 namespace grconv::testing {
 namespace {
@@ -137,14 +138,17 @@ TEST(Fleet, ThreeCamerasTwoArmsEachArmActsOnlyOnItsOwnCamerasNewestGrasps) {
   for (const char* p : {"grconv-edge", "grconv-controller", "grconv-sim-baxter"})
     ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
   TempDir dir;
-  // One scene per camera, replayed in a loop: the same grasps every frame, different from the other cameras'.
+  // One synthetic tabletop scene per camera (grconv synth's generator, with its camera.json), replayed in a loop:
+  // the same grasps every frame, different from the other cameras'.
   const uint32_t seeds[] = {11, 23, 37};
   for (size_t k = 0; k < 3; ++k) {
     const std::string frames = dir / kCameras[k];
     std::filesystem::create_directories(frames);
-    cv::Mat rgb, depth;
-    make_scene(seeds[k], rgb, depth);
-    write_frame(frames, std::string(kCameras[k]) + "_scene_", rgb, depth);
+    const synth::SceneGenerator generator(seeds[k]);
+    RgbdFrame frame;
+    generator.render(0, frame);
+    write_frame(frames, std::string(kCameras[k]) + "_scene_", frame.rgb, frame.depth);
+    synth::write_scene_camera(frames + "/camera.json", generator.config().camera);
   }
   const task::PickPlaceConfig config;  // the controllers run on their defaults
 
