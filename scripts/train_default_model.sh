@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the committed default model (models/default.grcv, models/default_int8.grcv). Without a Cornell
 # folder: the synthetic base (synthetic scenes, training stages 1-3, int8 calibration, the held-out evaluation).
-# With one: every fine-tuning experiment on real frames pcd0150-0189 that docs/training.md records (stages 4-15),
+# With one: every fine-tuning experiment on real frames pcd0150-0189 that docs/training.md records (stages 4-16),
 # ending with the bundled pair (stage 14 = cornell_default.grcv, and its int8). docs/training.md says what each
 # stage cost on the 2-vCPU build machine. Needs the training build:
 #   GRCONV_INSTALL_TRAINING=1 scripts/setup.sh && cmake --preset training && cmake --build build/training
@@ -185,6 +185,10 @@ ln -sfn "$work/synth160" "$work/mixr20/synth"
 "$grconv" train "${cornell_common[@]}" --init "$work/stage13/epoch_05.grcv" --lr 2e-4 --lr-schedule cosine \
   --lr-min 1e-6 --root "$work/mixr10" --seed 42 --epochs 6 --checkpoints "$work/stage15" \
   --out "$work/mixr10_slow_cosine.grcv"
+# Stage 16 (r7): from stage 14's output at a lower rate, cosine 1e-4 -> 1e-6; it did not improve on it.
+"$grconv" train "${cornell_common[@]}" --init "$work/cornell_default.grcv" --lr 1e-4 --lr-schedule cosine \
+  --lr-min 1e-6 --root "$work/mixr20" --seed 51 --epochs 6 --checkpoints "$work/stage16" \
+  --out "$work/mixr20_slow_cosine.grcv"
 
 # The bundled pair: stage 14's model and its int8 on the real + synthetic calibration folder.
 "$grconv" quantize --model "$work/cornell_default.grcv" --calib "$work/calib" --max-frames 16 \
