@@ -41,6 +41,9 @@ class RobotInterface {
   // Throws grconv::Error naming what is missing (no such joint, no gripper where one is required, …).
   // Measurements may arrive from here on; commands only after activate().
   virtual void configure(kin::Limb limb) = 0;
+  // Enables the arm. read() reports have_joints only for joint states measured once the arm takes commands
+  // (a robot that enables asynchronously reports none before): the controller commands nothing without
+  // them, so its first command is the pose measured at enabling and no trajectory starts earlier.
   virtual void activate() = 0;
   // Fills `state` with the newest measurements; allocates nothing. Returns false when the arm has stopped
   // itself (e-stop, drive fault, safe stop, robot error): fault() then says why, and the controller must send

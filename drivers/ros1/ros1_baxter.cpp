@@ -9,6 +9,9 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -17,7 +20,13 @@
 #include "calib/kinematics/baxter.hpp"
 #include "drivers/clock/clock.hpp"
 #include "drivers/ros1/baxter_topics.hpp"
+#include "drivers/ros1/master_probe.hpp"
 #include "model/base/error.hpp"
+
+namespace ros::master {
+// roscpp's own (exported, not in its headers): where the master is, from "__master" or ROS_MASTER_URI.
+void init(const M_string& remappings);
+}  // namespace ros::master
 
 namespace grconv::ros1 {
 namespace {
@@ -29,6 +38,23 @@ std::string estop_text(const baxter_core_msgs::AssemblyState& s) {
                        : s.estop_source == A::ESTOP_SOURCE_BRAIN ? "a lapse of the main computer's heartbeat"
                                                                  : "an unknown source";
   return std::string("the robot is e-stopped (by ") + source + ")";
+}
+
+// roscpp unregisters every topic from the master when its handles close and at exit, each call waiting for the
+// answer without a limit: with a master that stopped answering, that wait never ends. Pointing roscpp at a
+// loopback port that refuses connections (bound, never listening) makes those calls fail at once instead.
+void point_roscpp_at_a_refusing_port() {
+  static const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);  // held until exit
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0)
+    return;
+  ros::M_string remappings;
+  remappings["__master"] = "http://127.0.0.1:" + std::to_string(ntohs(a.sin_port));
+  ros::master::init(remappings);
 }
 
 }  // namespace
@@ -69,6 +95,13 @@ struct Ros1Baxter::Impl {
   uint32_t gripper_command_id = 0;
   std::vector<std::string> events;
   std::string last_joint_problem;
+  std::string source;           // the node whose joint states are used (callerid), chosen at the first one
+  int64_t source_heard_ns = 0;  // CLOCK_MONOTONIC of its newest joint state
+  int64_t source_gap_ns = 0;    // Ros1BaxterOptions::source_gap_s
+  bool joints_since_enabled = false;
+  uint64_t ignored = 0;  // joint states not used: another node's, or refused
+  bool master_lost = false;
+  std::unique_ptr<MasterProbe> probe;
 
   // Callers hold `mutex`.
   void set_fault(const std::string& why) {
@@ -80,14 +113,51 @@ struct Ros1Baxter::Impl {
     wake.notify_all();
   }
   void joint_problem(const std::string& why) {
+    ++ignored;
     if (why == last_joint_problem) return;
     last_joint_problem = why;
     events.push_back("ignoring joint state: " + why);
   }
 
-  void on_joints(const sensor_msgs::JointState& m) {
-    // Arrival time, not the stamp: the robot's clock is not ours, and the watchdog judges what we received.
-    const int64_t arrival = clock::wall_ns();
+  // One publisher of joint states, chosen at the first one and then held (ROS 1 names the publishing node in
+  // each connection's header). Another node's joint state is never used: while the chosen node is live (heard
+  // within source_gap_s, or still connected beside the other) it is a fault, since two sources of the arm's
+  // position mean the operator must look. A chosen node that went silent and disconnected (a restarted
+  // driver: the other is now the only publisher) is replaced by the other.
+  bool accept_source(const std::string& from, int64_t arrival) {
+    const uint32_t publishers = joints_sub.getNumPublishers();  // roscpp's lock, not ours
+    std::lock_guard lock(mutex);
+    if (source.empty()) {
+      source = from;
+      events.push_back(std::string("joint states from ") + from);
+    }
+    if (from == source) {
+      source_heard_ns = arrival;
+      return true;
+    }
+    const double silent_s = static_cast<double>(arrival - source_heard_ns) * 1e-9;
+    if (arrival - source_heard_ns > source_gap_ns && publishers <= 1) {
+      char line[96];
+      std::snprintf(line, sizeof line, " (%.2f s silent, disconnected)", silent_s);
+      events.push_back("joint states now from " + from + ": " + source + " is gone" + line);
+      source = from;
+      source_heard_ns = arrival;
+      return true;
+    }
+    ++ignored;
+    char line[160];
+    std::snprintf(line, sizeof line, " (last heard %.2f s before, %u publishers connected)", silent_s, publishers);
+    set_fault(std::string("two publishers of ") + kJointStates + ": " + source + ", the one in use, and " + from +
+              line);
+    return false;
+  }
+
+  void on_joints(const ros::MessageEvent<sensor_msgs::JointState const>& event) {
+    // Arrival time on our own monotonic clock: the robot's clock is not ours, and the watchdog judges what we
+    // received.
+    const int64_t arrival = clock::monotonic_ns();
+    if (!accept_source(event.getPublisherName(), arrival)) return;
+    const sensor_msgs::JointState& m = *event.getConstMessage();
     if (m.position.size() != m.name.size()) {
       std::lock_guard lock(mutex);
       joint_problem("joint state has " + std::to_string(m.name.size()) + " names but " +
@@ -96,6 +166,13 @@ struct Ros1Baxter::Impl {
     }
     if (!resolved || m.name != resolved_for) {
       resolved = false;
+      for (size_t k = 0; k < m.name.size(); ++k)
+        for (size_t j = k + 1; j < m.name.size(); ++j)
+          if (m.name[k] == m.name[j]) {
+            std::lock_guard lock(mutex);
+            joint_problem("joint state names " + m.name[k] + " twice");
+            return;
+          }
       for (size_t i = 0; i < names.size(); ++i) {
         size_t k = 0;
         while (k < m.name.size() && m.name[k] != names[i]) ++k;
@@ -121,7 +198,10 @@ struct Ros1Baxter::Impl {
     std::lock_guard lock(mutex);
     snapshot.q = q;
     snapshot.joints_ns = arrival;
-    snapshot.have_joints = true;
+    // The controller commands from the joints it reads: they count only once the robot takes commands, so
+    // the first command is the pose measured after enabling, however long enabling took.
+    if (ever_enabled) joints_since_enabled = true;
+    snapshot.have_joints = joints_since_enabled;
   }
 
   void on_state(const baxter_core_msgs::AssemblyState& s) {
@@ -143,7 +223,7 @@ struct Ros1Baxter::Impl {
 
   void on_gripper(const baxter_core_msgs::EndEffectorState& g) {
     using E = baxter_core_msgs::EndEffectorState;
-    const int64_t arrival = clock::wall_ns();
+    const int64_t arrival = clock::monotonic_ns();
     std::lock_guard lock(mutex);
     if (!have_gripper_id || g.id != gripper_id) {
       char line[96];
@@ -200,10 +280,14 @@ void Ros1Baxter::activate() {
   init_node(options_.node_name);
   Impl& m = *impl_;
   m.master_uri = ros::master::getURI();
-  if (!ros::master::check())
-    throw Error("ros1: no ROS master answers at " + m.master_uri +
-                " (set ROS_MASTER_URI, and ROS_IP to this "
-                "machine's address on the robot's network)");
+  m.probe = std::make_unique<MasterProbe>(m.master_uri, ros::this_node::getName());
+  if (std::string why; !m.probe->answers(options_.master_timeout_s, why))
+    throw Error("ros1: no ROS master answers at " + m.master_uri + " (" + why +
+                "; set ROS_MASTER_URI, and ROS_IP to this machine's address on the robot's network)");
+  // roscpp's registrations retry a master that refuses for this long at most (one that accepts and never
+  // answers is the probe's to find, just before and then every master_check_period_s).
+  ros::master::setRetryTimeout(ros::WallDuration(options_.master_timeout_s));
+  m.source_gap_ns = static_cast<int64_t>(options_.source_gap_s * 1e9);
   m.node = std::make_unique<ros::NodeHandle>();
   m.node->setCallbackQueue(&m.queue);
   const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();  // small messages at 100 Hz
@@ -219,14 +303,15 @@ void Ros1Baxter::activate() {
     std::lock_guard lock(m.mutex);
     m.stopping = false;
   }
-  activated_ns_ = clock::wall_ns();
+  activated_ns_ = clock::monotonic_ns();
   sender_ = std::thread([this] { sender_loop(); });
   master_watch_ = std::thread([this] { master_loop(); });
   active_ = true;
 }
 
-bool Ros1Baxter::read(int64_t now_ns, robot::ArmState& state) {
+bool Ros1Baxter::read(int64_t, robot::ArmState& state) {
   Impl& m = *impl_;
+  const int64_t now_ns = clock::monotonic_ns();  // the stamps' clock
   std::lock_guard lock(m.mutex);
   // Without /robot/state nobody would tell us of an e-stop: no state, no commands. An RSDK 1.1 robot's
   // AssemblyState (no `ready`) has another md5, so roscpp never connects it and we end up here.
@@ -342,10 +427,15 @@ void Ros1Baxter::master_loop() {
     m.wake.wait_for(lock, period, [&] { return m.stopping; });
     if (m.stopping) break;
     lock.unlock();
-    // An XML-RPC call: on its own thread, so a master that stops answering never stalls the control loop.
-    const bool alive = ros::master::check();
+    // Our own XML-RPC call with a deadline (roscpp's has none), on its own thread so that even the deadline
+    // never stalls the control loop.
+    std::string why;
+    const bool alive = m.probe->answers(options_.master_timeout_s, why);
     lock.lock();
-    if (!alive) m.set_fault("lost the ROS master at " + m.master_uri);
+    if (!alive && !m.master_lost) {
+      m.master_lost = true;
+      m.set_fault("lost the ROS master at " + m.master_uri + ": " + why);
+    }
   }
 }
 
@@ -359,6 +449,13 @@ void Ros1Baxter::deactivate() {
   }
   if (sender_.joinable()) sender_.join();
   if (master_watch_.joinable()) master_watch_.join();
+  bool master_lost;
+  {
+    std::lock_guard lock(m.mutex);
+    master_lost = m.master_lost;
+  }
+  // Closing the topics unregisters them from the master: never wait on one that stopped answering.
+  if (master_lost) point_roscpp_at_a_refusing_port();
   m.spinner->stop();
   m.joints_sub.shutdown();
   m.state_sub.shutdown();
@@ -367,6 +464,11 @@ void Ros1Baxter::deactivate() {
   m.gripper_pub.shutdown();
   m.enable_pub.shutdown();
   active_ = false;
+}
+
+uint64_t Ros1Baxter::joint_states_ignored() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->ignored;
 }
 
 std::vector<std::string> Ros1Baxter::drain_events() {

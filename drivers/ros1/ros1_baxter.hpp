@@ -1,13 +1,21 @@
 #pragma once
 // A real Baxter through its SDK's ROS 1 topics, as Rethink's own baxter_interface drives it:
 //  - joint set-points: JointCommand (POSITION_MODE) on /robot/limb/<limb>/joint_command, one per write();
-//  - joint states: /robot/joint_states, indexed by name (the robot sends head, torso and both arms);
+//  - joint states: /robot/joint_states, indexed by name (the robot sends head, torso and both arms), from one
+//    publishing node, the first one heard: another node's joint states are never used, and are a fault while
+//    that node is live (a restarted driver, the first one silent and disconnected, is taken instead); a state
+//    naming a joint twice or lacking one of the limb's is refused; every one is stamped with its arrival on
+//    this process's CLOCK_MONOTONIC, and read() reports have_joints only for those that arrived once the
+//    robot was enabled, so the controller's first command is the pose measured then;
 //  - enabling: Bool true on /robot/set_super_enable at activate(); /robot/state (AssemblyState) watched:
 //    stopped (e-stop), error or disabled → fault, nothing more is sent, and it never re-enables by itself;
 //  - the gripper: EndEffectorCommand with the id from EndEffectorState, `calibrate` once if needed, then
 //    `go` with {"position": P};
-//  - a lost master, or no /robot/state at all (an RSDK 1.1 robot's has another md5) → fault; stale joint
-//    states are the controller's watchdog's to judge from joints_ns.
+//  - a master that does not answer getPid within master_timeout_s (asked every master_check_period_s over
+//    our own XML-RPC call with a deadline: roscpp's calls have none), or no /robot/state at all (an RSDK 1.1
+//    robot's has another md5) → fault; after a lost master, deactivate() points roscpp at a refusing port so
+//    that its unregistering calls fail at once rather than wait forever; stale joint states are the
+//    controller's watchdog's to judge from joints_ns.
 //
 // Threads: roscpp's callbacks run on a spinner thread of our own queue and copy what they receive into a
 // fixed-size snapshot under a mutex; publishing runs on a sender thread that write() wakes. So read() and
@@ -27,9 +35,11 @@ namespace grconv::ros1 {
 
 struct Ros1BaxterOptions {
   std::string node_name = "grconv_controller";
-  double master_check_period_s = 0.5;  // how often the master is asked whether it is still there
-  double enable_repeat_s = 0.5;        // set_super_enable is repeated this often until the robot is enabled
-  double robot_state_timeout_s = 5.0;  // no /robot/state this long after activate(): fault
+  double master_check_period_s = 0.25;  // how often the master is asked whether it is still there
+  double master_timeout_s = 1.0;        // a master that takes longer to answer is lost
+  double source_gap_s = 0.5;            // a joint-state publisher silent this long may have restarted
+  double enable_repeat_s = 0.5;         // set_super_enable is repeated this often until the robot is enabled
+  double robot_state_timeout_s = 5.0;   // no /robot/state this long after activate(): fault
 };
 
 class Ros1Baxter final : public robot::RobotInterface {
@@ -48,6 +58,8 @@ class Ros1Baxter final : public robot::RobotInterface {
   const char* name() const override { return "ros1"; }
   const std::string& fault() const override { return fault_seen_; }
   std::vector<std::string> drain_events() override;
+  // Another node's joint states, and states refused (a joint named twice or missing, non-finite, …).
+  uint64_t joint_states_ignored() const override;
 
   // What the robot reported last (for logs and tests).
   uint32_t gripper_id() const;

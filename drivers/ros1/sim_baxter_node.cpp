@@ -10,6 +10,7 @@
 #include <std_msgs/Bool.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -46,6 +47,10 @@ struct SimBaxterNode::Impl {
 
   mutable std::mutex mutex;  // between roscpp's spinner thread and the simulator's loop
   bool enabled = false, stopped = false, joints_paused = false;
+  double enable_delay_s = 0;
+  bool enable_requested = false;  // while the enabling takes enable_delay_s
+  std::chrono::steady_clock::time_point enable_requested_at;
+  std::array<std::vector<kin::JointVector>, 2> applied;  // joint commands since take_commands()
   std::array<uint32_t, 2> gripper_id{};
   std::array<bool, 2> calibrated{};
   std::array<SimJointCommand, 2> joint_in;
@@ -66,8 +71,26 @@ struct SimBaxterNode::Impl {
       events.push_back("enable refused: the e-stop is asserted");
       return;
     }
+    if (b.data && !enabled && enable_delay_s > 0) {
+      if (!enable_requested) {
+        enable_requested = true;
+        enable_requested_at = std::chrono::steady_clock::now();
+        events.push_back("enable requested: enabled in " + std::to_string(enable_delay_s) + " s");
+      }
+      return;
+    }
     if (b.data != enabled) events.push_back(b.data ? "enabled" : "disabled");
     enabled = b.data;
+    enable_requested = false;
+  }
+  // Callers hold `mutex`.
+  void finish_enabling() {
+    if (!enable_requested || stopped ||
+        std::chrono::steady_clock::now() - enable_requested_at < std::chrono::duration<double>(enable_delay_s))
+      return;
+    enable_requested = false;
+    enabled = true;
+    events.push_back("enabled");
   }
 
   void on_joint_command(size_t k, const baxter_core_msgs::JointCommand& c) {
@@ -91,6 +114,7 @@ struct SimBaxterNode::Impl {
     }
     next.have = true;
     joint_in[k] = next;
+    applied[k].push_back(next.target);
     ++counters.joint_commands;
   }
 
@@ -125,10 +149,12 @@ struct SimBaxterNode::Impl {
   }
 };
 
-SimBaxterNode::SimBaxterNode(uint32_t left_gripper_id, uint32_t right_gripper_id, bool start_calibrated)
+SimBaxterNode::SimBaxterNode(uint32_t left_gripper_id, uint32_t right_gripper_id, bool start_calibrated,
+                             double enable_delay_s)
     : impl_(std::make_unique<Impl>()) {
   init_node("grconv_sim_baxter");
   Impl& m = *impl_;
+  m.enable_delay_s = enable_delay_s;
   if (!ros::master::check()) throw Error("no ROS master answers at " + ros::master::getURI());
   m.gripper_id = {left_gripper_id, right_gripper_id};
   m.calibrated = {start_calibrated, start_calibrated};
@@ -181,6 +207,12 @@ void SimBaxterNode::take(kin::Limb limb, SimJointCommand& joints, SimGripperComm
   impl_->gripper_in[k].kind = SimGripperCommand::none;
 }
 
+void SimBaxterNode::take_commands(kin::Limb limb, std::vector<kin::JointVector>& commands) {
+  std::lock_guard lock(impl_->mutex);
+  commands.swap(impl_->applied[limb == kin::Limb::left ? 0 : 1]);
+  impl_->applied[limb == kin::Limb::left ? 0 : 1].clear();
+}
+
 void SimBaxterNode::publish(const std::array<SimLimbState, 2>& limbs, int64_t wall_ns) {
   using E = baxter_core_msgs::EndEffectorState;
   Impl& m = *impl_;
@@ -189,6 +221,7 @@ void SimBaxterNode::publish(const std::array<SimLimbState, 2>& limbs, int64_t wa
   std::array<uint32_t, 2> ids;
   {
     std::lock_guard lock(m.mutex);
+    m.finish_enabling();
     paused = m.joints_paused;
     enabled = m.enabled;
     stopped = m.stopped;

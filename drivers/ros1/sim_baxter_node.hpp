@@ -34,14 +34,18 @@ struct SimCounters {
 
 class SimBaxterNode {
  public:
-  // Starts roscpp (ROS_MASTER_URI, ROS_IP) and serves the topics; the grippers report these ids.
-  SimBaxterNode(uint32_t left_gripper_id, uint32_t right_gripper_id, bool start_calibrated);
+  // Starts roscpp (ROS_MASTER_URI, ROS_IP) and serves the topics; the grippers report these ids. The robot
+  // reports enabled `enable_delay_s` after the first request to enable (a robot slow to enable).
+  SimBaxterNode(uint32_t left_gripper_id, uint32_t right_gripper_id, bool start_calibrated, double enable_delay_s = 0);
   ~SimBaxterNode();
   SimBaxterNode(const SimBaxterNode&) = delete;
   SimBaxterNode& operator=(const SimBaxterNode&) = delete;
 
   // The newest joint command and the gripper commands' net effect since the last call, for one limb.
   void take(kin::Limb limb, SimJointCommand& joints, SimGripperCommand& gripper);
+  // Every joint command applied since the last call, in arrival order (the full target each set), for the
+  // record.
+  void take_commands(kin::Limb limb, std::vector<kin::JointVector>& commands);
   // Publishes joint states (unless paused), both gripper states and the robot state.
   void publish(const std::array<SimLimbState, 2>& limbs, int64_t wall_ns);
   void press_estop();                    // as the red button: stopped, disabled, until restarted

@@ -269,6 +269,9 @@ int main(int argc, char** argv) {
                "e-stop, SIGUSR2 pauses or resumes the joint states");
   app.add_option("--gripper-id", o.gripper_id, "ROS 1: the id both grippers report (commands must carry it)")
       ->capture_default_str();
+  app.add_option("--enable-delay", o.enable_delay_s,
+                 "ROS 1: report enabled this many seconds after the first enable request (a robot slow to enable)")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   program::stop_on_signals();
   try {

@@ -42,15 +42,17 @@ std::vector<double> vec(const kin::JointVector& v) { return {v.data(), v.data() 
 int run_ros1(const Options& o) {
   std::signal(SIGUSR1, on_estop);
   std::signal(SIGUSR2, on_toggle);
-  ros1::SimBaxterNode node(o.gripper_id, o.gripper_id, /*start_calibrated=*/false);
+  ros1::SimBaxterNode node(o.gripper_id, o.gripper_id, /*start_calibrated=*/false, o.enable_delay_s);
   std::array<Limb, 2> limbs{Limb(kin::Limb::left, o), Limb(kin::Limb::right, o)};
   std::ofstream record;
   if (!o.record.empty()) {
     record.open(o.record);
     if (!record) throw Error(o.record + ": cannot write");
   }
-  std::fprintf(stderr, "[sim-baxter] ROS 1 at %.0f Hz, joint time constant %.3f s, gripper %.0f %%/s, gripper id %u\n",
-               o.rate_hz, o.tau_s, o.gripper_rate, o.gripper_id);
+  std::fprintf(stderr,
+               "[sim-baxter] ROS 1 at %.0f Hz, joint time constant %.3f s, gripper %.0f %%/s, gripper id %u, enabling "
+               "takes %.2f s\n",
+               o.rate_hz, o.tau_s, o.gripper_rate, o.gripper_id, o.enable_delay_s);
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(1.0 / o.rate_hz));
   const auto start = std::chrono::steady_clock::now();
@@ -59,6 +61,7 @@ int run_ros1(const Options& o) {
   std::array<ros1::SimLimbState, 2> state;
   ros1::SimJointCommand joint_in;
   ros1::SimGripperCommand gripper_in;
+  std::array<std::vector<kin::JointVector>, 2> applied;  // each limb's joint commands this tick, for the record
   while (!program::stop_requested()) {
     const auto now = std::chrono::steady_clock::now();
     const double t = std::chrono::duration<double>(now - start).count();
@@ -77,6 +80,7 @@ int run_ros1(const Options& o) {
     for (size_t k = 0; k < 2; ++k) {
       Limb& l = limbs[k];
       node.take(l.limb, joint_in, gripper_in);
+      node.take_commands(l.limb, applied[k]);
       if (joint_in.have) {
         kin::JointVector target = l.joints.target();
         for (int i = 0; i < kin::kArmDof; ++i)
@@ -112,6 +116,10 @@ int run_ros1(const Options& o) {
             {"tcp", {tcp.translation().x(), tcp.translation().y(), tcp.translation().z(), r.x(), r.y(), r.z(), r.w()}},
             {"gripper", l.gripper.position()},
             {"gripper_target", l.gripper.target()}};
+        // The joint commands applied since the last line, each in full: what the robot was told.
+        nlohmann::json commands = nlohmann::json::array();
+        for (const kin::JointVector& c : applied[l.limb == kin::Limb::left ? 0 : 1]) commands.push_back(vec(c));
+        line[std::string(kin::limb_name(l.limb))]["commands"] = commands;
       }
       record << line.dump() << "\n";
     }

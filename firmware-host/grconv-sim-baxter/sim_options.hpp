@@ -16,6 +16,7 @@ struct Options {
   bool verbose = false;
   bool ros1 = false;
   uint32_t gripper_id = 65538;  // what the ROS 1 grippers report as their id
+  double enable_delay_s = 0;    // ROS 1: from the first enable request to reporting enabled
 };
 
 // ROS 1: the Baxter SDK's topics on the master at ROS_MASTER_URI (drivers/ros1/sim_baxter_node.hpp), until

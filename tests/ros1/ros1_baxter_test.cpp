@@ -1,6 +1,9 @@
 // Ros1Baxter in this process against a real ROS 1 master (Debian's roscore on a free loopback port) and a
 // robot played by the test on the Baxter SDK's topics: joint states by name, enabling, the gripper's id and
-// calibration, the e-stop, a robot without /robot/state, and read()/write() allocating nothing.
+// calibration, the e-stop, a robot without /robot/state, joint states naming a joint twice or lacking one,
+// joint states that count only once the robot is enabled, one joint-state publisher held (a second live one is
+// a fault, a restarted one is taken; Debian's rostopic plays the other nodes), and read()/write() allocating
+// nothing.
 #include <gtest/gtest.h>
 
 #include <baxter_core_msgs/AssemblyState.h>
@@ -19,6 +22,7 @@
 #include <thread>
 
 #include "calib/kinematics/baxter.hpp"
+#include "common/child_process.hpp"
 #include "common/counting_new.hpp"
 #include "common/eventually.hpp"
 #include "common/shared_data.hpp"
@@ -40,9 +44,10 @@ using grconv::clock::wall_ns;
 // it records what it receives. It enables when asked (unless stopped).
 class FakeRobot {
  public:
-  explicit FakeRobot(bool publish_state = true) : publish_state_(publish_state) {
+  // Without `publish_joints` it does not even advertise them: another node plays that part.
+  explicit FakeRobot(bool publish_state = true, bool publish_joints = true) : publish_state_(publish_state) {
     node_.setCallbackQueue(&queue_);
-    joints_ = node_.advertise<sensor_msgs::JointState>(ros1::kJointStates, 4);
+    if (publish_joints) joints_ = node_.advertise<sensor_msgs::JointState>(ros1::kJointStates, 4);
     state_ = node_.advertise<baxter_core_msgs::AssemblyState>(ros1::kRobotState, 4);
     gripper_ = node_.advertise<E>(ros1::gripper_state_topic(kin::Limb::left), 4);
     subs_.push_back(node_.subscribe(ros1::joint_command_topic(kin::Limb::left), 100, &FakeRobot::on_command, this));
@@ -71,6 +76,10 @@ class FakeRobot {
   std::vector<baxter_core_msgs::EndEffectorCommand> gripper_commands;
   int enables = 0;
   bool enabled = false, stopped = false, calibrated = false, joints_on = true;
+  bool refuse_enable = false;  // a robot still enabling: requests change nothing
+  // When not empty, the joint state published instead of the robot's own (names and positions).
+  std::vector<std::string> other_names;
+  std::vector<double> other_positions;
   uint32_t gripper_id = 4242;
 
  private:
@@ -87,7 +96,7 @@ class FakeRobot {
   void on_enable(const std_msgs::Bool& b) {
     std::lock_guard lock(mutex);
     ++enables;
-    if (!stopped) enabled = b.data;
+    if (!stopped && !refuse_enable) enabled = b.data;
   }
   void loop() {
     sensor_msgs::JointState js;
@@ -97,6 +106,7 @@ class FakeRobot {
       baxter_core_msgs::AssemblyState s;
       E g;
       bool on;
+      sensor_msgs::JointState other;
       {
         std::lock_guard lock(mutex);
         s.enabled = enabled;
@@ -107,8 +117,10 @@ class FakeRobot {
         g.calibrated = calibrated ? E::STATE_TRUE : E::STATE_FALSE;
         g.position = 42;
         on = joints_on;
+        other.name = other_names;
+        other.position = other_positions;
       }
-      if (on) joints_.publish(js);
+      if (on && joints_) joints_.publish(other.name.empty() ? js : other);
       if (publish_state_) state_.publish(s);
       gripper_.publish(g);
       std::this_thread::sleep_for(10ms);
@@ -154,7 +166,8 @@ TEST_F(Ros1BaxterTest, ReadsTheLimbByNameEnablesAndSendsPositionCommands) {
   ASSERT_TRUE(activate_left(arm, s));
   const kin::ArmModel model = kin::baxter_arm(kin::Limb::left);
   for (int i = 0; i < kin::kArmDof; ++i) EXPECT_DOUBLE_EQ(s.q[i], robot.position_of(model.joint_name(i))) << i;
-  EXPECT_LT(std::abs(wall_ns() - s.joints_ns), 200'000'000);
+  // Stamped at arrival on this process's monotonic clock.
+  EXPECT_LT(std::abs(clock::monotonic_ns() - s.joints_ns), 200'000'000);
   EXPECT_TRUE(s.have_gripper);
   EXPECT_DOUBLE_EQ(s.gripper_position, 42);
 
@@ -284,6 +297,137 @@ TEST_F(Ros1BaxterTest, NoRobotStateIsAFaultNamingTheSoftwareVersion) {
   std::this_thread::sleep_for(200ms);
   std::lock_guard lock(robot.mutex);
   EXPECT_TRUE(robot.commands.empty());  // never enabled: nothing was sent
+}
+
+TEST_F(Ros1BaxterTest, JointStatesNamingAJointTwiceOrLackingOneAreRefusedAndCounted) {
+  FakeRobot robot;
+  ros1::Ros1Baxter arm(options());
+  robot::ArmState s;
+  ASSERT_TRUE(activate_left(arm, s));
+  const kin::JointVector good = s.q;
+  arm.drain_events();
+  const uint64_t before = arm.joint_states_ignored();
+  {
+    std::lock_guard lock(robot.mutex);  // left_s0 twice, the second at another pose
+    robot.other_names = {"left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2", "left_s0"};
+    robot.other_positions = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.9};
+  }
+  std::vector<std::string> events;
+  auto saw = [&](const std::string& text) {
+    return eventually(
+        [&] {
+          for (std::string& e : arm.drain_events()) events.push_back(std::move(e));
+          return std::any_of(events.begin(), events.end(),
+                             [&](const std::string& e) { return e.find(text) != std::string::npos; });
+        },
+        10s);
+  };
+  ASSERT_TRUE(saw("joint state names left_s0 twice"));
+  {
+    std::lock_guard lock(robot.mutex);  // no left_w2
+    robot.other_names = {"left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1"};
+    robot.other_positions = {0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+  }
+  ASSERT_TRUE(saw("joint state lacks left_w2"));
+  ASSERT_TRUE(arm.read(wall_ns(), s));  // refused, not a fault: the robot is the only publisher
+  for (int i = 0; i < kin::kArmDof; ++i) EXPECT_EQ(s.q[i], good[i]) << i;
+  EXPECT_GE(arm.joint_states_ignored() - before, 2u);
+  {
+    std::lock_guard lock(robot.mutex);  // the robot's own again: used again
+    robot.other_names.clear();
+  }
+  const int64_t back_ns = clock::monotonic_ns();
+  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && s.joints_ns > back_ns; }, 10s));
+  const uint64_t refused = arm.joint_states_ignored();
+  const int64_t later_ns = clock::monotonic_ns();
+  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && s.joints_ns > later_ns; }, 10s));
+  EXPECT_EQ(arm.joint_states_ignored(), refused);
+}
+
+TEST_F(Ros1BaxterTest, JointStatesCountOnlyOnceTheRobotIsEnabled) {
+  FakeRobot robot;
+  {
+    std::lock_guard lock(robot.mutex);
+    robot.refuse_enable = true;
+  }
+  ros1::Ros1Baxter arm(options());
+  arm.configure(kin::Limb::left);
+  arm.activate();
+  robot::ArmState s;
+  // Joint states arrive, but the robot is not enabled yet: nothing for the controller to command from.
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard lock(robot.mutex);
+        return robot.enables >= 2;  // asked twice (set_super_enable repeats)
+      },
+      10s));
+  ASSERT_TRUE(arm.read(wall_ns(), s));
+  EXPECT_FALSE(s.have_joints);
+  EXPECT_GT(s.joints_ns, 0) << "joint states were received meanwhile";
+  int64_t enabled_ns;
+  {
+    std::lock_guard lock(robot.mutex);
+    robot.refuse_enable = false;
+    robot.enabled = true;
+    enabled_ns = clock::monotonic_ns();
+  }
+  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && s.have_joints; }, 10s));
+  EXPECT_TRUE(arm.robot_enabled());
+  EXPECT_GT(s.joints_ns, enabled_ns);  // measured once the robot was enabled
+}
+
+// Debian's rostopic publishing the left arm's joints (s0 at `s0`) at 100 Hz: another node on the topic.
+std::unique_ptr<ChildProcess> joint_state_node(const TempDir& dir, double s0, const std::string& tag) {
+  return std::make_unique<ChildProcess>(
+      std::vector<std::string>{"/usr/bin/python3", "/usr/bin/rostopic", "pub", "-r", "100", ros1::kJointStates,
+                               "sensor_msgs/JointState",
+                               "{name: [left_s0, left_s1, left_e0, left_e1, left_w0, left_w1, left_w2], position: [" +
+                                   std::to_string(s0) + ", -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]}"},
+      dir / (tag + ".out"), dir / (tag + ".err"));
+}
+
+TEST_F(Ros1BaxterTest, ASecondLiveJointStatePublisherIsAFaultNamingBothNodes) {
+  if (!std::filesystem::exists("/usr/bin/rostopic")) GTEST_SKIP() << "Debian's python3-rostopic is not installed";
+  FakeRobot robot;  // the robot's states and its joint states, from this process's node
+  ros1::Ros1Baxter arm(options());
+  robot::ArmState s;
+  ASSERT_TRUE(activate_left(arm, s));
+  const kin::JointVector own = s.q;
+  TempDir dir;
+  auto other = joint_state_node(dir, 0.9, "other");
+  ASSERT_TRUE(eventually([&] { return !arm.read(wall_ns(), s); }, 30s)) << ChildProcess::slurp(dir / "other.err");
+  const std::string fault = arm.fault();
+  EXPECT_NE(fault.find(std::string("two publishers of /robot/joint_states: ") + ros::this_node::getName() +
+                       ", the one in use, and /rostopic_"),
+            std::string::npos)
+      << fault;
+  EXPECT_EQ(s.q, own);  // the other node's pose was never used
+  EXPECT_GE(arm.joint_states_ignored(), 1u);
+  other->signal(SIGINT);
+  other->wait(10s);
+}
+
+TEST_F(Ros1BaxterTest, ARestartedJointStatePublisherIsTakenOnceTheFirstIsGone) {
+  if (!std::filesystem::exists("/usr/bin/rostopic")) GTEST_SKIP() << "Debian's python3-rostopic is not installed";
+  FakeRobot robot(/*publish_state=*/true, /*publish_joints=*/false);  // they come from the rostopic nodes alone
+  TempDir dir;
+  auto first = joint_state_node(dir, 0.1, "first");
+  ros1::Ros1Baxter arm(options());
+  robot::ArmState s;
+  ASSERT_TRUE(activate_left(arm, s) || eventually([&] { return arm.read(wall_ns(), s) && s.have_joints; }, 30s))
+      << ChildProcess::slurp(dir / "first.err");
+  EXPECT_NEAR(s.q[0], 0.1, 1e-12);
+  first->signal(SIGINT);  // rospy unregisters on the way out
+  EXPECT_EQ(first->wait(20s), 0) << ChildProcess::slurp(dir / "first.err");
+  auto second = joint_state_node(dir, 0.2, "second");
+  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && s.q[0] == 0.2; }, 30s))
+      << arm.fault() << ChildProcess::slurp(dir / "second.err");
+  bool taken = false;
+  for (const std::string& e : arm.drain_events()) taken = taken || e.find("joint states now from /rostopic_") == 0;
+  EXPECT_TRUE(taken);
+  EXPECT_TRUE(arm.fault().empty()) << arm.fault();
+  second->signal(SIGINT);
+  second->wait(10s);
 }
 
 TEST_F(Ros1BaxterTest, ReadAndWriteAllocateNothingInTheSteadyState) {

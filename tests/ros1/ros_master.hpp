@@ -60,7 +60,8 @@ class RosMaster {
   }
   ~RosMaster() {
     if (pid_ <= 0) return;
-    ::kill(-pid_, SIGINT);  // roscore shuts its children down on SIGINT
+    ::kill(-pid_, SIGCONT);  // a test may have stopped it
+    ::kill(-pid_, SIGINT);   // roscore shuts its children down on SIGINT
     for (int i = 0; i < 100 && ::waitpid(pid_, nullptr, WNOHANG) == 0; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     ::kill(-pid_, SIGKILL);  // whatever is left of the group
@@ -85,6 +86,9 @@ class RosMaster {
     }
     return false;
   }
+  // SIGSTOP / SIGCONT to roscore, rosmaster and rosout: a master that holds its port and answers nothing.
+  void stop() const { ::kill(-pid_, SIGSTOP); }
+  void resume() const { ::kill(-pid_, SIGCONT); }
   const std::string& uri() const { return uri_; }
   const std::string& log() const { return log_; }
   bool started() const { return pid_ > 0; }

@@ -6,6 +6,10 @@
 //  - an e-stop mid-motion: no command reaches the robot later than 0.5 s after it, the controller exits 3;
 //  - joint states that stop: the controller's watchdog holds and the arm stays still;
 //  - a master that goes away: the controller stops with a fault;
+//  - a second publisher of the joint states (old or current stamps): a fault naming both nodes, and no command
+//    strays from the robot's own joints;
+//  - a master that stops answering (SIGSTOP): a fault within 2 s, and the controller exits at once;
+//  - a robot slow to enable: the first command is the pose measured once it is enabled;
 //  - the simulated robot ignores commands while disabled and gripper commands with another id.
 #include <gtest/gtest.h>
 
@@ -36,6 +40,7 @@ struct Sample {
   std::vector<double> q;
   double gripper_target;
   bool enabled;
+  std::vector<std::vector<double>> commands;  // the left limb's joint commands applied in this tick
 };
 
 // grconv-sim-baxter --record: one JSON line per tick.
@@ -43,7 +48,8 @@ std::vector<Sample> read_record(const std::string& path) {
   std::vector<Sample> out;
   for (const json& j : json_lines(ChildProcess::slurp(path)))
     out.push_back({j["t"].get<double>(), j["left"]["q"].get<std::vector<double>>(),
-                   j["left"]["gripper_target"].get<double>(), j["enabled"].get<bool>()});
+                   j["left"]["gripper_target"].get<double>(), j["enabled"].get<bool>(),
+                   j["left"]["commands"].get<std::vector<std::vector<double>>>()});
   return out;
 }
 
@@ -86,11 +92,14 @@ class Ros1System : public RosMasterTest {
     args.insert(args.end(), extra.begin(), extra.end());
     return start(program("grconv-sim-baxter"), args, "sim");
   }
-  std::unique_ptr<ChildProcess> start_controller() {
-    return start(program("grconv-controller"),
-                 {"--joint-sink", "ros1", "--cycles", "1", "--timeout", "150", "--grasp-timeout", "30",
-                  "--scene-camera", source_path("scenes/camera.json")},
-                 "controller");
+  std::unique_ptr<ChildProcess> start_controller(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"--joint-sink",    "ros1",
+                                     "--cycles",        "1",
+                                     "--timeout",       "150",
+                                     "--grasp-timeout", "30",
+                                     "--scene-camera",  source_path("scenes/camera.json")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return start(program("grconv-controller"), args, "controller");
   }
   std::unique_ptr<ChildProcess> start_edge() {
     return start(program("grconv-edge"),
@@ -111,6 +120,46 @@ class Ros1System : public RosMasterTest {
       std::this_thread::sleep_for(50ms);
     }
     return false;
+  }
+  // Another node publishes the left arm's joints at another pose (s0 0.9 rad from the robot's), 100 Hz, beside
+  // the robot (a `rosbag play` left running), with header stamps `stamp`: the controller uses none of them,
+  // stops with a fault naming both nodes, and no command the robot received strays from its own joints.
+  void expect_stray_joint_states_are_a_fault(const std::string& stamp, bool substitute) {
+    auto sim = start_sim();
+    auto controller = start_controller({"--timeout", "60"});  // no grasps: it holds where the arm is
+    ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
+    std::vector<std::string> args = {"pub", "-r", "100"};
+    if (substitute) args.push_back("-s");
+    args.insert(args.end(), {"/robot/joint_states", "sensor_msgs/JointState",
+                             "{header: {stamp: " + stamp +
+                                 "}, name: [left_s0, left_s1, left_e0, left_e1, left_w0, left_w1, left_w2], "
+                                 "position: [0.9, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]}"});
+    auto stray = rostopic(args, "stray");
+    const int code = controller->wait(60s);
+    stray->signal(SIGINT);
+    stray->wait(10s);
+    sim->signal(SIGTERM);
+    ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+    EXPECT_EQ(code, 3) << controller->err() << stray->err();
+    const json summary = last_json_line(controller->out());
+    ASSERT_FALSE(summary.is_discarded()) << controller->out();
+    EXPECT_EQ(summary["result"], "fault");
+    const std::string fault = summary["fault"].get<std::string>();
+    EXPECT_NE(fault.find("two publishers of /robot/joint_states: /grconv_sim_baxter"), std::string::npos) << fault;
+    EXPECT_NE(fault.find("and /rostopic_"), std::string::npos) << fault;
+    EXPECT_GE(summary["joint_states_ignored"].get<uint64_t>(), 1u);
+
+    const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
+    size_t commands = 0;
+    double worst = 0;
+    for (const Sample& s : rec)
+      for (const std::vector<double>& c : s.commands) {
+        ++commands;
+        worst = std::max(worst, max_joint_change(c, s.q));
+      }
+    std::printf("[ ros1 ] %zu commands, at most %.2e rad from the robot's joints\n", commands, worst);
+    EXPECT_GT(commands, 20u);
+    EXPECT_LE(worst, 0.05);
   }
   // The last "average rate: X" rostopic hz printed.
   static double hz_of(const std::string& text) {
@@ -251,6 +300,74 @@ TEST_F(Ros1System, ALostMasterStopsTheController) {
   const json summary = last_json_line(controller->out());
   EXPECT_EQ(summary["result"], "fault");
   EXPECT_NE(summary["fault"].get<std::string>().find("lost the ROS master"), std::string::npos) << summary.dump();
+}
+
+TEST_F(Ros1System, AStrayJointStatePublisherWithOldStampsIsAFaultAndNeverMovesTheArm) {
+  expect_stray_joint_states_are_a_fault("{secs: 1000, nsecs: 0}", /*substitute=*/false);
+}
+
+TEST_F(Ros1System, AStrayJointStatePublisherWithCurrentStampsIsAFaultAndNeverMovesTheArm) {
+  expect_stray_joint_states_are_a_fault("now", /*substitute=*/true);  // rostopic -s: now = the current time
+}
+
+TEST_F(Ros1System, AStoppedMasterIsAFaultWithinTwoSecondsAndTheControllerExits) {
+  auto sim = start_sim();
+  auto controller = start_controller({"--timeout", "20"});  // no grasps: it waits, streaming hold commands
+  ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
+  const auto stopped_at = std::chrono::steady_clock::now();
+  master->stop();  // the master holds its port and answers nothing
+  const int code = controller->wait(15s);
+  const double exit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped_at).count();
+  master->resume();  // the simulated robot unregisters from it on exit
+  sim->signal(SIGTERM);
+  sim->wait(10s);
+  std::printf("[ ros1 ] the controller exited %.2f s after the master stopped\n", exit_s);
+  EXPECT_EQ(code, 3) << controller->err();
+  // A fault within 2 s (a probe every 0.25 s, 1 s to answer) and an exit that waits on no master call; the
+  // margin is the busy machine's.
+  EXPECT_LE(exit_s, 3.0) << controller->err();
+  const json summary = last_json_line(controller->out());
+  EXPECT_EQ(summary["result"], "fault");
+  EXPECT_NE(summary["fault"].get<std::string>().find("lost the ROS master"), std::string::npos) << summary.dump();
+  EXPECT_NE(summary["fault"].get<std::string>().find("no answer within the deadline"), std::string::npos)
+      << summary.dump();
+}
+
+TEST_F(Ros1System, ASlowEnableStartsTheTrajectoryFromThePoseMeasuredOnceEnabled) {
+  // Grasps already flowing, and a home away from where the arm stands: the controller would start homing at
+  // once, so a trajectory clock that ran while the robot enabled would send a sample far along it.
+  auto edge = start_edge();
+  auto echo = start(program("grconv-echo"), {"rt/grconv/grasps", "--count", "1", "--timeout", "120"}, "echo");
+  ASSERT_EQ(echo->wait(130s), 0) << echo->err() << edge->err();
+  const std::string config = dir / "config.json";
+  std::ofstream(config) << R"({"home_rad": [0.3, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]})";
+  auto sim = start_sim({"--enable-delay", "2"});
+  auto controller = start_controller({"--config", config});
+  ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
+  ASSERT_TRUE(wait_for_log(*controller, "home:", 30s)) << controller->err();
+  std::this_thread::sleep_for(1s);  // the homing under way
+  controller->signal(SIGTERM);
+  controller->wait(10s);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  edge->signal(SIGTERM);
+  ASSERT_NE(sim->err().find("enable requested: enabled in 2"), std::string::npos) << sim->err();
+
+  const std::vector<Sample> rec = read_record(dir / "sim.jsonl");
+  auto first = std::find_if(rec.begin(), rec.end(), [](const Sample& s) { return !s.commands.empty(); });
+  ASSERT_NE(first, rec.end()) << "no command reached the robot";
+  ASSERT_NE(first, rec.begin());
+  const std::vector<double>& measured = std::prev(first)->q;  // where the arm stood when the command came
+  const double step = max_joint_change(first->commands.front(), measured);
+  std::printf("[ ros1 ] first command %.2e rad from the measured pose, %.2f s after the robot's start\n", step,
+              first->t);
+  EXPECT_LE(step, 1e-6);
+  EXPECT_TRUE(std::prev(first)->enabled);
+  EXPECT_GE(first->t, 2.0);  // it came after the enabling, which took 2 s
+  // And then the arm went home along the trajectory.
+  double moved = 0;
+  for (auto it = first; it != rec.end(); ++it) moved = std::max(moved, max_joint_change(it->q, measured));
+  EXPECT_GT(moved, 0.05) << "the homing did not start";
 }
 
 TEST_F(Ros1System, SimulatedRobotIgnoresCommandsWhileDisabledAndWrongGripperIds) {
