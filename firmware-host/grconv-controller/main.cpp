@@ -16,6 +16,7 @@
 #include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place.hpp"
 #include "common/stop_signal.hpp"
+#include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
 #include "grconv-controller/grasp_input.hpp"
@@ -130,7 +131,9 @@ class Controller {
     in.now_s = now_s;
     in.have_joints = state_.have_joints;
     in.q = state_.q;
-    in.joints_age_s = seconds_since(state_.joints_ns, wall);
+    // The ros1 arm stamps arrivals on CLOCK_MONOTONIC, the other arms on CLOCK_REALTIME: each age on its clock.
+    const int64_t arm_now = o_.joint_sink == "ros1" ? clock::monotonic_ns() : wall;
+    in.joints_age_s = seconds_since(state_.joints_ns, arm_now);
     in.have_grasps = grasps_.have();
     in.grasps_age_s = seconds_since(grasps_.sent_ns(), wall);
     in.grasp_frame = grasps_.arrays();
@@ -138,7 +141,7 @@ class Controller {
     in.have_gripper = state_.have_gripper;
     in.gripper_position = state_.gripper_position;
     in.gripper_moving = state_.gripper_moving;
-    in.gripper_age_s = seconds_since(state_.gripper_ns, wall);
+    in.gripper_age_s = seconds_since(state_.gripper_ns, arm_now);
     return in;
   }
 

@@ -18,7 +18,10 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -60,8 +63,8 @@ class RosMaster {
   }
   ~RosMaster() {
     if (pid_ <= 0) return;
-    ::kill(-pid_, SIGCONT);  // a test may have stopped it
-    ::kill(-pid_, SIGINT);   // roscore shuts its children down on SIGINT
+    resume();               // a test may have stopped it
+    ::kill(-pid_, SIGINT);  // roscore shuts its children down on SIGINT
     for (int i = 0; i < 100 && ::waitpid(pid_, nullptr, WNOHANG) == 0; ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     ::kill(-pid_, SIGKILL);  // whatever is left of the group
@@ -86,9 +89,16 @@ class RosMaster {
     }
     return false;
   }
-  // SIGSTOP / SIGCONT to roscore, rosmaster and rosout: a master that holds its port and answers nothing.
-  void stop() const { ::kill(-pid_, SIGSTOP); }
-  void resume() const { ::kill(-pid_, SIGCONT); }
+  // SIGSTOP / SIGCONT to rosmaster (roscore's child, in a process group of its own): a master that holds its
+  // port and answers nothing. stop() is false when there is no rosmaster to stop.
+  bool stop() {
+    rosmaster_ = find_child(pid_, "rosmaster");
+    return rosmaster_ > 0 && ::kill(rosmaster_, SIGSTOP) == 0;
+  }
+  void resume() {
+    if (rosmaster_ > 0) ::kill(rosmaster_, SIGCONT);
+    rosmaster_ = -1;
+  }
   const std::string& uri() const { return uri_; }
   const std::string& log() const { return log_; }
   bool started() const { return pid_ > 0; }
@@ -106,8 +116,30 @@ class RosMaster {
     return ntohs(a.sin_port);
   }
 
+  // The child of `parent` whose command line mentions `name`; -1 if none.
+  static pid_t find_child(pid_t parent, const std::string& name) {
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      const std::string pid = e.path().filename().string();
+      if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::ifstream stat(e.path() / "stat");
+      std::string line;
+      std::getline(stat, line);
+      const size_t close = line.rfind(')');  // "pid (comm) state ppid ..."
+      if (close == std::string::npos) continue;
+      std::istringstream rest(line.substr(close + 1));
+      std::string state;
+      pid_t ppid = 0;
+      rest >> state >> ppid;
+      if (ppid != parent) continue;
+      std::ifstream cmd(e.path() / "cmdline");
+      const std::string cmdline((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+      if (cmdline.find(name) != std::string::npos) return static_cast<pid_t>(std::stol(pid));
+    }
+    return -1;
+  }
+
   int port_ = 0;
-  pid_t pid_ = -1;
+  pid_t pid_ = -1, rosmaster_ = -1;
   std::string uri_, log_;
 };
 

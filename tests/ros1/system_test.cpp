@@ -92,10 +92,11 @@ class Ros1System : public RosMasterTest {
     args.insert(args.end(), extra.begin(), extra.end());
     return start(program("grconv-sim-baxter"), args, "sim");
   }
-  std::unique_ptr<ChildProcess> start_controller(std::vector<std::string> extra = {}) {
+  std::unique_ptr<ChildProcess> start_controller(std::vector<std::string> extra = {},
+                                                 const std::string& timeout_s = "150") {
     std::vector<std::string> args = {"--joint-sink",    "ros1",
                                      "--cycles",        "1",
-                                     "--timeout",       "150",
+                                     "--timeout",       timeout_s,
                                      "--grasp-timeout", "30",
                                      "--scene-camera",  source_path("scenes/camera.json")};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -126,7 +127,7 @@ class Ros1System : public RosMasterTest {
   // stops with a fault naming both nodes, and no command the robot received strays from its own joints.
   void expect_stray_joint_states_are_a_fault(const std::string& stamp, bool substitute) {
     auto sim = start_sim();
-    auto controller = start_controller({"--timeout", "60"});  // no grasps: it holds where the arm is
+    auto controller = start_controller({}, "60");  // no grasps: it holds where the arm is
     ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
     std::vector<std::string> args = {"pub", "-r", "100"};
     if (substitute) args.push_back("-s");
@@ -312,10 +313,10 @@ TEST_F(Ros1System, AStrayJointStatePublisherWithCurrentStampsIsAFaultAndNeverMov
 
 TEST_F(Ros1System, AStoppedMasterIsAFaultWithinTwoSecondsAndTheControllerExits) {
   auto sim = start_sim();
-  auto controller = start_controller({"--timeout", "20"});  // no grasps: it waits, streaming hold commands
+  auto controller = start_controller({}, "20");  // no grasps: it waits, streaming hold commands
   ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
   const auto stopped_at = std::chrono::steady_clock::now();
-  master->stop();  // the master holds its port and answers nothing
+  ASSERT_TRUE(master->stop()) << "no rosmaster under roscore";  // it holds its port and answers nothing
   const int code = controller->wait(15s);
   const double exit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped_at).count();
   master->resume();  // the simulated robot unregisters from it on exit
