@@ -454,7 +454,9 @@ void Ros1Baxter::deactivate() {
     std::lock_guard lock(m.mutex);
     master_lost = m.master_lost;
   }
-  // Closing the topics unregisters them from the master: never wait on one that stopped answering.
+  // Closing the topics unregisters them from the master: never wait on one that stopped answering (asked once
+  // more here, since a stop, a signal or --timeout may come before the watch thread has noticed).
+  if (std::string why; !master_lost && !m.probe->answers(options_.master_timeout_s, why)) master_lost = true;
   if (master_lost) point_roscpp_at_a_refusing_port();
   m.spinner->stop();
   m.joints_sub.shutdown();

@@ -258,7 +258,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--record", o.record,
-                 "Write the state (joints, end-effector pose, gripper) as JSON lines, one per tick");
+                 "Write the state (joints, end-effector pose, gripper; with --ros1 also the joint commands applied) as "
+                 "JSON lines, one per tick");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   app.add_option("--namespace", o.robot_namespace,

@@ -334,6 +334,23 @@ TEST_F(Ros1System, AStoppedMasterIsAFaultWithinTwoSecondsAndTheControllerExits) 
       << summary.dump();
 }
 
+TEST_F(Ros1System, AControllerStoppedWhileTheMasterIsStoppedExitsWithoutWaitingOnIt) {
+  auto sim = start_sim();
+  auto controller = start_controller({}, "20");
+  ASSERT_TRUE(wait_for_log(*controller, "robot enabled", 60s)) << controller->err();
+  const auto stopped_at = std::chrono::steady_clock::now();
+  ASSERT_TRUE(master->stop()) << "no rosmaster under roscore";
+  controller->signal(SIGTERM);  // before the liveness check can have noticed
+  const int code = controller->wait(15s);
+  const double exit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - stopped_at).count();
+  master->resume();
+  sim->signal(SIGTERM);
+  sim->wait(10s);
+  std::printf("[ ros1 ] stopped by SIGTERM, the controller exited %.2f s after the master stopped\n", exit_s);
+  EXPECT_TRUE(code == 0 || code == 3) << code << "\n" << controller->err();  // stopped, or the fault came first
+  EXPECT_LE(exit_s, 3.0) << controller->err();
+}
+
 TEST_F(Ros1System, ASlowEnableStartsTheTrajectoryFromThePoseMeasuredOnceEnabled) {
   // Grasps already flowing, and a home away from where the arm stands: the controller would start homing at
   // once, so a trajectory clock that ran while the robot enabled would send a sample far along it.
