@@ -146,7 +146,7 @@ RgbdCalibration read_rgbd_calibration(const std::string& path) {
   return c;
 }
 
-void write_hand_eye(const std::string& path, const HandEyeResult& r) {
+void write_hand_eye(const std::string& path, const HandEyeResult& r, const std::string& camera_id) {
   const Eigen::Isometry3d& t = r.base_T_camera;
   const Eigen::Quaterniond q(t.linear());
   json j;
@@ -165,6 +165,7 @@ void write_hand_eye(const std::string& path, const HandEyeResult& r) {
   j["refined"] = r.refined;
   if (r.reprojection_rms_px >= 0) j["reprojection_rms_px"] = r.reprojection_rms_px;
   j["stations"] = r.stations;
+  if (!camera_id.empty()) j["camera_id"] = camera_id;
   write_json(path, j);
 }
 
@@ -179,6 +180,16 @@ Eigen::Isometry3d read_hand_eye(const std::string& path) {
   pose.linear() = quat.toRotationMatrix();
   pose.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
   return pose;
+}
+
+std::string read_hand_eye_camera_id(const std::string& path) {
+  const json j = read_json(path, "grconv.hand_eye");
+  const auto it = j.find("camera_id");
+  if (it == j.end()) return {};
+  constexpr size_t kMaxCameraId = 64;  // GraspArray.camera_id's bound (drivers/dds/idl)
+  if (!it->is_string() || it->get<std::string>().empty() || it->get<std::string>().size() > kMaxCameraId)
+    throw Error(path + ": 'camera_id' must be a string of 1 to 64 bytes");
+  return it->get<std::string>();
 }
 
 }  // namespace grconv::calib

@@ -6,7 +6,8 @@
 //   hand-eye:   {"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand", "parent_frame": "base",
 //                "child_frame": "camera", "translation_m": [3], "rotation_xyzw": [4], "matrix": [[4]×4],
 //                "residual": {"rms_mm", "max_mm", "rms_deg", "max_deg"}, "method", "refined",
-//                "reprojection_rms_px", "stations"}
+//                "reprojection_rms_px", "stations", optional "camera_id" (the edge node's --camera-id the
+//                calibration is for; files without it are read as before)}
 //   RGB-D:      {"type": "grconv.rgbd_calibration", "version": 1, "colour": {intrinsics members},
 //                "depth": {intrinsics members}, "depth_to_colour": {"rotation": [9] (row-major),
 //                "translation_m": [3]}}
@@ -28,8 +29,11 @@ struct RgbdCalibration {
 };
 RgbdCalibration read_rgbd_calibration(const std::string& path);
 
-void write_hand_eye(const std::string& path, const HandEyeResult& result);
+// `camera_id` (the camera's GraspArray.camera_id) is written when not empty.
+void write_hand_eye(const std::string& path, const HandEyeResult& result, const std::string& camera_id = {});
 // base_T_camera from a hand-eye file (the "translation_m" and "rotation_xyzw" fields).
 Eigen::Isometry3d read_hand_eye(const std::string& path);
+// The file's "camera_id": "" when it has none; a non-string, empty or over 64-byte (the IDL's bound) one is an error.
+std::string read_hand_eye_camera_id(const std::string& path);
 
 }  // namespace grconv::calib

@@ -22,6 +22,7 @@ packages=(
   # the tests and `./run demo --robot ros1` a real roscore and rostopic
   libroscpp-dev libstd-msgs-dev libsensor-msgs-dev python3-gencpp python3-genmsg python3-genpy
   ros-core python3-rostopic python3-sensor-msgs
+  faketime  # tests/faults: a grasp publisher whose clock runs ahead (libfaketime)
 )
 if [[ "${GRCONV_INSTALL_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)

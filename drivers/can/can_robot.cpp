@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "drivers/can/seqpacket_transport.hpp"
+#include "drivers/clock/clock.hpp"
 #include "drivers/can/socketcan_transport.hpp"
 #include "drivers/robot/limb_joints.hpp"
 
@@ -68,7 +69,7 @@ double CanRobot::gripper_percent(double position) const {
   return std::clamp(100.0 * (position - g.min) / (g.max - g.min), 0.0, 100.0);
 }
 
-bool CanRobot::read(int64_t now_ns, robot::ArmState& state) {
+bool CanRobot::read(int64_t /*now_ns*/, robot::ArmState& state) {
   if (!configured_) throw CanError(CanErrorKind::bad_argument, "can arm: read before configure");
   if (master_->mode() == MasterMode::stopped) {
     if (fault_.empty()) {  // once: the master's reason, as its refusals name it
@@ -80,13 +81,13 @@ bool CanRobot::read(int64_t now_ns, robot::ArmState& state) {
   if (master_->read_positions(positions_)) {  // every drive has reported at least once
     for (int j = 0; j < kin::kArmDof; ++j)
       state.q[j] = positions_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])];
-    state.joints_ns = now_ns;
+    state.joints_ns = clock::monotonic_ns();
     state.have_joints = true;
   }
   if (gripper_index_ >= 0) {
     state.gripper_position = gripper_percent(positions_[static_cast<std::size_t>(gripper_index_)]);
     state.gripper_moving = std::abs(state.gripper_position - gripper_goal_) > 1.0;
-    state.gripper_ns = now_ns;
+    state.gripper_ns = clock::monotonic_ns();
     state.have_gripper = true;
   }
   return true;

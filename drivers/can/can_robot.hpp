@@ -32,7 +32,9 @@ class CanRobot final : public robot::RobotInterface {
   // are, or moved by the command's gripper part. Throws grconv::Error (CanError) naming the problem.
   void configure(kin::Limb limb) override;
   void activate() override;
-  // Joints once every drive has reported (stamped now_ns: CAN frames carry no time); the gripper node (the bus
+  // Joints once every drive has reported, stamped with this read's CLOCK_MONOTONIC (CAN frames carry no time; the
+  // master's heartbeat supervision bounds how old a drive's report can be, a silent drive is a safe stop, and
+  // one configuration node per node id means one source per joint); `now_ns` is not used. The gripper node (the bus
   // node named "*_gripper") on Baxter's scale, 0 closed … 100 open, mapped linearly onto the node's
   // [min, max], moving while more than 1 away from its goal. False in safe stop.
   bool read(int64_t now_ns, robot::ArmState& state) override;

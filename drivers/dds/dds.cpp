@@ -98,6 +98,7 @@ RawWriter::RawWriter(const Participant& participant, const dds_topic_descriptor_
                      const QosSpec& qos)
     : topic_name_(topic), topic_(create_topic(participant, descriptor, topic)) {
   const QosPtr q = make_qos(qos);
+  dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kWriterLivelinessLease.count()));
   const dds_entity_t w = dds_create_writer(participant.get(), topic_.get(), q.get(), nullptr);
   check(w, "dds_create_writer(" + topic + ")");
   writer_ = Entity(w);
@@ -156,7 +157,7 @@ bool RawReader::take_into(void* sample, SampleInfo* info) {
     const int32_t n = check(dds_take(reader_.get(), buffer, si, 1, 1), "dds_take", topic_name_);
     if (n == 0) return false;
     if (!si[0].valid_data) continue;  // a dispose / no-writers notification
-    if (info) *info = SampleInfo{si[0].source_timestamp, wall_time_ns(), si[0].publication_handle};
+    if (info) *info = SampleInfo{si[0].source_timestamp, wall_time_ns(), monotonic_ns(), si[0].publication_handle};
     return true;
   }
 }

@@ -83,8 +83,14 @@ class Participant {
 struct SampleInfo {
   int64_t source_timestamp_ns = 0;  // the writer's clock (CLOCK_REALTIME) at write
   int64_t reception_ns = 0;         // this process's CLOCK_REALTIME when taken
+  int64_t received_mono_ns = 0;     // this process's CLOCK_MONOTONIC when taken: what ages are measured from
   uint64_t publication_handle = 0;  // tells writers apart
 };
+
+// Every writer of ours offers automatic liveliness with this lease: a reader learns that a killed publisher is
+// gone within about this time (dds::WriterLock), instead of at its participant's lease (Cyclone: 10 s). Readers
+// keep the default (infinite) request, so writers without a lease still match.
+inline constexpr std::chrono::milliseconds kWriterLivelinessLease{1000};
 
 // Untyped writer/reader over a generated topic descriptor; the typed templates in messages.hpp wrap them.
 class RawWriter {
@@ -123,7 +129,7 @@ class RawReader {
       if (n == 0) return false;
       const bool valid = info[0].valid_data;
       if (valid) {
-        SampleInfo si{info[0].source_timestamp, wall_time_ns(), info[0].publication_handle};
+        SampleInfo si{info[0].source_timestamp, wall_time_ns(), monotonic_ns(), info[0].publication_handle};
         struct LoanGuard {
           dds_entity_t reader;
           void** buffer;
@@ -145,6 +151,7 @@ class RawReader {
   uint32_t matched_writers() const;
   bool wait_for_writers(uint32_t count, std::chrono::milliseconds timeout) const;
   const std::string& topic() const { return topic_name_; }
+  dds_entity_t entity() const { return reader_.get(); }  // for status queries and listeners (dds::WriterLock)
 
  private:
   std::string topic_name_;

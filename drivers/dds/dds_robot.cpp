@@ -1,5 +1,7 @@
 #include "drivers/dds/dds_robot.hpp"
 
+#include <cstdio>
+
 #include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
 #include "model/base/error.hpp"
@@ -22,6 +24,8 @@ void DdsRobot::configure(kin::Limb limb) {
       participant_, topic(left ? topics::kLeftJointCommand : topics::kRightJointCommand), topics::kCommandQos);
   gripper_writer_ = std::make_unique<dds::Writer<msg::GripperCommand>>(
       participant_, topic(left ? topics::kLeftGripperCommand : topics::kRightGripperCommand), topics::kCommandQos);
+  joint_source_ = std::make_unique<dds::WriterLock>(joint_reader_->entity());
+  gripper_source_ = std::make_unique<dds::WriterLock>(gripper_reader_->entity());
   joint_command_.mode = msg::JointCommand::position;
   joint_command_.names = limb_->names();
   joint_command_.command.assign(joint_command_.names.size(), 0.0);
@@ -29,11 +33,32 @@ void DdsRobot::configure(kin::Limb limb) {
   gripper_command_.command = msg::GripperCommand::go;
   state_ = ArmState{};
   joint_order_ = dds::NewerOnly{};
+  fault_.clear();
 }
 
 void DdsRobot::activate() {
   if (!limb_) throw Error("dds arm: activate before configure");
   active_ = true;
+}
+
+bool DdsRobot::from_held_writer(dds::WriterLock& lock, const char* what) {
+  const uint64_t held = lock.held();
+  switch (lock.admit(info_.publication_handle)) {
+    case dds::WriterLock::Verdict::first:
+    case dds::WriterLock::Verdict::same: return true;
+    case dds::WriterLock::Verdict::replaced:
+      events_.push_back(std::string(what) + "s: " + lock.describe(lock.held()) + " replaces " + lock.describe(held) +
+                        ", which is gone");
+      if (&lock == joint_source_.get()) joint_order_.new_source();
+      return true;
+    case dds::WriterLock::Verdict::other: break;
+  }
+  if (fault_.empty()) {  // once: the first sample of the second source names both
+    fault_ = std::string(what) + "s from a second live " + lock.describe(info_.publication_handle) + " while " +
+             lock.describe(held) + " publishes them: two sources of the arm's state";
+    events_.push_back(fault_);
+  }
+  return false;
 }
 
 void DdsRobot::take_joint_states() {
@@ -43,14 +68,27 @@ void DdsRobot::take_joint_states() {
       refuse("joint state");
       continue;
     }
+    if (!from_held_writer(*joint_source_, "joint state")) {
+      joint_order_.count_ignored();
+      continue;
+    }
     const int64_t stamp = joints_in_.header.stamp.to_ns();
+    if (dds::stamped_in_future(stamp, info_.reception_ns)) {
+      joint_order_.count_ignored();
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "stamped %.3f s ahead of this host's clock",
+                    static_cast<double>(stamp - info_.reception_ns) * 1e-9);
+      why_ = buf;
+      refuse("joint state");
+      continue;
+    }
     if (!joint_order_.newer(stamp)) {
       joint_order_.count_ignored();
       continue;
     }
     if (limb_->extract(joints_in_.name, joints_in_.position, state_.q, &why_)) {
       joint_order_.accept(stamp);
-      state_.joints_ns = info_.source_timestamp_ns;
+      state_.joints_ns = info_.received_mono_ns;
       state_.have_joints = true;
     } else {
       refuse("joint state");
@@ -70,9 +108,10 @@ void DdsRobot::take_gripper_states() {
       refuse("gripper state");
       continue;
     }
+    if (!from_held_writer(*gripper_source_, "gripper state")) continue;
     state_.gripper_position = gripper_in_.position;
     state_.gripper_moving = gripper_in_.moving;
-    state_.gripper_ns = info_.source_timestamp_ns;
+    state_.gripper_ns = info_.received_mono_ns;
     state_.have_gripper = true;
   }
 }
@@ -82,11 +121,12 @@ bool DdsRobot::read(int64_t /*now_ns*/, ArmState& state) {
   take_joint_states();
   take_gripper_states();
   state = state_;
-  return true;
+  return fault_.empty();
 }
 
 void DdsRobot::write(const ArmCommand& command, int64_t now_ns) {
   if (!active_) throw Error("dds arm: write while not active");
+  if (!fault_.empty()) throw Error("dds arm: " + fault_);
   check_command(command, name());
   if (command.send_joints) {
     for (int j = 0; j < kin::kArmDof; ++j) joint_command_.command[static_cast<size_t>(j)] = command.q[j];

@@ -203,6 +203,7 @@ class Reader {
     return raw_.wait_for_writers(count, timeout);
   }
   const std::string& topic() const { return raw_.topic(); }
+  dds_entity_t entity() const { return raw_.entity(); }
 
  private:
   RawReader raw_;

@@ -13,16 +13,17 @@
 
 namespace grconv::robot {
 
-// What read() reports. Ages are judged by the caller against its own clock from the *_ns stamps.
+// What read() reports. Ages are judged by the caller against its own CLOCK_MONOTONIC from the *_ns stamps, which
+// are reception times on this host's CLOCK_MONOTONIC: never a sender's clock, so a peer whose clock is off cannot
+// make stale state look fresh. (Senders' stamps order samples within one source, inside each implementation.)
 struct ArmState {
   bool have_joints = false;                       // a valid joint state has arrived since configure()
   kin::JointVector q = kin::JointVector::Zero();  // rad, the limb's seven joints, s0 … w2 (limb_joint_names)
-  int64_t joints_ns = 0;  // CLOCK_REALTIME of the newest joint state (when its publisher sent it,
-                          // else when it arrived)
+  int64_t joints_ns = 0;  // CLOCK_MONOTONIC when the newest joint state was received (taken from the transport)
   bool have_gripper = false;
   double gripper_position = 0;  // Baxter's scale: 0 closed … 100 open
   bool gripper_moving = false;
-  int64_t gripper_ns = 0;
+  int64_t gripper_ns = 0;  // CLOCK_MONOTONIC when the newest gripper state was received
 };
 
 // What write() sends. Joints and gripper are separate: either may be absent in a period.
@@ -59,8 +60,9 @@ class RobotInterface {
   // allocate while there is something to report, allocates nothing when there is not (the controller drains
   // every period).
   virtual std::vector<std::string> drain_events() { return {}; }
-  // Joint states dropped because they were not newer than one already used (a duplicate, a replay, a second
-  // publisher); 0 where the transport cannot deliver such samples.
+  // Joint states dropped because they were not newer than one already used from their source (a duplicate, a
+  // replay), were stamped in the future, or came from a second source; 0 where the transport cannot deliver such
+  // samples.
   virtual uint64_t joint_states_ignored() const { return 0; }
 };
 

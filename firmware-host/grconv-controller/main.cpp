@@ -32,12 +32,14 @@ struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
   std::string joint_sink = "dds", can_config;
   std::string camera, robot_namespace;  // ROS 2 namespaces; "" = the topics without one
+  std::string camera_id;                // the camera the calibration is for; "" = the hand-eye file's, else the first
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
 };
 
-double seconds_since(int64_t wall_ns, int64_t now_ns) { return static_cast<double>(now_ns - wall_ns) * 1e-9; }
+// Ages: both on this host's CLOCK_MONOTONIC (reception times); latencies: both on CLOCK_REALTIME.
+double seconds_since(int64_t then_ns, int64_t now_ns) { return static_cast<double>(now_ns - then_ns) * 1e-9; }
 
 void log_line(double t, const char* stage, const std::string& text) {
   std::fprintf(stderr, "[controller %8.3f] %-14s %s\n", t, stage, text.c_str());
@@ -58,6 +60,16 @@ task::PickPlaceConfig load_config(const Options& o) {
   return config;
 }
 
+// The camera whose grasps the calibration fits: --camera-id, else the hand-eye file's camera_id, else "" (the
+// grasp input then follows the first camera id it receives).
+std::string calibrated_camera_id(const Options& o) {
+  const std::string from_file = o.hand_eye.empty() ? std::string() : calib::read_hand_eye_camera_id(o.hand_eye);
+  if (!o.camera_id.empty() && !from_file.empty() && o.camera_id != from_file)
+    std::fprintf(stderr, "[controller] --camera-id '%s' overrides the hand-eye file's camera '%s'\n",
+                 o.camera_id.c_str(), from_file.c_str());
+  return o.camera_id.empty() ? from_file : o.camera_id;
+}
+
 class Controller {
  public:
   // Set-up: DDS, the grasp input, the arm (configured and active), the plot's storage.
@@ -67,7 +79,7 @@ class Controller {
         machine_(config),
         participant_(o.domain >= 0 ? static_cast<uint32_t>(o.domain) : dds::default_domain()),
         grasps_topic_(topics::in_namespace(o.camera, topics::kGrasps)),
-        grasps_(participant_, grasps_topic_),
+        grasps_(participant_, grasps_topic_, calibrated_camera_id(o)),
         robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config, o.robot_namespace})),
         plot_(kin::baxter_arm(config.limb, config.hand_to_tip_m)) {
     robot_->configure(config.limb);
@@ -75,6 +87,9 @@ class Controller {
     std::fprintf(stderr, "[controller] grasps from %s; joint sink: %s (%s%s%s)\n", grasps_topic_.c_str(),
                  robot_->name(), o.joint_sink.c_str(), o.robot_namespace.empty() ? "" : ", robot namespace ",
                  o.robot_namespace.c_str());
+    std::fprintf(stderr, "[controller] camera: %s\n",
+                 grasps_.camera_id().empty() ? "the first camera id received (no --camera-id, no id in a hand-eye file)"
+                                             : ("'" + grasps_.camera_id() + "' only").c_str());
     std::fprintf(stderr, "[controller] config:\n%s\n", task::describe(config).c_str());
     if (!o.plot.empty()) plot_.reserve(static_cast<size_t>(config.rate_hz * 120));  // two minutes of periods
   }
@@ -107,7 +122,7 @@ class Controller {
     grasps_.poll();
     if (!robot_->read(dds::wall_time_ns(), state_)) return stop_on_fault(robot_->fault());
     const int64_t wall = dds::wall_time_ns();
-    const task::ControlOutputs& out = machine_.step(inputs(now_s, wall));
+    const task::ControlOutputs& out = machine_.step(inputs(now_s, dds::monotonic_ns()));
     command_.send_joints = out.send_joints;
     command_.q = out.q_command;
     command_.send_gripper = out.send_gripper;
@@ -125,20 +140,21 @@ class Controller {
     return true;
   }
 
-  task::ControlInputs inputs(double now_s, int64_t wall) const {
+  // Every age from a reception time on our own CLOCK_MONOTONIC (`mono`): no sender's clock is trusted for it.
+  task::ControlInputs inputs(double now_s, int64_t mono) const {
     task::ControlInputs in;
     in.now_s = now_s;
     in.have_joints = state_.have_joints;
     in.q = state_.q;
-    in.joints_age_s = seconds_since(state_.joints_ns, wall);
+    in.joints_age_s = seconds_since(state_.joints_ns, mono);
     in.have_grasps = grasps_.have();
-    in.grasps_age_s = seconds_since(grasps_.sent_ns(), wall);
+    in.grasps_age_s = seconds_since(grasps_.received_ns(), mono);
     in.grasp_frame = grasps_.arrays();
     in.grasps = &grasps_.grasps();
     in.have_gripper = state_.have_gripper;
     in.gripper_position = state_.gripper_position;
     in.gripper_moving = state_.gripper_moving;
-    in.gripper_age_s = seconds_since(state_.gripper_ns, wall);
+    in.gripper_age_s = seconds_since(state_.gripper_ns, mono);
     return in;
   }
 
@@ -217,6 +233,14 @@ class Controller {
     summary["holds"] = s.holds;
     summary["grasp_arrays"] = grasps_.arrays();
     summary["grasp_arrays_ignored"] = grasps_.ignored();  // duplicate or out of order
+    summary["camera_id"] = grasps_.camera_id();
+    summary["grasp_arrays_other_camera"] = grasps_.other_camera();
+    nlohmann::json others = nlohmann::json::object();
+    for (const auto& [id, n] : grasps_.other_cameras()) others[id] = n;
+    summary["other_cameras"] = others;
+    summary["mixed_grasp_topic"] = grasps_.other_camera() > 0;
+    summary["grasp_arrays_other_writer"] = grasps_.other_writer();
+    summary["grasp_arrays_future"] = grasps_.future();
     summary["joint_states_ignored"] = robot_->joint_states_ignored();
     if (const auto& p = machine_.plan()) {
       const Eigen::Vector3d t = p->grasp.translation();
@@ -237,6 +261,10 @@ class Controller {
     std::fflush(stdout);
     std::fprintf(stderr, "[controller] %s: %d cycle(s), %d grasp(s) refused, %d hold(s)\n",
                  summary["result"].get<std::string>().c_str(), s.cycles_done, s.grasps_refused, s.holds);
+    if (grasps_.other_camera() > 0)
+      std::fprintf(stderr, "[controller] mixed grasp topic %s: %llu array(s) of other cameras %s, unused\n",
+                   grasps_topic_.c_str(), static_cast<unsigned long long>(grasps_.other_camera()),
+                   others.dump().c_str());
     if (faulted) return 3;
     if (machine_.stage() == task::Stage::done) return 0;
     if (program::stop_requested()) return 0;  // stopped by a signal: not a failure
@@ -289,6 +317,9 @@ int main(int argc, char** argv) {
   app.add_option("--camera", o.camera,
                  "Follow the grasps of the edge node started with --namespace NS: rt/NS/grconv/grasps (default: "
                  "rt/grconv/grasps)");
+  app.add_option("--camera-id", o.camera_id,
+                 "Use only grasp arrays with this camera_id (the edge node's --camera-id; default: the hand-eye file's "
+                 "camera_id, else the first camera id received)");
   app.add_option("--robot-namespace", o.robot_namespace,
                  "The DDS arm's topics under rt/NS/robot/... (grconv-sim-baxter --namespace NS), so several arms share "
                  "one domain");

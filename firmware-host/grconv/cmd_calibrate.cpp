@@ -93,7 +93,7 @@ void run_intrinsics(const IntrinsicsArgs& a) {
 // --- hand-eye ---------------------------------------------------------------------------------------------
 
 struct HandEyeArgs {
-  std::string poses, intrinsics, out, method = "best";
+  std::string poses, intrinsics, out, method = "best", camera_id;
   BoardArgs board;
 };
 
@@ -164,7 +164,7 @@ void run_hand_eye(const HandEyeArgs& a) {
   if (flipped > 0) std::fprintf(stderr, "calibrate: %d station(s) saw the board's corners in reverse order\n", flipped);
   const calib::HandEyeResult linear = calib::calibrate_eye_to_hand(stations, method);
   const calib::HandEyeResult r = calib::refine_eye_to_hand(stations, board, camera, linear);
-  calib::write_hand_eye(a.out, r);
+  calib::write_hand_eye(a.out, r, a.camera_id);
   const Eigen::Vector3d t = r.base_T_camera.translation();
   const Eigen::Quaterniond q(r.base_T_camera.linear());
   std::printf(
@@ -194,6 +194,9 @@ void add_calibrate(CLI::App& root) {
   he->add_option("--intrinsics", ha->intrinsics, "Intrinsics JSON (grconv calibrate intrinsics)")->required();
   he->add_option("--out", ha->out, "Output hand-eye JSON")->required();
   he->add_option("--method", ha->method, "best, tsai, park, horaud, andreff, daniilidis")->capture_default_str();
+  he->add_option("--camera-id", ha->camera_id,
+                 "The camera's id (its edge node's --camera-id), recorded in the file: grconv-controller then uses "
+                 "only that camera's grasps");
   add_board_options(he, ha->board);
   he->callback([ha] { run_hand_eye(*ha); });
 }

@@ -273,6 +273,10 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
   write_hand_eye(dir / "he.json", hr);
   const Eigen::Isometry3d t = read_hand_eye(dir / "he.json");
   EXPECT_LT((t.matrix() - hr.base_T_camera.matrix()).norm(), 1e-9);
+  EXPECT_EQ(read_hand_eye_camera_id(dir / "he.json"), "") << "a file without a camera id";
+  write_hand_eye(dir / "he_cam.json", hr, "camA");
+  EXPECT_EQ(read_hand_eye_camera_id(dir / "he_cam.json"), "camA");
+  EXPECT_LT((read_hand_eye(dir / "he_cam.json").matrix() - hr.base_T_camera.matrix()).norm(), 1e-9);
 
   auto write = [&](const std::string& name, const std::string& text) {
     std::ofstream(dir / name) << text;
@@ -290,6 +294,11 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
   EXPECT_THROW(read_hand_eye(write("t.json", R"({"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand",
       "translation_m": [0, 0], "rotation_xyzw": [0, 0, 0, 1]})")),
                std::exception);
+  for (const std::string& id : {std::string("7"), std::string(R"("")"), "\"" + std::string(65, 'c') + "\""})
+    EXPECT_THROW(read_hand_eye_camera_id(write("id.json", R"({"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand",
+      "translation_m": [0, 0, 0], "rotation_xyzw": [0, 0, 0, 1], "camera_id": )" + id + "}")),
+                 Error)
+        << id;
   // Members of the wrong JSON type or range are grconv::Error, never a json exception or a UB conversion (the
   // first was found by fuzz_calib_files: a version of 1.1e53 converted to int).
   const std::string good_k = R"("fx_px": 600, "fy_px": 600, "cx_px": 320, "cy_px": 240)";

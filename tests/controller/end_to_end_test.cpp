@@ -3,7 +3,10 @@
 //  - the simulated gripper reaches the grasp pose computed from the frame within 5 mm and 3°, and the
 //    pick-and-place completes (the gripper opens over the place position, the arm returns home);
 //  - killing the grasp publisher mid-motion makes the controller hold position within the watchdog period;
-//    restarted, the controller resumes and completes.
+//    restarted, the controller resumes and completes;
+//  - the watchdog runs on the controller's clock: a publisher whose clock is ahead (libfaketime) still gets the arm
+//    held within 1 s of its death, and one far ahead is refused and counted;
+//  - two cameras on one topic: only the calibrated camera's arrays are planned from, the other is counted.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +16,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <regex>
 
 #include "calib/camera.hpp"
@@ -20,9 +24,12 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/task/pick_place_config.hpp"
+#include "common/eventually.hpp"
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
+#include "common/sanitizers.hpp"
+#include "calib/calib_file.hpp"
 #include "drivers/camera/intrinsics_lookup.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
@@ -120,15 +127,36 @@ class ControllerEndToEnd : public ProgramTest {
     std::ofstream(dir / "grasps.json") << frame.message.dump();
   }
 
-  std::unique_ptr<ChildProcess> start_publisher() {
+  // The grasp publisher process on `grasps` (a file in dir); with `clock_offset` (libfaketime's FAKETIME, e.g.
+  // "+0.8") its every clock runs that far off ours.
+  std::unique_ptr<ChildProcess> start_publisher(const std::string& grasps = "grasps.json",
+                                                const std::string& clock_offset = {}) {
     static int n = 0;
     const std::string base = dir / ("publisher" + std::to_string(n++));
-    ::setenv("GRCONV_TEST_GRASP_PUBLISHER", (dir / "grasps.json").c_str(), 1);
+    std::vector<std::pair<std::string, std::string>> env = {{"GRCONV_TEST_GRASP_PUBLISHER", dir / grasps}};
+    if (!clock_offset.empty()) {
+      EXPECT_TRUE(std::filesystem::exists(kLibFaketime)) << kLibFaketime << ": scripts/setup.sh installs faketime";
+      env.emplace_back("LD_PRELOAD", kLibFaketime);
+      env.emplace_back("FAKETIME", clock_offset);
+      if (kAddressSanitizer) env.emplace_back("ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0");
+    }
+    std::vector<std::pair<std::string, std::optional<std::string>>> saved;
+    for (const auto& [k, v] : env) {
+      const char* old = std::getenv(k.c_str());
+      saved.emplace_back(k, old ? std::optional<std::string>(old) : std::nullopt);
+      ::setenv(k.c_str(), v.c_str(), 1);
+    }
     const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     auto p = std::make_unique<ChildProcess>(std::vector<std::string>{self}, base + ".out", base + ".err");
-    ::unsetenv("GRCONV_TEST_GRASP_PUBLISHER");
+    for (const auto& [k, v] : saved) {
+      if (v) ::setenv(k.c_str(), v->c_str(), 1);
+      else ::unsetenv(k.c_str());
+    }
     return p;
   }
+  // Debian's faketime package (scripts/setup.sh); preloaded directly rather than through the `faketime` wrapper,
+  // which forks, so that a signal to the child reaches the publisher itself.
+  static constexpr const char* kLibFaketime = "/usr/lib/x86_64-linux-gnu/faketime/libfaketimeMT.so.1";
 
   // The pose the controller must reach for grasp i: computed here from the frame's camera point.
   Eigen::Vector3d expected_position(int i) const {
@@ -347,6 +375,157 @@ TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
               index, g.u, g.v, g.quality, mm, deg);
   EXPECT_LE(mm, 5.0);
   EXPECT_LE(deg, 3.0);
+}
+
+// The duration of the controller's pre-grasp motion once it starts (its log line), 0 if it never does.
+double wait_for_pregrasp(ChildProcess& controller) {
+  const std::regex pregrasp(R"(pregrasp: \d+ waypoints, ([0-9.]+) s)");
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < give_up && controller.running()) {
+    std::smatch m;
+    const std::string err = controller.err();
+    if (std::regex_search(err, m, pregrasp)) return std::stod(m[1]);
+    std::this_thread::sleep_for(20ms);
+  }
+  return 0;
+}
+
+// An edge host whose clock runs 0.8 s ahead (within dds::kFutureStampTolerance, so its arrays are used): the grasp
+// watchdog still holds the arm within 1 s of the publisher's death, because ages are measured from reception on
+// the controller's clock. On the sender's stamps it would hold only 0.5 + 0.8 s later.
+TEST_F(ControllerEndToEnd, WatchdogHoldsOnTheControllersClockWhenThePublishersClockIsAhead) {
+  const dds::Participant participant;
+  dds::Reader<msg::JointCommand> commands(participant, topics::kLeftJointCommand, topics::kCommandQos);
+  dds::Reader<msg::GraspArray> arrays(participant, topics::kGrasps, topics::kGraspsQos);
+  auto sim = start("grconv-sim-baxter", {});
+  auto controller = start("grconv-controller", {"--cycles", "1", "--timeout", "120"});
+  auto publisher = start_publisher("grasps.json", "+0.8");
+  msg::GraspArray a;
+  ASSERT_TRUE(arrays.take(a, 30s)) << "no array from the publisher";
+  const double ahead_s = static_cast<double>(a.header.stamp.to_ns() - dds::wall_time_ns()) * 1e-9;
+  std::printf("[ e2e ] publisher's stamps %.3f s ahead of this host's clock\n", ahead_s);
+  ASSERT_GT(ahead_s, 0.6) << "libfaketime did not move the publisher's clock";
+  ASSERT_LT(ahead_s, 1.0);
+
+  const double duration = wait_for_pregrasp(*controller);
+  ASSERT_GT(duration, 0.5) << controller->err();
+  struct Sample {
+    double t;
+    std::vector<double> q;
+  };
+  std::vector<Sample> log;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto drain = [&] {
+    msg::JointCommand c;
+    while (commands.try_take(c)) log.push_back({now_s(), c.command});
+  };
+  while (now_s() < 0.4 * duration) {
+    drain();
+    std::this_thread::sleep_for(2ms);
+  }
+  const double t_kill = now_s();
+  publisher->signal(SIGKILL);
+  while (now_s() < t_kill + 2.5) {
+    drain();
+    std::this_thread::sleep_for(2ms);
+  }
+  double last_change = -1;
+  bool moving_before = false;
+  for (size_t k = 1; k < log.size(); ++k) {
+    if (log[k].q == log[k - 1].q) continue;
+    last_change = log[k].t;
+    moving_before = moving_before || (log[k].t > t_kill - 0.3 && log[k].t <= t_kill);
+  }
+  EXPECT_TRUE(moving_before) << "the arm was not moving when the publisher died";
+  std::printf("[ e2e ] publisher 0.8 s ahead killed mid-motion: commands frozen %.3f s later (watchdog %.2f s)\n",
+              last_change - t_kill, config.grasp_timeout_s);
+  EXPECT_LE(last_change - t_kill, 1.0);
+  EXPECT_GT(log.back().t, t_kill + 2.0) << "the controller must keep commanding the hold";
+  EXPECT_NE(controller->err().find("watchdog: grasps stale"), std::string::npos) << controller->err();
+  controller->signal(SIGTERM);
+  ASSERT_EQ(controller->wait(10s), 0) << controller->err();
+  sim->signal(SIGTERM);
+  const json summary = last_json_line(controller->out());
+  EXPECT_EQ(summary["grasp_arrays_future"], 0);
+  EXPECT_GT(summary["grasp_arrays"].get<uint64_t>(), 0u);
+}
+
+// A publisher 30 s ahead: every array is refused and counted; nothing is planned.
+TEST_F(ControllerEndToEnd, GraspsStampedFarAheadOfTheControllersClockAreRefusedAndCounted) {
+  const dds::Participant participant;
+  dds::Reader<msg::GraspArray> arrays(participant, topics::kGrasps, topics::kGraspsQos);
+  auto sim = start("grconv-sim-baxter", {});
+  auto controller = start("grconv-controller", {"--cycles", "1", "--timeout", "5"});
+  auto publisher = start_publisher("grasps.json", "+30");
+  msg::GraspArray a;
+  ASSERT_TRUE(arrays.take(a, 30s)) << "no array from the publisher";
+  ASSERT_GT(a.header.stamp.to_ns() - dds::wall_time_ns(), 29'000'000'000) << "libfaketime did not move its clock";
+  EXPECT_EQ(controller->wait(30s), 2) << "--timeout without a plan" << controller->err();
+  publisher->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  const json summary = last_json_line(controller->out());
+  ASSERT_TRUE(summary.is_object()) << controller->out();
+  std::printf("[ e2e ] publisher 30 s ahead: %llu arrays refused as stamped in the future\n",
+              static_cast<unsigned long long>(summary["grasp_arrays_future"].get<uint64_t>()));
+  EXPECT_GT(summary["grasp_arrays_future"].get<uint64_t>(), 10u);
+  EXPECT_EQ(summary["grasp_arrays"], 0);
+  EXPECT_FALSE(summary.contains("grasp_pose_base"));
+  EXPECT_NE(controller->err().find("ahead of this host's clock"), std::string::npos) << controller->err();
+}
+
+// Two cameras on one topic (edge nodes started without their namespaces): the controller, calibrated for camA by
+// its hand-eye file, plans from camA's grasps only, though camB publishes six times as often; camB is counted and
+// the topic reported as mixed.
+TEST_F(ControllerEndToEnd, PlansOnlyFromTheCalibratedCamerasGraspsOnAMixedTopic) {
+  const FrameGrasp other = grasps_from_frame(11, 0);
+  ASSERT_FALSE(other.camera_points.empty());
+  json a = frame.message, b = other.message;
+  a["camera_id"] = "camA";
+  a["rate_hz"] = 10.0;
+  b["camera_id"] = "camB";
+  b["rate_hz"] = 60.0;
+  std::ofstream(dir / "camA.json") << a.dump();
+  std::ofstream(dir / "camB.json") << b.dump();
+  calib::HandEyeResult hand_eye;
+  hand_eye.base_T_camera = config.base_T_camera;
+  calib::write_hand_eye(dir / "hand_eye.json", hand_eye, "camA");
+
+  auto sim = start("grconv-sim-baxter", {});
+  auto controller = start("grconv-controller", {"--hand-eye", dir / "hand_eye.json", "--cycles", "1", "--timeout", "60"});
+  auto cam_b = start_publisher("camB.json");
+  auto cam_a = start_publisher("camA.json");
+  ASSERT_GT(wait_for_pregrasp(*controller), 0) << controller->err();
+  ASSERT_TRUE(eventually([&] { return controller->err().find("planned from camera") != std::string::npos; }, 10s));
+  controller->signal(SIGTERM);
+  ASSERT_EQ(controller->wait(10s), 0) << controller->err();
+  cam_a->signal(SIGTERM);
+  cam_b->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  const json summary = last_json_line(controller->out());
+  ASSERT_TRUE(summary.contains("grasp_pose_base")) << controller->out();
+  EXPECT_EQ(summary["camera_id"], "camA");
+  EXPECT_EQ(summary["grasp_camera_id"], "camA");
+  EXPECT_TRUE(summary["mixed_grasp_topic"].get<bool>());
+  EXPECT_GT(summary["other_cameras"]["camB"].get<uint64_t>(), 10u);
+  EXPECT_EQ(summary["grasp_arrays_other_camera"], summary["other_cameras"]["camB"]);
+  const int index = summary["grasp_index"].get<int>();
+  ASSERT_GE(index, 0);
+  ASSERT_LT(index, static_cast<int>(frame.camera_points.size()));
+  const auto p = summary["grasp_pose_base"]["position_m"].get<std::vector<double>>();
+  const Eigen::Vector3d planned(p[0], p[1], p[2]);
+  const double mm = (planned - expected_position(index)).norm() * 1e3;
+  double nearest_b_mm = 1e9;  // camB's grasps, through the same calibration: what a mixed topic would give
+  for (const Eigen::Vector3d& q : other.camera_points) {
+    Eigen::Vector3d w = config.base_T_camera * q;
+    w.z() = std::max(w.z() - config.grasp_depth_m, config.table_z_m + config.table_clearance_m);
+    nearest_b_mm = std::min(nearest_b_mm, (planned - w).norm() * 1e3);
+  }
+  std::printf("[ e2e ] mixed topic: planned %.2f mm from camA's grasp %d, %.1f mm from camB's nearest\n", mm, index,
+              nearest_b_mm);
+  EXPECT_LE(mm, 5.0);
+  EXPECT_GT(nearest_b_mm, 20.0) << "the two scenes' grasps must be told apart for this test to mean anything";
+  EXPECT_NE(controller->err().find("ignoring grasp arrays of camera 'camB'"), std::string::npos) << controller->err();
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // GRCONV_TEST_GRASP_PUBLISHER=<grasps.json> and this file's static initialiser, before gtest's main,
 // turns that process into a publisher of the given GraspArray on rt/grconv/grasps at the given rate
 // (fresh stamp and frame number each time) until it is killed. The grasps in the file were computed by
-// the test from a rendered frame.
+// the test from a rendered frame; the file also names the camera id ("camera_id", default "synthetic"). Stamps
+// come from this process's clock: a test may run it under libfaketime to put that clock ahead.
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -25,7 +26,7 @@ int publish_grasps(const char* path) {
     const nlohmann::json j = nlohmann::json::parse(in);
     grconv::msg::GraspArray m;
     m.header.frame_id = "camera_color_optical_frame";
-    m.camera_id = "synthetic";
+    m.camera_id = j.value("camera_id", "synthetic");
     m.source_frame = j.value("source_frame", "");
     m.image_width = j.value("image_width", 640u);
     m.image_height = j.value("image_height", 480u);

@@ -4,8 +4,10 @@
 //    controller starts from the measured joints (no jump, no step faster than the speed limits) and finishes;
 //  - the joint states stop mid-motion: the controller freezes its command within the joint-state watchdog
 //    period, sends no new motion while they are missing, and resumes from the measured joints afterwards;
-//  - duplicated and out-of-order samples (a second publisher replaying old grasp arrays and old joint states)
-//    are ignored, counted, and the motion is the same as without them.
+//  - duplicated and out-of-order grasp arrays from the feed's own writer are ignored and counted, and arrays of the
+//    same camera from a second live writer are refused and counted; the motion is the same as without them;
+//  - a second live writer of joint states (old stamps, or current ones) at another pose: the controller never
+//    commands towards it, faults naming the writer and exits non-zero.
 // (Grasp publisher death: ControllerEndToEnd.HoldsPositionWhenTheGraspPublisherDies; the edge node killed and
 // restarted: edge_restart_test.cpp.)
 #include <gtest/gtest.h>
@@ -137,41 +139,85 @@ TEST_F(ControllerFaults, DuplicateAndOutOfOrderSamplesAreIgnored) {
   auto c = controller();
   ASSERT_GT(wait_for_motion(*c, "home", 30s), 1.0) << c->err();
 
-  // A second publisher on the same topics: duplicates of the newest grasp array, grasp arrays captured 5 s ago,
-  // and joint states measured 5 s ago that put the arm 0.3 rad elsewhere.
-  dds::Writer<msg::GraspArray> replay_grasps(*participant, topics::kGrasps, topics::kGraspsQos);
-  dds::Writer<msg::JointState> replay_joints(*participant, topics::kJointStates, topics::kStateQos);
+  // The feed's own writer repeats its newest array and replays arrays captured 5 s ago; a second writer of the
+  // same camera sends copies of the newest.
+  dds::Writer<msg::GraspArray> second(*participant, topics::kGrasps, topics::kGraspsQos);
   uint64_t replayed = 0;
   while (!log_has(*c, "at home: waiting for a grasp") && c->running()) {
     msg::GraspArray dup = feed.last();
-    replay_grasps.write(dup);
+    feed.replay(dup);
     msg::GraspArray old = dup;
     old.header.stamp = msg::Time::from_ns(old.header.stamp.to_ns() - 5'000'000'000);
     old.frame_number += 1000;
-    replay_grasps.write(old);
-    msg::JointState js = bus.last_state();
-    if (!js.name.empty()) {
-      js.header.stamp = msg::Time::from_ns(js.header.stamp.to_ns() - 5'000'000'000);
-      for (double& p : js.position) p += 0.3;
-      replay_joints.write(js);
-    }
-    replayed += 2;
+    feed.replay(old);
+    second.write(dup);
+    replayed += 3;
     std::this_thread::sleep_for(7ms);
     if (bus.now() > 40) break;
   }
   const json summary = stop_at_home(*c);
   ASSERT_TRUE(summary.is_object()) << c->out();
-  std::printf("[ faults ] %llu replayed samples; controller ignored %llu grasp arrays and %llu joint states\n",
+  std::printf("[ faults ] %llu replayed samples; controller ignored %llu grasp arrays, refused %llu of a second writer\n",
               (unsigned long long)replayed, (unsigned long long)summary["grasp_arrays_ignored"].get<uint64_t>(),
-              (unsigned long long)summary["joint_states_ignored"].get<uint64_t>());
+              (unsigned long long)summary["grasp_arrays_other_writer"].get<uint64_t>());
   EXPECT_GT(summary["grasp_arrays_ignored"].get<uint64_t>(), 10u);
-  EXPECT_GT(summary["joint_states_ignored"].get<uint64_t>(), 10u);
+  EXPECT_GT(summary["grasp_arrays_other_writer"].get<uint64_t>(), 10u);
   EXPECT_LE(summary["grasp_arrays"].get<uint64_t>(), feed.published()) << "a replayed array was used";
+  EXPECT_TRUE(log_has(*c, "ignoring grasp arrays of camera 'feed' from a second live writer")) << c->err();
   EXPECT_EQ(summary["result"], "stopped") << c->err();
   EXPECT_EQ(c->err().find("FAULT"), std::string::npos) << c->err();
   EXPECT_LT(max_abs_diff(bus.measured(), far_home()), 0.01);
   sim->signal(SIGTERM);
 }
+
+// A second publisher of /robot/joint_states (a bag left playing, a second simulator) at another pose, 100 Hz for
+// 3 s, while the controller waits for a grasp at home. Whatever its stamps, no command goes towards its pose
+// (every one stays within 0.05 rad of the robot's own joints) and the run ends with the fault naming the writer.
+class StrayJointStates : public ControllerFaults, public ::testing::WithParamInterface<bool> {};
+
+TEST_P(StrayJointStates, ASecondLiveWriterIsAFaultAndNothingMovesTowardsIt) {
+  const bool current_stamps = GetParam();
+  BusRecorder bus(*participant);
+  GraspFeed feed(*participant, 30.0);
+  auto sim = start("grconv-sim-baxter", {});
+  auto c = start("grconv-controller", {"--cycles", "1", "--timeout", "30"});  // home: where the simulator starts
+  ASSERT_TRUE(eventually([&] { return log_has(*c, "at home: waiting for a grasp"); }, 30s)) << c->err();
+  const kin::JointVector robot = bus.measured();
+  const double t_stray = bus.now();
+  dds::Writer<msg::JointState> stray(*participant, topics::kJointStates, topics::kStateQos);
+  msg::JointState js = bus.last_state();
+  ASSERT_FALSE(js.name.empty());
+  for (size_t k = 0; k < js.name.size(); ++k)
+    if (js.name[k] == "left_s0") js.position[k] += 0.9;
+  int sent = 0;
+  while (bus.now() < t_stray + 3.0 && c->running()) {
+    const int64_t now = dds::wall_time_ns();
+    js.header.stamp = msg::Time::from_ns(current_stamps ? now : now - 5'000'000'000);
+    stray.write(js);
+    ++sent;
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(sent, 0);
+  EXPECT_EQ(c->wait(10s), 3) << "a fault's exit status" << c->err();
+  const json summary = last_json_line(c->out());
+  ASSERT_TRUE(summary.is_object()) << c->out();
+  EXPECT_EQ(summary["result"], "fault");
+  const std::string fault = summary["fault"].get<std::string>();
+  std::printf("[ faults ] stray joint states (%s stamps): %s\n", current_stamps ? "current" : "old", fault.c_str());
+  EXPECT_NE(fault.find("joint states from a second live writer"), std::string::npos) << fault;
+  EXPECT_NE(fault.find("handle 0x"), std::string::npos) << fault;
+  EXPECT_GE(summary["joint_states_ignored"].get<uint64_t>(), 1u);
+  double worst = 0;
+  for (const auto& cmd : bus.commands_between(t_stray, bus.now())) worst = std::max(worst, max_abs_diff(cmd.q, robot));
+  for (const auto& st : bus.states())
+    if (st.t > t_stray) EXPECT_LT(max_abs_diff(st.q, robot), 0.05) << "the arm moved at t = " << st.t;
+  std::printf("[ faults ] largest command deviation from the robot's joints: %.4f rad\n", worst);
+  EXPECT_LT(worst, 0.05);
+  sim->signal(SIGTERM);
+}
+
+INSTANTIATE_TEST_SUITE_P(Stamps, StrayJointStates, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Current" : "Old"; });
 
 }  // namespace
 }  // namespace grconv::testing

@@ -43,6 +43,11 @@ class GraspFeed {
     std::lock_guard lock(mutex_);
     return last_;
   }
+  // Writes `a` on the feed's own writer (a replay from the same source).
+  void replay(const msg::GraspArray& a) {
+    std::lock_guard lock(mutex_);
+    writer_.write(a);
+  }
 
  private:
   void run(double rate_hz) {
@@ -55,9 +60,9 @@ class GraspFeed {
     while (!stop_) {
       a.header.stamp = msg::Time::from_ns(dds::wall_time_ns());
       ++a.frame_number;
-      writer_.write(a);
       {
         std::lock_guard lock(mutex_);
+        writer_.write(a);
         last_ = a;
       }
       ++published_;
@@ -73,7 +78,8 @@ class GraspFeed {
   std::thread thread_;
 };
 
-// Every left-arm JointCommand and JointState seen on the bus, with the time it arrived.
+// Every left-arm JointCommand seen on the bus, and every JointState of the robot (the first writer heard: the
+// simulator; a test's stray writer is not the arm), with the time it arrived.
 class BusRecorder {
  public:
   struct Sample {
@@ -118,6 +124,8 @@ class BusRecorder {
   void run() {
     msg::JointCommand c;
     msg::JointState s;
+    dds::SampleInfo info;
+    uint64_t robot = 0;
     while (!stop_) {
       bool any = false;
       while (commands_.try_take(c)) {
@@ -128,8 +136,10 @@ class BusRecorder {
         std::lock_guard lock(mutex_);
         commands_log_.push_back(x);
       }
-      while (states_.try_take(s)) {
+      while (states_.try_take(s, &info)) {
         any = true;
+        if (robot == 0) robot = info.publication_handle;
+        if (info.publication_handle != robot) continue;      // a test's stray writer, not the arm
         if (!order_.take(s.header.stamp.to_ns())) continue;  // a test's replayed old state, not the arm
         Sample x{now(), {}};
         bool found = true;
