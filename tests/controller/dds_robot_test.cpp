@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <thread>
 
 #include "common/loopback_dds.hpp"
@@ -33,7 +34,7 @@ template <class Done>
 bool read_until(RobotInterface& arm, ArmState& state, Done done) {
   const auto deadline = std::chrono::steady_clock::now() + 5s;
   while (std::chrono::steady_clock::now() < deadline) {
-    EXPECT_TRUE(arm.read(dds::wall_time_ns(), state)) << "the DDS arm never stops itself";
+    EXPECT_TRUE(arm.read(dds::wall_time_ns(), state)) << "one source only: no fault";
     if (done(state)) return true;
     std::this_thread::sleep_for(5ms);
   }
@@ -111,10 +112,12 @@ TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
   s.position = {0.5, 0.9, 7, 1, 2, 3, 4, 5, 6};
   const int64_t t0 = dds::wall_time_ns();
   s.header.stamp = msg::Time::from_ns(t0);
-  joint_writer.write(s, t0 + 5);
+  const int64_t before = dds::monotonic_ns();
+  joint_writer.write(s, t0 - 3'000'000'000);  // a sender's clock 3 s behind ours: it does not age the state
   ASSERT_TRUE(read_until(arm, state, [](const ArmState& a) { return a.have_joints; }));
   EXPECT_EQ(state.q, (kin::JointVector() << 1, 2, 3, 4, 5, 6, 7).finished());
-  EXPECT_EQ(state.joints_ns, t0 + 5) << "the sample's source timestamp";
+  EXPECT_GE(state.joints_ns, before) << "the reception, on our CLOCK_MONOTONIC";
+  EXPECT_LE(state.joints_ns, dds::monotonic_ns());
 
   // An older stamp (a replay, a second publisher) is dropped and counted; a newer one is used.
   s.position[3] = 9;
@@ -145,11 +148,73 @@ TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
   g.gripper = "right_gripper";
   g.position = 42;
   g.moving = true;
+  const int64_t before_gripper = dds::monotonic_ns();
   gripper_writer.write(g, t0 + 7);
   ASSERT_TRUE(read_until(arm, state, [](const ArmState& a) { return a.have_gripper; }));
   EXPECT_EQ(state.gripper_position, 42);
   EXPECT_TRUE(state.gripper_moving);
-  EXPECT_EQ(state.gripper_ns, t0 + 7);
+  EXPECT_GE(state.gripper_ns, before_gripper);
+  EXPECT_LE(state.gripper_ns, dds::monotonic_ns());
+}
+
+msg::JointState right_limb_state(double s0, int64_t stamp_ns) {
+  msg::JointState s;
+  s.name = {"right_s0", "right_s1", "right_e0", "right_e1", "right_w0", "right_w1", "right_w2"};
+  s.position = {s0, 0, 0, 0, 0, 0, 0};
+  s.header.stamp = msg::Time::from_ns(stamp_ns);
+  return s;
+}
+
+// One source of joint states: a restarted writer (the old one deleted) is taken; a second live one is a fault
+// that names it; a sample stamped beyond the tolerance ahead of our clock, or naming a joint twice, is refused.
+TEST(DdsRobot, HoldsOneJointStateWriterAndFaultsOnASecondLiveOne) {
+  grconv::testing::dds_env();
+  const dds::Participant participant;
+  DdsRobot arm(participant);
+  arm.configure(kin::Limb::right);
+  arm.activate();
+  ArmState state;
+  auto first = std::make_unique<dds::Writer<msg::JointState>>(participant, topics::kJointStates, topics::kStateQos);
+  ASSERT_TRUE(first->wait_for_readers(1, 5000ms));
+  first->write(right_limb_state(0.1, dds::wall_time_ns()));
+  ASSERT_TRUE(read_until(arm, state, [](const ArmState& a) { return a.have_joints; }));
+  EXPECT_EQ(state.q[0], 0.1);
+
+  // Stamped 5 s ahead of this host's clock: refused, counted, logged; then a joint named twice.
+  msg::JointState ahead = right_limb_state(0.2, dds::wall_time_ns() + 5'000'000'000);
+  first->write(ahead);
+  ASSERT_TRUE(read_until(arm, state, [&](const ArmState&) { return arm.joint_states_ignored() == 1; }));
+  msg::JointState twice = right_limb_state(0.3, dds::wall_time_ns());
+  twice.name[6] = "right_s0";
+  first->write(twice);
+  std::this_thread::sleep_for(200ms);
+  ASSERT_TRUE(arm.read(dds::wall_time_ns(), state));
+  EXPECT_EQ(state.q[0], 0.1) << "neither was used";
+  const std::vector<std::string> refused = arm.drain_events();
+  ASSERT_EQ(refused.size(), 2u);
+  EXPECT_NE(refused[0].find("ahead of this host's clock"), std::string::npos) << refused[0];
+  EXPECT_NE(refused[1].find("names 'right_s0' twice"), std::string::npos) << refused[1];
+
+  // The writer restarts: the old one is deleted, the new one is the source (its stamps compared afresh).
+  first.reset();
+  dds::Writer<msg::JointState> restarted(participant, topics::kJointStates, topics::kStateQos);
+  restarted.write(right_limb_state(0.4, dds::wall_time_ns() - 1'000'000'000));
+  ASSERT_TRUE(read_until(arm, state, [](const ArmState& a) { return a.q[0] == 0.4; }));
+  const std::vector<std::string> replaced = arm.drain_events();
+  ASSERT_EQ(replaced.size(), 1u);
+  EXPECT_NE(replaced[0].find("replaces writer (handle"), std::string::npos) << replaced[0];
+
+  // A second live writer: its sample is not used, and the arm faults naming both.
+  dds::Writer<msg::JointState> stray(participant, topics::kJointStates, topics::kStateQos);
+  stray.write(right_limb_state(0.9, dds::wall_time_ns()));
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (arm.read(dds::wall_time_ns(), state) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(5ms);
+  EXPECT_FALSE(arm.read(dds::wall_time_ns(), state));
+  EXPECT_EQ(state.q[0], 0.4) << "the stray's joints were used";
+  EXPECT_NE(arm.fault().find("joint states from a second live writer"), std::string::npos) << arm.fault();
+  EXPECT_NE(arm.fault().find(" while writer "), std::string::npos) << "the held writer is named too: " << arm.fault();
+  EXPECT_THROW(arm.write(joints(kQ), dds::wall_time_ns()), Error) << "nothing is sent after the fault";
 }
 
 TEST(MakeRobot, PicksTheArmBySpecAndNamesTheAcceptedForms) {

@@ -209,8 +209,10 @@ TEST_P(StrayJointStates, ASecondLiveWriterIsAFaultAndNothingMovesTowardsIt) {
   EXPECT_GE(summary["joint_states_ignored"].get<uint64_t>(), 1u);
   double worst = 0;
   for (const auto& cmd : bus.commands_between(t_stray, bus.now())) worst = std::max(worst, max_abs_diff(cmd.q, robot));
-  for (const auto& st : bus.states())
-    if (st.t > t_stray) EXPECT_LT(max_abs_diff(st.q, robot), 0.05) << "the arm moved at t = " << st.t;
+  for (const auto& st : bus.states()) {
+    if (st.t <= t_stray) continue;
+    EXPECT_LT(max_abs_diff(st.q, robot), 0.05) << "the arm moved at t = " << st.t;
+  }
   std::printf("[ faults ] largest command deviation from the robot's joints: %.4f rad\n", worst);
   EXPECT_LT(worst, 0.05);
   sim->signal(SIGTERM);
