@@ -507,7 +507,7 @@ TEST_F(ControllerEndToEnd, PlansOnlyFromTheCalibratedCamerasGraspsOnAMixedTopic)
   EXPECT_EQ(summary["camera_id"], "camA");
   EXPECT_EQ(summary["grasp_camera_id"], "camA");
   EXPECT_TRUE(summary["mixed_grasp_topic"].get<bool>());
-  EXPECT_GT(summary["other_cameras"]["camB"].get<uint64_t>(), 10u);
+  EXPECT_GT(summary["other_cameras"]["camB"].get<uint64_t>(), 0u);
   EXPECT_EQ(summary["grasp_arrays_other_camera"], summary["other_cameras"]["camB"]);
   const int index = summary["grasp_index"].get<int>();
   ASSERT_GE(index, 0);

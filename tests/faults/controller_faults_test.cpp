@@ -143,16 +143,19 @@ TEST_F(ControllerFaults, DuplicateAndOutOfOrderSamplesAreIgnored) {
   // same camera sends copies of the newest.
   dds::Writer<msg::GraspArray> second(*participant, topics::kGrasps, topics::kGraspsQos);
   uint64_t replayed = 0;
+  // (Keep-last 1: each is given a few control periods to be taken before the next overwrites it.)
   while (!log_has(*c, "at home: waiting for a grasp") && c->running()) {
     msg::GraspArray dup = feed.last();
-    feed.replay(dup);
     msg::GraspArray old = dup;
     old.header.stamp = msg::Time::from_ns(old.header.stamp.to_ns() - 5'000'000'000);
     old.frame_number += 1000;
-    feed.replay(old);
-    second.write(dup);
-    replayed += 3;
+    feed.replay(dup);
     std::this_thread::sleep_for(7ms);
+    feed.replay(old);
+    std::this_thread::sleep_for(7ms);
+    second.write(dup);
+    std::this_thread::sleep_for(7ms);
+    replayed += 3;
     if (bus.now() > 40) break;
   }
   const json summary = stop_at_home(*c);
@@ -182,6 +185,7 @@ TEST_P(StrayJointStates, ASecondLiveWriterIsAFaultAndNothingMovesTowardsIt) {
   auto sim = start("grconv-sim-baxter", {});
   auto c = start("grconv-controller", {"--cycles", "1", "--timeout", "30"});  // home: where the simulator starts
   ASSERT_TRUE(eventually([&] { return log_has(*c, "at home: waiting for a grasp"); }, 30s)) << c->err();
+  ASSERT_TRUE(eventually([&] { return !bus.states().empty(); }, 10s)) << "no joint state from the simulator";
   const kin::JointVector robot = bus.measured();
   const double t_stray = bus.now();
   dds::Writer<msg::JointState> stray(*participant, topics::kJointStates, topics::kStateQos);

@@ -18,6 +18,7 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/sample_order.hpp"
 #include "drivers/dds/topics.hpp"
+#include "drivers/dds/writer_lock.hpp"
 #include "edge/edge_test_support.hpp"
 
 namespace grconv::testing {
@@ -78,8 +79,9 @@ class GraspFeed {
   std::thread thread_;
 };
 
-// Every left-arm JointCommand seen on the bus, and every JointState of the robot (the first writer heard: the
-// simulator; a test's stray writer is not the arm), with the time it arrived.
+// Every left-arm JointCommand seen on the bus, and every JointState of the robot (one writer, as the controller
+// holds one: the simulator, or the next one once it is gone; a test's stray writer is not the arm), with the time
+// it arrived.
 class BusRecorder {
  public:
   struct Sample {
@@ -89,6 +91,7 @@ class BusRecorder {
   explicit BusRecorder(const dds::Participant& participant)
       : commands_(participant, topics::kLeftJointCommand, topics::kCommandQos),
         states_(participant, topics::kJointStates, topics::kStateQos),
+        robot_(states_.entity()),
         t0_(Clock::now()),
         thread_([this] { run(); }) {}
   ~BusRecorder() {
@@ -125,7 +128,6 @@ class BusRecorder {
     msg::JointCommand c;
     msg::JointState s;
     dds::SampleInfo info;
-    uint64_t robot = 0;
     while (!stop_) {
       bool any = false;
       while (commands_.try_take(c)) {
@@ -138,8 +140,7 @@ class BusRecorder {
       }
       while (states_.try_take(s, &info)) {
         any = true;
-        if (robot == 0) robot = info.publication_handle;
-        if (info.publication_handle != robot) continue;      // a test's stray writer, not the arm
+        if (robot_.admit(info.publication_handle) == dds::WriterLock::Verdict::other) continue;  // a stray writer
         if (!order_.take(s.header.stamp.to_ns())) continue;  // a test's replayed old state, not the arm
         Sample x{now(), {}};
         bool found = true;
@@ -164,6 +165,7 @@ class BusRecorder {
   static constexpr const char* kShort[7] = {"s0", "s1", "e0", "e1", "w0", "w1", "w2"};
   dds::Reader<msg::JointCommand> commands_;
   dds::Reader<msg::JointState> states_;
+  dds::WriterLock robot_;
   Clock::time_point t0_;
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
