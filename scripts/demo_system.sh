@@ -49,10 +49,14 @@ source_arg="cornell:$scene"
 echo "== system: grconv-sim-baxter ${sim_args[*]}, grconv-controller ${controller_args[*]}, grconv-edge ($source_arg)" \
   "on DDS domain $GRCONV_DDS_DOMAIN"
 "$bin/grconv-sim-baxter" "${sim_args[@]}" --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)
+# The controller uses only the arrays of the camera its calibration (here the scene's camera) is for.
+camera_id=scene
 "$bin/grconv-controller" "${controller_args[@]}" --cycles 1 --timeout 240 --grasp-timeout 30 \
-  --plot "$root/out/demo/joints.png" --scene-camera "$scene/camera.json" > "$log/controller.log" 2>&1 &
+  --plot "$root/out/demo/joints.png" --scene-camera "$scene/camera.json" --camera-id "$camera_id" \
+  > "$log/controller.log" 2>&1 &
 controller=$!
-"$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 > "$log/edge.log" 2>&1 & pids+=($!)
+"$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 --camera-id "$camera_id" \
+  > "$log/edge.log" 2>&1 & pids+=($!)
 echo "== one GraspArray from rt/grconv/grasps:"
 "$bin/grconv-echo" rt/grconv/grasps --count 1 --timeout 60 || echo "(no grasps received within 60 s)"
 echo "== controller (pick-and-place$over, one cycle):"

@@ -46,13 +46,16 @@ bool GraspInput::of_our_camera() {
 bool GraspInput::from_held_writer() {
   const uint64_t held = source_->held();
   switch (source_->admit(info_.publication_handle)) {
-    case dds::WriterLock::Verdict::first:
     case dds::WriterLock::Verdict::same: return true;
+    case dds::WriterLock::Verdict::first:
+      ++history_;  // possibly the writer's transient-local history: its age on our clock is unknown
+      return false;
     case dds::WriterLock::Verdict::replaced:
       std::fprintf(stderr, "[controller] grasps of camera '%s': %s replaces %s, which is gone\n", camera_id_.c_str(),
                    source_->describe(source_->held()).c_str(), source_->describe(held).c_str());
       order_.new_source();
-      return true;
+      ++history_;
+      return false;
     case dds::WriterLock::Verdict::other: break;
   }
   ++other_writer_;

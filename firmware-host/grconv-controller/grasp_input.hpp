@@ -5,7 +5,9 @@
 //    another camera's arrays are counted per id and each id is logged once (a mixed topic: two edge nodes without
 //    their namespaces);
 //  - it comes from the one writer held for that camera (dds::WriterLock): a second live writer with the same id is
-//    counted and logged once per writer; a restarted edge node (the old writer gone) is the new source;
+//    counted and logged once per writer; a restarted edge node (the old writer gone) is the new source. A newly
+//    held writer's first array is not used (first_arrays): on this transient-local topic it may be the newest
+//    array a stalled edge node ever wrote, received now however old it is; the next one is;
 //  - its capture stamp is no more than dds::kFutureStampTolerance ahead of our wall clock (counted) and newer
 //    than the newest used from that source (dds::NewerOnly: duplicates and replays counted).
 // Its age is measured from when it was taken, on our CLOCK_MONOTONIC (received_ns), never from its sender's clock.
@@ -45,6 +47,7 @@ class GraspInput {
   const std::vector<std::pair<std::string, uint64_t>>& other_cameras() const { return other_cameras_; }
   uint64_t other_writer() const { return other_writer_; }  // the camera's arrays from a second live writer, unused
   uint64_t future() const { return future_; }              // stamped too far ahead of our clock, unused
+  uint64_t first_arrays() const { return history_; }       // each held writer's first array, unused
 
   static constexpr size_t kMaxNamedCameras = 16;
 
@@ -62,7 +65,7 @@ class GraspInput {
   std::string why_, last_why_;  // why the last array was refused; logged once per new reason
   std::vector<std::pair<std::string, uint64_t>> other_cameras_;
   std::vector<uint64_t> named_writers_;  // second writers already logged
-  uint64_t refused_ = 0, other_camera_ = 0, other_writer_ = 0, future_ = 0;
+  uint64_t refused_ = 0, other_camera_ = 0, other_writer_ = 0, future_ = 0, history_ = 0;
   uint64_t arrays_ = 0;
   int64_t sent_ns_ = 0, received_ns_ = 0;
 };

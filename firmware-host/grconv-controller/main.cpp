@@ -241,6 +241,7 @@ class Controller {
     summary["mixed_grasp_topic"] = grasps_.other_camera() > 0;
     summary["grasp_arrays_other_writer"] = grasps_.other_writer();
     summary["grasp_arrays_future"] = grasps_.future();
+    summary["grasp_arrays_first_of_writer"] = grasps_.first_arrays();  // possibly history: not used
     summary["joint_states_ignored"] = robot_->joint_states_ignored();
     if (const auto& p = machine_.plan()) {
       const Eigen::Vector3d t = p->grasp.translation();

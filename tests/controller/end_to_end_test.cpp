@@ -494,6 +494,10 @@ TEST_F(ControllerEndToEnd, PlansOnlyFromTheCalibratedCamerasGraspsOnAMixedTopic)
   auto sim = start("grconv-sim-baxter", {});
   auto controller = start("grconv-controller", {"--hand-eye", dir / "hand_eye.json", "--cycles", "1", "--timeout", "60"});
   auto cam_b = start_publisher("camB.json");
+  ASSERT_TRUE(eventually([&] { return controller->err().find("ignoring grasp arrays of camera 'camB'") !=
+                                      std::string::npos; },
+                         30s))
+      << controller->err();
   auto cam_a = start_publisher("camA.json");
   ASSERT_GT(wait_for_pregrasp(*controller), 0) << controller->err();
   ASSERT_TRUE(eventually([&] { return controller->err().find("planned from camera") != std::string::npos; }, 10s));
@@ -525,7 +529,7 @@ TEST_F(ControllerEndToEnd, PlansOnlyFromTheCalibratedCamerasGraspsOnAMixedTopic)
               nearest_b_mm);
   EXPECT_LE(mm, 5.0);
   EXPECT_GT(nearest_b_mm, 20.0) << "the two scenes' grasps must be told apart for this test to mean anything";
-  EXPECT_NE(controller->err().find("ignoring grasp arrays of camera 'camB'"), std::string::npos) << controller->err();
+  EXPECT_NE(controller->err().find("camera: 'camA' only"), std::string::npos) << controller->err();
 }
 
 }  // namespace

@@ -171,7 +171,7 @@ TEST(Fleet, ThreeCamerasTwoArmsEachArmActsOnlyOnItsOwnCamerasNewestGrasps) {
   // A generous watchdog: three edge nodes on a loaded machine may publish late; holding is not what this tests.
   const std::vector<std::string> common = {"--cycles", "2", "--timeout", "150", "--grasp-timeout", "10"};
   auto controller_args = [&](const char* camera, const char* arm) {
-    std::vector<std::string> a = {"--camera", camera, "--robot-namespace", arm};
+    std::vector<std::string> a = {"--camera", camera, "--camera-id", camera, "--robot-namespace", arm};
     a.insert(a.end(), common.begin(), common.end());
     return a;
   };
@@ -231,6 +231,8 @@ TEST(Fleet, ThreeCamerasTwoArmsEachArmActsOnlyOnItsOwnCamerasNewestGrasps) {
     EXPECT_EQ(s["cycles"], 2);
     EXPECT_EQ(s["grasps_topic"], topics::in_namespace(kCameras[k], topics::kGrasps));
     EXPECT_EQ(s["grasp_arrays_ignored"], 0) << "an older or duplicate array reached the controller";
+    EXPECT_EQ(s["camera_id"], kCameras[k]);
+    EXPECT_FALSE(s["mixed_grasp_topic"].get<bool>()) << "another camera's arrays on " << kCameras[k] << "'s topic";
     // Every plan from its own camera; the second from a newer array than the first.
     const auto p = plans(c.err());
     ASSERT_EQ(p.size(), 2u) << c.err();
