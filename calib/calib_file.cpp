@@ -146,7 +146,9 @@ RgbdCalibration read_rgbd_calibration(const std::string& path) {
   return c;
 }
 
-void write_hand_eye(const std::string& path, const HandEyeResult& r) {
+namespace {
+
+json hand_eye_json(const HandEyeResult& r) {
   const Eigen::Isometry3d& t = r.base_T_camera;
   const Eigen::Quaterniond q(t.linear());
   json j;
@@ -165,6 +167,22 @@ void write_hand_eye(const std::string& path, const HandEyeResult& r) {
   j["refined"] = r.refined;
   if (r.reprojection_rms_px >= 0) j["reprojection_rms_px"] = r.reprojection_rms_px;
   j["stations"] = r.stations;
+  if (!r.camera_id.empty()) j["camera_id"] = r.camera_id;
+  return j;
+}
+
+}  // namespace
+
+void write_hand_eye(const std::string& path, const HandEyeResult& r) { write_json(path, hand_eye_json(r)); }
+
+void write_hand_eye(const std::string& path, const HandEyeResult& r, const std::string& extra_members) {
+  json j = hand_eye_json(r);
+  const json extra = json::parse(extra_members, nullptr, false);
+  if (!extra.is_object()) throw Error(path + ": the extra hand-eye members are not a JSON object");
+  for (const auto& [key, value] : extra.items()) {
+    if (j.contains(key)) throw Error(path + ": extra member '" + key + "' repeats a hand-eye field");
+    j[key] = value;
+  }
   write_json(path, j);
 }
 

@@ -6,7 +6,7 @@
 //   hand-eye:   {"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand", "parent_frame": "base",
 //                "child_frame": "camera", "translation_m": [3], "rotation_xyzw": [4], "matrix": [[4]×4],
 //                "residual": {"rms_mm", "max_mm", "rms_deg", "max_deg"}, "method", "refined",
-//                "reprojection_rms_px", "stations"}
+//                "reprojection_rms_px", "stations", "camera_id" (when known)}
 //   RGB-D:      {"type": "grconv.rgbd_calibration", "version": 1, "colour": {intrinsics members},
 //                "depth": {intrinsics members}, "depth_to_colour": {"rotation": [9] (row-major),
 //                "translation_m": [3]}}
@@ -29,6 +29,9 @@ struct RgbdCalibration {
 RgbdCalibration read_rgbd_calibration(const std::string& path);
 
 void write_hand_eye(const std::string& path, const HandEyeResult& result);
+// The same with more top-level members: `extra_members` is a JSON object (a cell calibration's "calibration"
+// record of how the result was validated). Throws grconv::Error when it is not an object or repeats a key.
+void write_hand_eye(const std::string& path, const HandEyeResult& result, const std::string& extra_members);
 // base_T_camera from a hand-eye file (the "translation_m" and "rotation_xyzw" fields).
 Eigen::Isometry3d read_hand_eye(const std::string& path);
 

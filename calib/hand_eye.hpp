@@ -33,6 +33,7 @@ struct HandEyeResult {
   int stations = 0;
   bool refined = false;
   double reprojection_rms_px = -1;  // after refine_eye_to_hand; −1 when not computed
+  std::string camera_id;            // the camera calibrated (written as the file's top-level "camera_id" when set)
 };
 
 // Needs ≥ 3 stations with distinct orientations; `best` tries every method and keeps the smallest residual.

@@ -35,7 +35,7 @@ foreach(dir IN LISTS test_dirs)
   grconv_warnings(test_${area})
   # Tests run the programs as real processes: build them first.
   foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim
-      grconv-camera-replay)
+      grconv-camera-replay grconv-calibrate-cell)
     if(TARGET ${program})
       add_dependencies(test_${area} ${program})
     endif()
