@@ -5,7 +5,9 @@
 // true mount on the tool → the true camera pose → a rendered 8-bit board image (blurred, with Gaussian grey-level
 // noise; tests/calib/synthetic_views.hpp) published as a ROS 2 camera driver does (colour rgb8, depth 16UC1, camera
 // info) on <ns>/color/image_raw, <ns>/aligned_depth_to_color/image_raw, <ns>/color/camera_info. With "hide_board"
-// the frames show an empty view. The truth stays in the test: the calibration sees only the images.
+// the frames show an empty view. The truth stays in the test: the calibration sees only the images. With "arm":
+// "ros1" the joints come from a simulated Baxter's ROS 1 topics (Ros1Baxter as its own node; activate() subscribes, and
+// asks the robot to enable as the calibration does; the camera never commands).
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -22,7 +24,11 @@
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/dds/dds.hpp"
 #include "grconv-controller/make_robot.hpp"
+#include "model/base/error.hpp"
 #include "sensor_msgs.h"
+#ifdef GRCONV_WITH_ROS1
+#include "drivers/ros1/ros1_baxter.hpp"
+#endif
 
 namespace {
 
@@ -79,8 +85,21 @@ int run_camera(const char* path) {
     const auto dds_topic = [](const std::string& t) { return "rt" + (t.starts_with('/') ? t : "/" + t); };
 
     const dds::Participant participant;
-    auto robot = controller::make_robot("dds", participant, {limb, "", j.value("robot_namespace", "")});
-    robot->configure(limb);  // measurements only: this camera never activates or commands the arm
+    std::unique_ptr<robot::RobotInterface> robot;
+    if (j.value("arm", "dds") == "ros1") {
+#ifdef GRCONV_WITH_ROS1
+      ros1::Ros1BaxterOptions options;
+      options.node_name = "grconv_test_board_camera";  // a node name of its own: ROS 1 drops a duplicate's first
+      robot = std::make_unique<ros1::Ros1Baxter>(options);
+      robot->configure(limb);
+      robot->activate();
+#else
+      throw Error("this build has no ROS 1");
+#endif
+    } else {
+      robot = controller::make_robot("dds", participant, {limb, "", j.value("robot_namespace", "")});
+      robot->configure(limb);  // measurements only: this camera never activates or commands the arm
+    }
     const dds::QosSpec qos{dds::Reliability::best_effort, dds::Durability::volatile_, 5};
     dds::RawWriter colour_writer(participant, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics.colour), qos);
     dds::RawWriter depth_writer(participant, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics.depth), qos);

@@ -23,6 +23,12 @@
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
+#ifdef GRCONV_WITH_ROS1
+#ifndef GRCONV_ROS1_PYTHONPATH
+#define GRCONV_ROS1_PYTHONPATH ""  // ros_master.hpp's PYTHONPATH, for rostopic, which these tests do not run
+#endif
+#include "ros1/ros_master.hpp"
+#endif
 
 namespace grconv::testing {
 namespace {
@@ -61,8 +67,9 @@ class CalibrateCell : public ProgramTest {
       ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
   }
 
-  std::unique_ptr<ChildProcess> start_camera(bool hide_board = false) {
-    const json j = {{"base_T_camera", pose_json(true_base_T_camera())},
+  std::unique_ptr<ChildProcess> start_camera(bool hide_board = false, const std::string& arm = "dds") {
+    const json j = {{"arm", arm},
+                    {"base_T_camera", pose_json(true_base_T_camera())},
                     {"tool_T_board", pose_json(true_tool_T_board())},
                     {"hide_board", hide_board},
                     {"namespace", "camera"},
@@ -91,6 +98,31 @@ class CalibrateCell : public ProgramTest {
   }
 
   bool file_written() const { return std::filesystem::exists(dir / "hand_eye.json"); }
+
+  // The written pose against the truth (mm, deg); the file's held-out residual (mm, deg).
+  void check_written_pose(double& mm, double& deg, double& residual_mm, double& residual_deg) {
+    std::ifstream in(dir / "hand_eye.json");
+    const json file = json::parse(in);
+    const json& c = file["calibration"];
+    const Eigen::Isometry3d written = calib::read_hand_eye(dir / "hand_eye.json");
+    const Eigen::Isometry3d truth = true_base_T_camera();
+    mm = (written.translation() - truth.translation()).norm() * 1e3;
+    deg = Eigen::AngleAxisd(written.linear().transpose() * truth.linear()).angle() / kDeg;
+    residual_mm = c["held_out"]["rms_mm"].get<double>();
+    residual_deg = c["held_out"]["rms_deg"].get<double>();
+    std::printf(
+        "[ cell ] camera pose %.3f mm / %.4f deg from the truth; held-out residual %.3f mm / %.4f deg; "
+        "spread %.1f deg\n",
+        mm, deg, residual_mm, residual_deg, c["rotation_spread_deg"]["principal"][1].get<double>());
+    EXPECT_LE(mm, 2.0);
+    EXPECT_LE(deg, 0.2);
+    // The residual states the error honestly: it bounds it (each held-out station adds its own board-pose noise on
+    // top of the camera pose's error), and it is of the same small size.
+    EXPECT_LE(mm, residual_mm + 0.5);
+    EXPECT_LE(deg, residual_deg + 0.05);
+    EXPECT_LE(residual_mm, 2.0);
+    EXPECT_LE(residual_deg, 0.6);
+  }
 };
 
 TEST_F(CalibrateCell, WritesTheCameraPoseWithinToleranceAndPicksWithIt) {
@@ -114,24 +146,9 @@ TEST_F(CalibrateCell, WritesTheCameraPoseWithinToleranceAndPicksWithIt) {
   EXPECT_GE(c["held_out"]["stations"].get<int>(), 2);
   EXPECT_GE(c["rotation_spread_deg"]["principal"][1].get<double>(), 8.0);
 
-  const Eigen::Isometry3d written = calib::read_hand_eye(dir / "hand_eye.json");
+  double mm = 0, deg = 0, residual_mm = 0, residual_deg = 0;
+  check_written_pose(mm, deg, residual_mm, residual_deg);
   const Eigen::Isometry3d truth = true_base_T_camera();
-  const double mm = (written.translation() - truth.translation()).norm() * 1e3;
-  const double deg = Eigen::AngleAxisd(written.linear().transpose() * truth.linear()).angle() / kDeg;
-  const double residual_mm = c["held_out"]["rms_mm"].get<double>();
-  const double residual_deg = c["held_out"]["rms_deg"].get<double>();
-  std::printf(
-      "[ cell ] camera pose %.3f mm / %.4f deg from the truth; held-out residual %.3f mm / %.4f deg; "
-      "spread %.1f deg\n",
-      mm, deg, residual_mm, residual_deg, c["rotation_spread_deg"]["principal"][1].get<double>());
-  EXPECT_LE(mm, 2.0);
-  EXPECT_LE(deg, 0.2);
-  // The residual states the error honestly: it bounds it (each held-out station adds its own board-pose noise on
-  // top of the camera pose's error), and it is of the same small size.
-  EXPECT_LE(mm, residual_mm + 0.5);
-  EXPECT_LE(deg, residual_deg + 0.05);
-  EXPECT_LE(residual_mm, 2.0);
-  EXPECT_LE(residual_deg, 0.6);
   camera->signal(SIGTERM);
 
   // Pick-and-place with the written file: a grasp on an object top the true camera sees, published in that camera's
@@ -229,6 +246,68 @@ TEST_F(CalibrateCell, FaultsWhenTheArmDoesNotSettle) {
       << calibration->err();
   EXPECT_EQ(last_json_line(calibration->out())["result"], "fault");
 }
+
+#ifdef GRCONV_WITH_ROS1
+// The same over ROS 1: grconv-sim-baxter --ros1 on a real roscore (127.0.0.1, a free port), the calibration with
+// --joint-sink ros1 as on a real Baxter.
+class CalibrateCellRos1 : public CalibrateCell {
+ protected:
+  std::unique_ptr<RosMaster> master;
+  void SetUp() override {
+    CalibrateCell::SetUp();
+    GRCONV_REQUIRE_ROSCORE();
+    master = std::make_unique<RosMaster>(dir.str());
+    ASSERT_TRUE(master->started());
+    ASSERT_TRUE(master->wait_up(60s)) << "roscore did not start:\n" << ChildProcess::slurp(master->log());
+  }
+  void TearDown() override { master.reset(); }
+};
+
+TEST_F(CalibrateCellRos1, WritesTheCameraPoseWithinTolerance) {
+  auto sim = start("grconv-sim-baxter", {"--ros1"});
+  auto camera = start_camera(false, "ros1");
+  auto calibration = start_calibration({"--stations", "7", "--joint-sink", "ros1"});
+  const int code = calibration->wait(90s);
+  camera->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(code, 0) << calibration->err();
+  ASSERT_TRUE(file_written());
+  double mm = 0, deg = 0, residual_mm = 0, residual_deg = 0;
+  check_written_pose(mm, deg, residual_mm, residual_deg);
+}
+
+TEST_F(CalibrateCellRos1, EstopMidCalibrationStopsTheArmAndWritesNoFile) {
+  auto sim = start("grconv-sim-baxter", {"--ros1", "--record", dir / "sim.jsonl"});
+  auto camera = start_camera(false, "ros1");
+  auto calibration = start_calibration({"--stations", "6", "--joint-sink", "ros1"});
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (calibration->err().find("to station 1") == std::string::npos && calibration->running() &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(calibration->running()) << calibration->err();
+  std::this_thread::sleep_for(200ms);  // mid-motion
+  sim->signal(SIGUSR1);                // the red button
+  const int code = calibration->wait(10s);
+  std::this_thread::sleep_for(500ms);
+  camera->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_EQ(sim->wait(10s), 0) << sim->err();
+  EXPECT_EQ(code, 3) << calibration->err();
+  EXPECT_FALSE(file_written());
+  EXPECT_FALSE(std::filesystem::exists(dir / "hand_eye.json.partial"));
+  EXPECT_NE(calibration->err().find("e-stopped"), std::string::npos) << calibration->err();
+  EXPECT_EQ(last_json_line(calibration->out())["result"], "fault");
+  // The arm stopped: its last half second recorded is disabled and still.
+  const std::vector<json> rec = json_lines(ChildProcess::slurp(dir / "sim.jsonl"));
+  ASSERT_GT(rec.size(), 50u);
+  EXPECT_FALSE(rec.back()["enabled"].get<bool>());
+  const double t_end = rec.back()["t"].get<double>();
+  for (const json& t : rec) {
+    if (t["t"].get<double>() < t_end - 0.5) continue;
+    for (double qd : t["left"]["qd"].get<std::vector<double>>()) EXPECT_LT(std::abs(qd), 1e-6);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace grconv::testing
