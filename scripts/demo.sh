@@ -8,12 +8,15 @@ build_dir=$1
 shift || true
 # --robot dds (default): the simulated arm over DDS; --robot ros1: the ROS 1 simulated Baxter on a real roscore,
 # driven exactly as a real Baxter (scripts/demo_system.sh).
-robot=dds
+# --calibrate: first calibrate the camera with grconv-calibrate-cell against a simulated camera that sees the board
+# the simulated arm holds, then pick with the file it wrote.
+robot=dds calibrate=""
 while [[ $# -gt 0 ]]; do
   case $1 in
     --robot) robot=${2:-}; shift 2 || shift ;;
     --robot=*) robot=${1#--robot=}; shift ;;
-    *) echo "demo: unknown option $1 (expected --robot dds|ros1)" >&2; exit 2 ;;
+    --calibrate) calibrate=calibrate; shift ;;
+    *) echo "demo: unknown option $1 (expected --robot dds|ros1, --calibrate)" >&2; exit 2 ;;
   esac
 done
 if [[ $robot != dds && $robot != ros1 ]]; then
@@ -34,4 +37,4 @@ echo "== grconv infer: $(basename "$model") on $(basename "$frame_rgb")"
 cat "$out/grasps.json"
 echo
 
-exec "$root/scripts/demo_system.sh" "$build_dir" "$model" "$scene" "$robot"
+exec "$root/scripts/demo_system.sh" "$build_dir" "$model" "$scene" "$robot" $calibrate

@@ -2,13 +2,17 @@
 # Second half of the demo: the whole system as separate processes on loopback.
 #   grconv-sim-baxter (simulated arm) ← grconv-controller (grasps → hand-eye → IK → pick-and-place)
 #   ← grconv-edge (camera frames → network → grasps over Cyclone DDS), with grconv-echo printing one GraspArray.
-# Usage: demo_system.sh BUILD_DIR MODEL SCENE [dds|ros1]
+# Usage: demo_system.sh BUILD_DIR MODEL SCENE [dds|ros1] [calibrate]
 #   dds (default): the simulated arm on Baxter's topics over DDS;
 #   ros1: a real ROS 1 master (Debian's roscore) on a free loopback port, the simulated Baxter on the Baxter SDK's
 #         ROS 1 topics, and the controller driving it as it drives a real Baxter (--joint-sink ros1). The
 #         grasps still reach the controller over DDS.
+#   calibrate: before the pick, grconv-calibrate-cell drives the arm through its stations and reads the board from a
+#         simulated camera (the test camera of tests/controller/board_camera.cpp: the board rendered where the arm
+#         holds it, seen from the scene's camera, published as a ROS 2 camera); the controller then picks with the
+#         hand-eye file it wrote instead of the scene's camera.json.
 set -euo pipefail
-build_dir=$1 model=$2 scene=$3 robot=${4:-dds}
+build_dir=$1 model=$2 scene=$3 robot=${4:-dds} calibrate=${5:-}
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin="$build_dir/firmware-host"
 export GRCONV_DDS_DOMAIN=${GRCONV_DDS_DOMAIN:-$((40 + RANDOM % 150))}  # keep demos apart from tests
@@ -49,8 +53,32 @@ source_arg="cornell:$scene"
 echo "== system: grconv-sim-baxter ${sim_args[*]}, grconv-controller ${controller_args[*]}, grconv-edge ($source_arg)" \
   "on DDS domain $GRCONV_DDS_DOMAIN"
 "$bin/grconv-sim-baxter" "${sim_args[@]}" --duration 300 > "$log/sim.log" 2>&1 & pids+=($!)
+camera_args=(--scene-camera "$scene/camera.json")
+if [[ $calibrate == calibrate ]]; then
+  hand_eye="$root/out/demo/hand_eye.json"
+  arm=dds; [[ $robot == ros1 ]] && arm=ros1
+  # The board rides 1 cm past the finger tips, its first inner corner (9×6, 25 mm) offset by half the board.
+  cat > "$root/out/demo/board_camera.json" <<JSON
+{"arm": "$arm", "scene_camera_file": "$scene/camera.json", "namespace": "camera", "rate_hz": 15,
+ "tool_T_board": {"translation_m": [-0.1, -0.0625, 0.01], "rotation_xyzw": [0, 0, 0, 1]}}
+JSON
+  GRCONV_TEST_BOARD_CAMERA="$root/out/demo/board_camera.json" "$build_dir/tests/test_controller" \
+    > "$log/board_camera.log" 2>&1 & board_camera=$!
+  pids+=($board_camera)
+  echo "== grconv-calibrate-cell${over}: stations → board frames → hand-eye file"
+  rm -f "$hand_eye"
+  if ! "$bin/grconv-calibrate-cell" "${controller_args[@]}" --out "$hand_eye" --source ros2:camera \
+      --scene-camera "$scene/camera.json" --timeout 120 > "$log/calibrate.log" 2> "$log/calibrate.err"; then
+    cat "$log/calibrate.err" >&2
+    echo "demo: calibration refused or failed (logs in $log)" >&2
+    exit 1
+  fi
+  grep -E "stations \(|camera in base|wrote" "$log/calibrate.err" || true
+  kill "$board_camera" 2>/dev/null || true
+  camera_args=(--hand-eye "$hand_eye")
+fi
 "$bin/grconv-controller" "${controller_args[@]}" --cycles 1 --timeout 240 --grasp-timeout 30 \
-  --plot "$root/out/demo/joints.png" --scene-camera "$scene/camera.json" > "$log/controller.log" 2>&1 &
+  --plot "$root/out/demo/joints.png" "${camera_args[@]}" > "$log/controller.log" 2>&1 &
 controller=$!
 "$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 > "$log/edge.log" 2>&1 & pids+=($!)
 echo "== one GraspArray from rt/grconv/grasps:"

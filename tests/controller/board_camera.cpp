@@ -21,10 +21,13 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/synthetic_views.hpp"
+#include "calib/task/demo_scene.hpp"
+#include "drivers/camera/intrinsics_lookup.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/dds/dds.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "model/base/error.hpp"
+#include "model/base/scene_camera.hpp"
 #include "sensor_msgs.h"
 #ifdef GRCONV_WITH_ROS1
 #include "drivers/ros1/ros1_baxter.hpp"
@@ -68,14 +71,23 @@ int run_camera(const char* path) {
     std::signal(SIGTERM, [](int) { g_stop = 1; });
     std::ifstream in(path);
     const json j = json::parse(in);
-    const Eigen::Isometry3d base_T_camera = pose_of(j.at("base_T_camera"));
-    const Eigen::Isometry3d tool_T_board = pose_of(j.at("tool_T_board"));
+    // The truth: a pose and a 640×480, f = 600 px pinhole, or a synthetic scene's camera.json on the demo table
+    // (its intrinsics too), as the demo's camera.
+    Eigen::Isometry3d base_T_camera;
     calib::CameraIntrinsics k;
-    k.width = j.value("width_px", 640);
-    k.height = j.value("height_px", 480);
-    k.fx = k.fy = j.value("f_px", 600.0);
-    k.cx = (k.width - 1) / 2.0;
-    k.cy = (k.height - 1) / 2.0;
+    if (j.contains("scene_camera_file")) {
+      const synth::SceneCamera scene = synth::read_scene_camera(j.at("scene_camera_file").get<std::string>());
+      base_T_camera = task::base_T_camera_of(scene, task::demo_base_T_table());
+      k = camera::scene_camera_intrinsics(scene);
+    } else {
+      base_T_camera = pose_of(j.at("base_T_camera"));
+      k.width = 640;
+      k.height = 480;
+      k.fx = k.fy = 600;
+      k.cx = (k.width - 1) / 2.0;
+      k.cy = (k.height - 1) / 2.0;
+    }
+    const Eigen::Isometry3d tool_T_board = pose_of(j.at("tool_T_board"));
     const calib::Chessboard board{j.value("cols", 9), j.value("rows", 6), j.value("square_m", 0.025)};
     const bool hide_board = j.value("hide_board", false);
     const double rate = j.value("rate_hz", 15.0);
