@@ -157,6 +157,10 @@ class CellRun {
         }
       }
       const TourOutputs& out = tour.step(in);
+      if (requested_at >= 0 && out.stage != TourStage::capture) {  // a hold interrupted the capture: settle again
+        camera_->cancel();
+        requested_at = -1;
+      }
       if (out.capture_requested) {
         pending_station_ = out.station;
         pending_q_ = out.q_settled;
@@ -241,6 +245,10 @@ class CellRun {
                    r.camera.fx - intrinsics_.fx, r.camera.fy - intrinsics_.fy, r.camera.cx - intrinsics_.cx,
                    r.camera.cy - intrinsics_.cy, r.rms_px);
       intrinsics_ = r.camera;
+      if (!o_.intrinsics_out.empty()) {
+        calib::write_intrinsics(o_.intrinsics_out, r);
+        std::fprintf(stderr, "[calibrate] wrote the refined intrinsics to %s\n", o_.intrinsics_out.c_str());
+      }
       for (size_t i = 0; i < stations.size(); ++i)
         stations[i].camera_T_board = calib::board_pose(stations[i].corners, o_.cell.board, intrinsics_);
     }

@@ -23,6 +23,7 @@ struct RunOptions {
   double hand_to_tip_m = -1;  // -1: the electric gripper's
   calib::HandEyeMethod method = calib::HandEyeMethod::best;
   bool refine_intrinsics = false;
+  std::string intrinsics_out;  // where the refined intrinsics go (with refine_intrinsics)
   double rate_hz = 100, timeout_s = 0, first_frame_timeout_s = 10;
   int domain = -1;
   CellConfig cell;

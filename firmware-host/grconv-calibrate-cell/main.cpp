@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--intrinsics", o.intrinsics, "Intrinsics JSON instead of the camera's own (CameraInfo)");
   app.add_flag("--refine-intrinsics", o.refine_intrinsics,
                "Re-estimate the intrinsics from the station frames, use them and report how far they moved");
+  app.add_option("--intrinsics-out", o.intrinsics_out, "With --refine-intrinsics: write them (intrinsics JSON)");
   app.add_option("--camera-guess", o.camera_guess, "A rough camera pose (a hand-eye file) to place the stations");
   app.add_option("--scene-camera", o.scene_camera,
                  "A rough camera pose: a synthetic scene's camera.json on the demo "

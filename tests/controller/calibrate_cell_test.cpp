@@ -5,7 +5,9 @@
 //  - the written camera pose is within 2 mm and 0.2° of the truth, its held-out residual bounds the error, and a
 //    pick-and-place with the written file reaches a grasp seen by the true camera;
 //  - refusals, each with no file and a non-zero exit: the board never visible, too few stations, a rotation spread
-//    too small, an arm that does not settle.
+//    too small, an arm that does not settle;
+//  - over ROS 1 (grconv-sim-baxter --ros1, a real roscore): the same accuracy with a hold while joint states stop,
+//    and an e-stop mid-calibration that stops the arm, exits 3 and writes no file.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,8 +101,11 @@ class CalibrateCell : public ProgramTest {
 
   bool file_written() const { return std::filesystem::exists(dir / "hand_eye.json"); }
 
-  // The written pose against the truth (mm, deg); the file's held-out residual (mm, deg).
-  void check_written_pose(double& mm, double& deg, double& residual_mm, double& residual_deg) {
+  // The written pose against the truth (mm, deg); the file's held-out residual (mm, deg). `residual_bounds_error`:
+  // false where the intrinsics were refined from the same frames (an error they share with every station, such as a
+  // focal length a little off, moves the pose without showing in the held-out residual).
+  void check_written_pose(double& mm, double& deg, double& residual_mm, double& residual_deg,
+                          bool residual_bounds_error = true) {
     std::ifstream in(dir / "hand_eye.json");
     const json file = json::parse(in);
     const json& c = file["calibration"];
@@ -118,8 +123,10 @@ class CalibrateCell : public ProgramTest {
     EXPECT_LE(deg, 0.2);
     // The residual states the error honestly: it bounds it (each held-out station adds its own board-pose noise on
     // top of the camera pose's error), and it is of the same small size.
-    EXPECT_LE(mm, residual_mm + 0.5);
-    EXPECT_LE(deg, residual_deg + 0.05);
+    if (residual_bounds_error) {
+      EXPECT_LE(mm, residual_mm + 0.5);
+      EXPECT_LE(deg, residual_deg + 0.05);
+    }
     EXPECT_LE(residual_mm, 2.0);
     EXPECT_LE(residual_deg, 0.6);
   }
@@ -263,17 +270,37 @@ class CalibrateCellRos1 : public CalibrateCell {
   void TearDown() override { master.reset(); }
 };
 
-TEST_F(CalibrateCellRos1, WritesTheCameraPoseWithinTolerance) {
+// Also: joint states that stop mid-tour (the simulator pauses them: SIGUSR2) hold the arm, and the tour resumes; the
+// intrinsics refined from the station frames stay where the camera's CameraInfo put them.
+TEST_F(CalibrateCellRos1, WritesTheCameraPoseWithinToleranceAndHoldsWhileJointStatesStop) {
   auto sim = start("grconv-sim-baxter", {"--ros1"});
   auto camera = start_camera(false, "ros1");
-  auto calibration = start_calibration({"--stations", "7", "--joint-sink", "ros1"});
+  auto calibration = start_calibration({"--stations", "7", "--joint-sink", "ros1", "--refine-intrinsics"});
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (calibration->err().find("to station 2") == std::string::npos && calibration->running() &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  std::this_thread::sleep_for(300ms);
+  sim->signal(SIGUSR2);  // joint states pause …
+  std::this_thread::sleep_for(600ms);
+  sim->signal(SIGUSR2);  // … and come back
   const int code = calibration->wait(90s);
   camera->signal(SIGTERM);
   sim->signal(SIGTERM);
   ASSERT_EQ(code, 0) << calibration->err();
   ASSERT_TRUE(file_written());
+  EXPECT_NE(calibration->err().find("watchdog: joint states stale; holding"), std::string::npos) << calibration->err();
+  EXPECT_NE(calibration->err().find("watchdog: joint states fresh again; resuming"), std::string::npos);
+  EXPECT_GE(last_json_line(calibration->out())["holds"].get<int>(), 1);
   double mm = 0, deg = 0, residual_mm = 0, residual_deg = 0;
-  check_written_pose(mm, deg, residual_mm, residual_deg);
+  check_written_pose(mm, deg, residual_mm, residual_deg, /*residual_bounds_error=*/false);
+  std::ifstream in(dir / "hand_eye.json");
+  const json moved = json::parse(in)["calibration"]["intrinsics_moved"];
+  std::printf("[ cell ] refined intrinsics moved fx %+.3f fy %+.3f cx %+.3f cy %+.3f px\n",
+              moved["fx_px"].get<double>(), moved["fy_px"].get<double>(), moved["cx_px"].get<double>(),
+              moved["cy_px"].get<double>());
+  for (const char* key : {"fx_px", "fy_px", "cx_px", "cy_px"})
+    EXPECT_LT(std::abs(moved[key].get<double>()), 2.0) << key;
 }
 
 TEST_F(CalibrateCellRos1, EstopMidCalibrationStopsTheArmAndWritesNoFile) {
