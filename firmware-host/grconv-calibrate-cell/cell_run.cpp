@@ -68,7 +68,9 @@ class CellRun {
     camera_ = std::make_unique<StationCamera>(camera::open_source(o_.source, so), o_.cell.board);
     std::fprintf(stderr, "[calibrate] camera: %s\n", camera_->describe().c_str());
     if (!camera_->wait_first_frame(o_.first_frame_timeout_s, intrinsics_))
-      throw Error("no frame from " + o_.source + " within " + std::to_string(o_.first_frame_timeout_s) + " s");
+      throw Error("no frame from " + o_.source + " within " +
+                  std::to_string(static_cast<int>(o_.first_frame_timeout_s)) +
+                  " s (the ros2: and ros1: sources need colour, aligned depth and camera info)");
     if (!o_.intrinsics.empty()) intrinsics_ = calib::read_intrinsics(o_.intrinsics);
     intrinsics_.validate();
     std::fprintf(stderr, "[calibrate] intrinsics: %dx%d fx %.2f fy %.2f cx %.2f cy %.2f (%s)\n", intrinsics_.width,
