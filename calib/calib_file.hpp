@@ -29,8 +29,10 @@ struct RgbdCalibration {
 };
 RgbdCalibration read_rgbd_calibration(const std::string& path);
 
-// `camera_id` (the camera's GraspArray.camera_id) is written when not empty.
-void write_hand_eye(const std::string& path, const HandEyeResult& result, const std::string& camera_id = {});
+void write_hand_eye(const std::string& path, const HandEyeResult& result);
+// The same with more top-level members: `extra_members` is a JSON object (a cell calibration's "calibration"
+// record of how the result was validated). Throws grconv::Error when it is not an object or repeats a key.
+void write_hand_eye(const std::string& path, const HandEyeResult& result, const std::string& extra_members);
 // base_T_camera from a hand-eye file (the "translation_m" and "rotation_xyzw" fields).
 Eigen::Isometry3d read_hand_eye(const std::string& path);
 // The file's "camera_id": "" when it has none; a non-string, empty or over 64-byte (the IDL's bound) one is an error.

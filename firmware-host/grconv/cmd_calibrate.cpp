@@ -163,8 +163,9 @@ void run_hand_eye(const HandEyeArgs& a) {
   const int flipped = calib::align_board_orders(stations, board, camera);
   if (flipped > 0) std::fprintf(stderr, "calibrate: %d station(s) saw the board's corners in reverse order\n", flipped);
   const calib::HandEyeResult linear = calib::calibrate_eye_to_hand(stations, method);
-  const calib::HandEyeResult r = calib::refine_eye_to_hand(stations, board, camera, linear);
-  calib::write_hand_eye(a.out, r, a.camera_id);
+  calib::HandEyeResult r = calib::refine_eye_to_hand(stations, board, camera, linear);
+  r.camera_id = a.camera_id;
+  calib::write_hand_eye(a.out, r);
   const Eigen::Vector3d t = r.base_T_camera.translation();
   const Eigen::Quaterniond q(r.base_T_camera.linear());
   std::printf(

@@ -274,7 +274,8 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
   const Eigen::Isometry3d t = read_hand_eye(dir / "he.json");
   EXPECT_LT((t.matrix() - hr.base_T_camera.matrix()).norm(), 1e-9);
   EXPECT_EQ(read_hand_eye_camera_id(dir / "he.json"), "") << "a file without a camera id";
-  write_hand_eye(dir / "he_cam.json", hr, "camA");
+  hr.camera_id = "camA";
+  write_hand_eye(dir / "he_cam.json", hr);
   EXPECT_EQ(read_hand_eye_camera_id(dir / "he_cam.json"), "camA");
   EXPECT_LT((read_hand_eye(dir / "he_cam.json").matrix() - hr.base_T_camera.matrix()).norm(), 1e-9);
 
