@@ -26,8 +26,9 @@ namespace {
 
 constexpr int kWritten = 0, kTimeout = 2, kFault = 3, kRefused = 4;
 
-// The clock of ArmState's stamps (drivers/robot/robot_interface.hpp): joint ages are measured on it, in one place.
-int64_t arm_clock_ns() { return dds::wall_time_ns(); }
+// The clock of ArmState's stamps (drivers/robot/robot_interface.hpp: reception on CLOCK_MONOTONIC): joint ages
+// are measured on it, in one place.
+int64_t arm_clock_ns() { return dds::monotonic_ns(); }
 
 void log(double t, const std::string& text) { std::fprintf(stderr, "[calibrate %8.3f] %s\n", t, text.c_str()); }
 
