@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -75,7 +76,9 @@ struct SimBaxterNode::Impl {
       if (!enable_requested) {
         enable_requested = true;
         enable_requested_at = std::chrono::steady_clock::now();
-        events.push_back("enable requested: enabled in " + std::to_string(enable_delay_s) + " s");
+        char line[64];
+        std::snprintf(line, sizeof line, "enable requested: enabled in %.2f s", enable_delay_s);
+        events.emplace_back(line);
       }
       return;
     }

@@ -8,7 +8,8 @@
 //  - a master that goes away: the controller stops with a fault;
 //  - a second publisher of the joint states (old or current stamps): a fault naming both nodes, and no command
 //    strays from the robot's own joints;
-//  - a master that stops answering (SIGSTOP): a fault within 2 s, and the controller exits at once;
+//  - a master that stops answering (SIGSTOP): a fault within 2 s, and the controller exits at once; one
+//    stopped by SIGTERM at that moment exits without waiting on the master either;
 //  - a robot slow to enable: the first command is the pose measured once it is enabled;
 //  - the simulated robot ignores commands while disabled and gripper commands with another id.
 #include <gtest/gtest.h>
