@@ -1,9 +1,9 @@
 // Ros1Baxter in this process against a real ROS 1 master (Debian's roscore on a free loopback port) and a
 // robot played by the test on the Baxter SDK's topics: joint states by name, enabling, the gripper's id and
 // calibration, the e-stop, a robot without /robot/state, joint states naming a joint twice or lacking one,
-// joint states that count only once the robot is enabled, one joint-state publisher held (a second live one is
-// a fault, a restarted one is taken; Debian's rostopic plays the other nodes), and read()/write() allocating
-// nothing.
+// joint states that count only once the robot is enabled, one joint-state publisher held (a second while the
+// first is live, publishing or silent but connected, is a fault, a restarted one is taken; Debian's rostopic
+// plays the other nodes), and read()/write() allocating nothing.
 #include <gtest/gtest.h>
 
 #include <baxter_core_msgs/AssemblyState.h>
@@ -403,6 +403,26 @@ TEST_F(Ros1BaxterTest, ASecondLiveJointStatePublisherIsAFaultNamingBothNodes) {
       << fault;
   EXPECT_EQ(s.q, own);  // the other node's pose was never used
   EXPECT_GE(arm.joint_states_ignored(), 1u);
+  other->signal(SIGINT);
+  other->wait(10s);
+}
+
+TEST_F(Ros1BaxterTest, AnotherNodeWhileTheRobotsJointStatesPauseIsStillAFault) {
+  if (!std::filesystem::exists("/usr/bin/rostopic")) GTEST_SKIP() << "Debian's python3-rostopic is not installed";
+  FakeRobot robot;
+  ros1::Ros1Baxter arm(options());
+  robot::ArmState s;
+  ASSERT_TRUE(activate_left(arm, s));
+  const kin::JointVector own = s.q;
+  {
+    std::lock_guard lock(robot.mutex);
+    robot.joints_on = false;  // silent, but still connected: not a restart
+  }
+  TempDir dir;
+  auto other = joint_state_node(dir, 0.9, "other");
+  ASSERT_TRUE(eventually([&] { return !arm.read(wall_ns(), s); }, 30s)) << ChildProcess::slurp(dir / "other.err");
+  EXPECT_NE(arm.fault().find("2 publishers connected"), std::string::npos) << arm.fault();
+  EXPECT_EQ(s.q, own);
   other->signal(SIGINT);
   other->wait(10s);
 }
