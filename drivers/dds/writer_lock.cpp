@@ -41,7 +41,7 @@ bool WriterLock::gone(uint64_t handle) const {
   }
   std::array<dds_instance_handle_t, 64> matched{};
   const dds_return_t n = dds_get_matched_publications(reader_, matched.data(), matched.size());
-  if (n < 0) return false;  // cannot tell: the held writer stays held (the safe side)
+  if (n < 0) return false;                                    // cannot tell: the held writer stays held (the safe side)
   if (static_cast<size_t>(n) > matched.size()) return false;  // more writers than we list: cannot tell either
   return std::find(matched.begin(), matched.begin() + n, handle) == matched.begin() + n;
 }
@@ -63,7 +63,8 @@ std::string WriterLock::describe(uint64_t handle) const {
   char buf[96];
   dds_builtintopic_endpoint_t* e = dds_get_matched_publication_data(reader_, handle);
   if (!e) {
-    std::snprintf(buf, sizeof buf, "writer (handle 0x%llx, no longer matched)", static_cast<unsigned long long>(handle));
+    std::snprintf(buf, sizeof buf, "writer (handle 0x%llx, no longer matched)",
+                  static_cast<unsigned long long>(handle));
     return buf;
   }
   std::string guid;

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -38,8 +39,14 @@ struct Options {
   int domain = -1;
 };
 
-// Ages: both on this host's CLOCK_MONOTONIC (reception times); latencies: both on CLOCK_REALTIME.
+// Latencies: both on CLOCK_REALTIME.
 double seconds_since(int64_t then_ns, int64_t now_ns) { return static_cast<double>(now_ns - then_ns) * 1e-9; }
+
+// Ages: a reception time and now, both on this host's CLOCK_MONOTONIC. A reception after now can only be a stamp
+// from another clock: it counts as stale (the watchdog holds) rather than as forever fresh.
+double age_s(int64_t received_ns, int64_t now_ns) {
+  return received_ns > now_ns ? std::numeric_limits<double>::infinity() : seconds_since(received_ns, now_ns);
+}
 
 void log_line(double t, const char* stage, const std::string& text) {
   std::fprintf(stderr, "[controller %8.3f] %-14s %s\n", t, stage, text.c_str());
@@ -146,15 +153,15 @@ class Controller {
     in.now_s = now_s;
     in.have_joints = state_.have_joints;
     in.q = state_.q;
-    in.joints_age_s = seconds_since(state_.joints_ns, mono);
+    in.joints_age_s = age_s(state_.joints_ns, mono);
     in.have_grasps = grasps_.have();
-    in.grasps_age_s = seconds_since(grasps_.received_ns(), mono);
+    in.grasps_age_s = age_s(grasps_.received_ns(), mono);
     in.grasp_frame = grasps_.arrays();
     in.grasps = &grasps_.grasps();
     in.have_gripper = state_.have_gripper;
     in.gripper_position = state_.gripper_position;
     in.gripper_moving = state_.gripper_moving;
-    in.gripper_age_s = seconds_since(state_.gripper_ns, mono);
+    in.gripper_age_s = age_s(state_.gripper_ns, mono);
     return in;
   }
 

@@ -295,8 +295,10 @@ TEST(CalibFiles, RoundTripAndRejectMalformedFiles) {
       "translation_m": [0, 0], "rotation_xyzw": [0, 0, 0, 1]})")),
                std::exception);
   for (const std::string& id : {std::string("7"), std::string(R"("")"), "\"" + std::string(65, 'c') + "\""})
-    EXPECT_THROW(read_hand_eye_camera_id(write("id.json", R"({"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand",
-      "translation_m": [0, 0, 0], "rotation_xyzw": [0, 0, 0, 1], "camera_id": )" + id + "}")),
+    EXPECT_THROW(read_hand_eye_camera_id(
+                     write("id.json", R"({"type": "grconv.hand_eye", "version": 1, "setup": "eye_to_hand",
+      "translation_m": [0, 0, 0], "rotation_xyzw": [0, 0, 0, 1], "camera_id": )" +
+                                          id + "}")),
                  Error)
         << id;
   // Members of the wrong JSON type or range are grconv::Error, never a json exception or a UB conversion (the

@@ -492,11 +492,11 @@ TEST_F(ControllerEndToEnd, PlansOnlyFromTheCalibratedCamerasGraspsOnAMixedTopic)
   calib::write_hand_eye(dir / "hand_eye.json", hand_eye, "camA");
 
   auto sim = start("grconv-sim-baxter", {});
-  auto controller = start("grconv-controller", {"--hand-eye", dir / "hand_eye.json", "--cycles", "1", "--timeout", "60"});
+  auto controller = start("grconv-controller",
+                          {"--hand-eye", dir / "hand_eye.json", "--cycles", "1", "--timeout", "60"});
   auto cam_b = start_publisher("camB.json");
-  ASSERT_TRUE(eventually([&] { return controller->err().find("ignoring grasp arrays of camera 'camB'") !=
-                                      std::string::npos; },
-                         30s))
+  ASSERT_TRUE(eventually(
+      [&] { return controller->err().find("ignoring grasp arrays of camera 'camB'") != std::string::npos; }, 30s))
       << controller->err();
   auto cam_a = start_publisher("camA.json");
   ASSERT_GT(wait_for_pregrasp(*controller), 0) << controller->err();

@@ -160,9 +160,10 @@ TEST_F(ControllerFaults, DuplicateAndOutOfOrderSamplesAreIgnored) {
   }
   const json summary = stop_at_home(*c);
   ASSERT_TRUE(summary.is_object()) << c->out();
-  std::printf("[ faults ] %llu replayed samples; controller ignored %llu grasp arrays, refused %llu of a second writer\n",
-              (unsigned long long)replayed, (unsigned long long)summary["grasp_arrays_ignored"].get<uint64_t>(),
-              (unsigned long long)summary["grasp_arrays_other_writer"].get<uint64_t>());
+  std::printf(
+      "[ faults ] %llu replayed samples; controller ignored %llu grasp arrays, refused %llu of a second writer\n",
+      (unsigned long long)replayed, (unsigned long long)summary["grasp_arrays_ignored"].get<uint64_t>(),
+      (unsigned long long)summary["grasp_arrays_other_writer"].get<uint64_t>());
   EXPECT_GT(summary["grasp_arrays_ignored"].get<uint64_t>(), 10u);
   EXPECT_GT(summary["grasp_arrays_other_writer"].get<uint64_t>(), 10u);
   EXPECT_LE(summary["grasp_arrays"].get<uint64_t>(), feed.published()) << "a replayed array was used";
