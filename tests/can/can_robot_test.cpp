@@ -13,6 +13,7 @@
 #include "can_test_support.hpp"
 #include "drivers/can/can_robot.hpp"
 #include "drivers/can/socketcan_transport.hpp"
+#include "drivers/clock/clock.hpp"
 
 extern char** environ;
 
@@ -65,7 +66,11 @@ TEST_F(CanRobotOnSim, DrivesTheArmAndTheGripperThroughTheRobotInterface) {
   const kin::JointVector goal = (kin::JointVector() << 0.2, -0.4, 0.6, 0.8, -1.0, 1.2, -1.4).finished();
   arm.write(joints(goal), 0);
   EXPECT_TRUE(reaches(arm, goal, 1e-5, 3s, state_));
-  EXPECT_EQ(state_.joints_ns, 0) << "stamped with read()'s time";
+  const int64_t before = clock::monotonic_ns();
+  ASSERT_TRUE(arm.read(0, state_));
+  EXPECT_GE(state_.joints_ns, before) << "stamped on our CLOCK_MONOTONIC when read";
+  EXPECT_LE(state_.joints_ns, clock::monotonic_ns());
+  EXPECT_GE(state_.gripper_ns, before);
   ASSERT_TRUE(state_.have_gripper);
   arm.write(gripper(25.0), 0);
   ASSERT_TRUE(arm.read(0, state_));
