@@ -159,7 +159,10 @@ PickPlaceConfig read_pick_place_config(const std::string& path) {
   r.get("hand_to_tip_m", c.hand_to_tip_m);
   if (r.has("hand_eye_file") && r.has("scene_camera_file"))
     throw Error(path + ": give 'hand_eye_file' or 'scene_camera_file', not both");
-  if (r.has("hand_eye_file")) c.base_T_camera = calib::read_hand_eye(relative(r.string("hand_eye_file")));
+  if (r.has("hand_eye_file")) {
+    c.base_T_camera = calib::read_hand_eye(relative(r.string("hand_eye_file")));
+    c.camera_id = calib::read_hand_eye_camera_id(relative(r.string("hand_eye_file")));
+  }
   if (r.has("scene_camera_file"))
     c.base_T_camera = base_T_camera_of(synth::read_scene_camera(relative(r.string("scene_camera_file"))),
                                        demo_base_T_table());

@@ -21,6 +21,7 @@ struct PickPlaceConfig {
   kin::Limb limb = kin::Limb::left;
   double hand_to_tip_m;             // default kin::kElectricGripperTip
   Eigen::Isometry3d base_T_camera;  // default demo_base_T_camera()
+  std::string camera_id;            // the hand-eye file's camera_id: whose grasps base_T_camera fits ("" = unknown)
   Eigen::Vector3d place_position_m{0.55, 0.50, -0.10};
   double hover_m = 0.12;             // pre-grasp / lift / place-approach height (reference: 0.12)
   double grasp_depth_m = 0.015;      // TCP this far below the observed top surface at the grasp

@@ -56,9 +56,14 @@ void log_line(double t, const char* stage, const std::string& text) {
 task::PickPlaceConfig load_config(const Options& o) {
   task::PickPlaceConfig config = o.config.empty() ? task::PickPlaceConfig{} : task::read_pick_place_config(o.config);
   if (!o.hand_eye.empty() && !o.scene_camera.empty()) throw Error("give --hand-eye or --scene-camera, not both");
-  if (!o.hand_eye.empty()) config.base_T_camera = calib::read_hand_eye(o.hand_eye);
-  if (!o.scene_camera.empty())
+  if (!o.hand_eye.empty()) {
+    config.base_T_camera = calib::read_hand_eye(o.hand_eye);
+    config.camera_id = calib::read_hand_eye_camera_id(o.hand_eye);
+  }
+  if (!o.scene_camera.empty()) {
     config.base_T_camera = task::base_T_camera_of(synth::read_scene_camera(o.scene_camera), task::demo_base_T_table());
+    config.camera_id.clear();
+  }
   if (!o.limb.empty()) config.limb = kin::parse_limb(o.limb);
   if (o.cycles >= 0) config.cycles = o.cycles;
   if (o.rate_hz > 0) config.rate_hz = o.rate_hz;
@@ -67,14 +72,13 @@ task::PickPlaceConfig load_config(const Options& o) {
   return config;
 }
 
-// The camera whose grasps the calibration fits: --camera-id, else the hand-eye file's camera_id, else "" (the
-// grasp input then follows the first camera id it receives).
-std::string calibrated_camera_id(const Options& o) {
-  const std::string from_file = o.hand_eye.empty() ? std::string() : calib::read_hand_eye_camera_id(o.hand_eye);
-  if (!o.camera_id.empty() && !from_file.empty() && o.camera_id != from_file)
+// The camera whose grasps the calibration fits: --camera-id, else the hand-eye file's camera_id (--hand-eye or the
+// config's hand_eye_file), else "" (the grasp input then follows the first camera id it receives).
+std::string calibrated_camera_id(const Options& o, const task::PickPlaceConfig& config) {
+  if (!o.camera_id.empty() && !config.camera_id.empty() && o.camera_id != config.camera_id)
     std::fprintf(stderr, "[controller] --camera-id '%s' overrides the hand-eye file's camera '%s'\n",
-                 o.camera_id.c_str(), from_file.c_str());
-  return o.camera_id.empty() ? from_file : o.camera_id;
+                 o.camera_id.c_str(), config.camera_id.c_str());
+  return o.camera_id.empty() ? config.camera_id : o.camera_id;
 }
 
 class Controller {
@@ -86,7 +90,7 @@ class Controller {
         machine_(config),
         participant_(o.domain >= 0 ? static_cast<uint32_t>(o.domain) : dds::default_domain()),
         grasps_topic_(topics::in_namespace(o.camera, topics::kGrasps)),
-        grasps_(participant_, grasps_topic_, calibrated_camera_id(o)),
+        grasps_(participant_, grasps_topic_, calibrated_camera_id(o, config)),
         robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config, o.robot_namespace})),
         plot_(kin::baxter_arm(config.limb, config.hand_to_tip_m)) {
     robot_->configure(config.limb);

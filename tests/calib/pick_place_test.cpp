@@ -8,10 +8,12 @@
 #include <limits>
 #include <numbers>
 
+#include "calib/calib_file.hpp"
 #include "calib/frames.hpp"
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/kinematics/joint_dynamics.hpp"
+#include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place.hpp"
 #include "common/shared_data.hpp"
 #include "model/base/error.hpp"
@@ -269,6 +271,15 @@ TEST(PickPlaceConfig, ReadsOverridesAndRejectsMistakes) {
   EXPECT_THROW(read_pick_place_config(write(R"({"place_position_m": [0.6, 0.5, -0.5]})")), std::exception);
   EXPECT_THROW(read_pick_place_config(write("[1, 2]")), std::exception);
   EXPECT_THROW(read_pick_place_config(dir / "none.json"), std::exception);
+  // A hand-eye file brings its pose and the camera it was calibrated for.
+  calib::HandEyeResult he;
+  he.base_T_camera = demo_base_T_camera();
+  he.base_T_camera.translation().x() += 0.05;
+  calib::write_hand_eye(dir / "he.json", he, "camA");
+  const PickPlaceConfig h = read_pick_place_config(write(R"({"hand_eye_file": "he.json"})"));
+  EXPECT_EQ(h.camera_id, "camA");
+  EXPECT_LT((h.base_T_camera.matrix() - he.base_T_camera.matrix()).norm(), 1e-9);
+  EXPECT_EQ(PickPlaceConfig().camera_id, "") << "the demo scene's camera has no id";
 }
 
 // Integers go through the shared checked getter: no float, and nothing outside int (an unsigned value above
