@@ -34,27 +34,63 @@ FrameSource::FrameSource(const SourceOptions& options) : options_(options), pace
 
 std::string FrameSource::last_problem() const {
   std::lock_guard lock(problem_mutex_);
+  // A corrupt frame's reason outlives the routine drops after it (an unpaired partner) for a while, so that
+  // status readers see why the corrupt count rose.
+  if (!last_corrupt_.empty() && clock::monotonic_ns() - last_corrupt_mono_ns_ < kCorruptReasonHoldNs)
+    return last_corrupt_;
   return last_problem_;
+}
+
+void FrameSource::note_problem(bool corrupt, const std::string& line) {
+  std::lock_guard lock(problem_mutex_);
+  last_problem_ = line;
+  if (corrupt) {
+    last_corrupt_ = line;
+    last_corrupt_mono_ns_ = clock::monotonic_ns();
+  }
 }
 
 void FrameSource::count_problem(bool dropped, const std::string& line, bool log) {
   (dropped ? dropped_ : corrupt_).fetch_add(1);
+  note_problem(!dropped, line);
+  if (log) log_problem(line);
+}
+
+void FrameSource::log_problem(const std::string& line) {
+  uint64_t key = 1469598103934665603ull;  // FNV-1a of the line without its digits (stamps, sizes, numbers)
+  for (const char c : line)
+    if (c < '0' || c > '9') key = (key ^ uint8_t(c)) * 1099511628211ull;
+  const int64_t now = clock::monotonic_ns();
+  uint64_t held_back = 0;
   {
     std::lock_guard lock(problem_mutex_);
-    last_problem_ = line;
+    ProblemKind* kind = nullptr;
+    for (ProblemKind& k : kinds_)
+      if (k.key == key) kind = &k;
+    if (kind && now - kind->last_log_mono_ns < kProblemLogIntervalNs) {
+      ++kind->unlogged;
+      return;
+    }
+    if (!kind) {
+      kind = &kinds_[0];
+      for (ProblemKind& k : kinds_)
+        if (k.last_log_mono_ns < kind->last_log_mono_ns) kind = &k;
+      *kind = ProblemKind{key, 0, 0};
+    }
+    kind->last_log_mono_ns = now;
+    held_back = kind->unlogged;
+    kind->unlogged = 0;
   }
-  if (log) options_.log(line);
+  if (held_back == 0) options_.log(line);
+  else options_.log(line + " (and " + std::to_string(held_back) + " more like it since the last such line)");
 }
 
 void FrameSource::report_corrupt(const std::string& what, const std::string& why) {
   const uint64_t sequence = take_sequence();
   corrupt_.fetch_add(1);
   const std::string line = "frame " + std::to_string(sequence) + " (" + what + ") skipped: " + why;
-  {
-    std::lock_guard lock(problem_mutex_);
-    last_problem_ = line;
-  }
-  options_.log(line);
+  note_problem(true, line);
+  log_problem(line);
 }
 
 void FrameSource::deliver(Frame& frame) {

@@ -61,17 +61,23 @@ class FrameSource {
   uint64_t corrupt() const { return corrupt_.load(); }
   // Frames a live source received but could not use as a frame (unpaired, out of order).
   uint64_t dropped() const { return dropped_.load(); }
+  // The last corrupt frame's reason for kCorruptReasonHoldNs after it, else the last problem of any kind.
   std::string last_problem() const;
+  static constexpr int64_t kCorruptReasonHoldNs = 30'000'000'000;
 
  protected:
-  // Logs "<what>: <why>", counts it; the frame number it held is not reused.
+  // Logs "<what>: <why>" (throttled: log_problem), counts it; the frame number it held is not reused.
   void report_corrupt(const std::string& what, const std::string& why);
   // Stamps the capture time and sequence, counts the frame; false when max_frames is reached already.
   bool limit_reached() const { return options_.max_frames >= 0 && delivered() >= uint64_t(options_.max_frames); }
   void deliver(Frame& frame);
   // A live source's frame it received but cannot use: dropped (unpaired, out of order) or rejected (counted as
-  // corrupt). `line` becomes the last problem; logged only when `log` (a stream of bad frames is not a log flood).
+  // corrupt). `line` becomes the last problem; logged (throttled: log_problem) when `log`.
   void count_problem(bool dropped, const std::string& line, bool log);
+  // A stream of bad frames is not a log flood: the first problem of each kind (its line without the digits) is
+  // logged, then at most one line of that kind every kProblemLogIntervalNs, which says how many more there were.
+  static constexpr int64_t kProblemLogIntervalNs = 5'000'000'000;
+  void log_problem(const std::string& line);
   uint64_t take_sequence() { return next_sequence_++; }
 
   SourceOptions options_;
@@ -79,9 +85,18 @@ class FrameSource {
 
  private:
   std::atomic<uint64_t> delivered_{0}, corrupt_{0}, dropped_{0};
+  void note_problem(bool corrupt, const std::string& line);
+
   uint64_t next_sequence_ = 0;
   mutable std::mutex problem_mutex_;
-  std::string last_problem_;
+  std::string last_problem_, last_corrupt_;
+  int64_t last_corrupt_mono_ns_ = 0;
+  struct ProblemKind {
+    uint64_t key = 0;
+    int64_t last_log_mono_ns = 0;
+    uint64_t unlogged = 0;
+  };
+  ProblemKind kinds_[8];  // the kinds seen last; the least recently logged gives way to a new one
 };
 
 // Why the frame cannot be used ("" when it is fine): empty or mistyped images, rgb and depth of different

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <climits>
+#include <cstdlib>
 #include <cstring>
 
+#include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::camera {
@@ -13,6 +16,9 @@ std::string size_text(uint32_t w, uint32_t h) { return std::to_string(w) + "x" +
 
 // Rows of `bytes_per_row` bytes at `step` apart must lie inside the message.
 std::string layout_problem(const ImageView& m, size_t bytes_per_pixel) {
+  if (m.size > kMaxImageBytes || (m.size > 0 && !m.data))
+    return "image of " + std::to_string(m.size) + " bytes is larger than the limit of " +
+           std::to_string(kMaxImageBytes);
   if (m.width == 0 || m.height == 0) return "empty image (" + size_text(m.width, m.height) + ")";
   if (m.width > 16384 || m.height > 16384) return "image " + size_text(m.width, m.height) + " is too large";
   const size_t row = size_t(m.width) * bytes_per_pixel;
@@ -27,6 +33,27 @@ std::string layout_problem(const ImageView& m, size_t bytes_per_pixel) {
 }
 
 }  // namespace
+
+std::string frame_id_problem(std::string_view id) {
+  if (id.size() > kMaxFrameIdBytes)
+    return "frame_id of " + std::to_string(id.size()) + " bytes, more than " + std::to_string(kMaxFrameIdBytes);
+  for (size_t i = 0; i < id.size(); ++i) {
+    const auto c = uint8_t(id[i]);
+    if (c < 0x20 || c > 0x7e) {
+      static const char* const hex = "0123456789abcdef";
+      return std::string("frame_id has byte 0x") + hex[c >> 4] + hex[c & 15] + " at " + std::to_string(i) +
+             " (printable ASCII only)";
+    }
+  }
+  return "";
+}
+
+std::string stamp_problem(int64_t stamp_ns) {
+  if (stamp_ns < 0) return "stamp before 1970";
+  if (stamp_ns / 1'000'000'000 > INT32_MAX)
+    return "stamp of " + std::to_string(stamp_ns / 1'000'000'000) + " s does not fit int32 seconds";
+  return "";
+}
 
 ImageTopics default_image_topics(const std::string& ns) {
   size_t b = 0, e = ns.size();
@@ -108,7 +135,11 @@ std::string decode_depth_image(const ImageView& m, cv::Mat& depth) {
         out[c] = float(mm) * 0.001f;
       }
     } else {
-      std::memcpy(out, in, size_t(m.width) * 4);
+      for (uint32_t c = 0; c < m.width; ++c) {
+        float metres;
+        std::memcpy(&metres, in + 4 * c, 4);
+        out[c] = std::isfinite(metres) ? metres : 0.f;  // REP 117's ±Inf and NaN: no depth, as 16UC1's 0
+      }
     }
   }
   return "";
@@ -202,12 +233,61 @@ void RgbdPairer::on_camera_info(const CameraInfoView& info) {
   }
 }
 
-void RgbdPairer::on_colour(const ImageView& m) {
-  if (m.stamp_ns <= last_colour_ns_ || m.stamp_ns <= last_pair_ns_) {
-    ++counts_.out_of_order;
-    problem("colour", m.stamp_ns, "out of order (not newer than the last colour frame or pair): dropped");
-    return;
+void RgbdPairer::resynchronise() {
+  ++resyncs_;
+  if (colour_.present) drop_unpaired("colour", colour_, "unpaired (the camera's clock jumped): dropped");
+  if (depth_.present) drop_unpaired("depth", depth_, "unpaired (the camera's clock jumped): dropped");
+  last_colour_ns_ = last_depth_ns_ = last_pair_ns_ = INT64_MIN;
+  gap_count_ = gap_next_ = 0;
+  jumps_ = out_of_order_run_ = 0;
+  have_offset_ = false;
+}
+
+bool RgbdPairer::admit(const char* stream, const ImageView& m, int64_t last_stream_ns) {
+  std::string why = stamp_problem(m.stamp_ns);
+  if (why.empty()) why = frame_id_problem(m.frame_id);
+  if (!why.empty()) {
+    ++counts_.rejected;
+    problem(stream, m.stamp_ns, "rejected: " + why);
+    return false;
   }
+  const int64_t received = m.received_ns ? m.received_ns : clock::wall_ns();
+  const int64_t offset = m.stamp_ns - received;
+  if (have_offset_ && (offset - offset_ns_ > kClockJumpNs || offset_ns_ - offset > kClockJumpNs)) {
+    if (jumps_ > 0 && std::abs(offset - jump_offset_ns_) <= kClockJumpNs) {
+      ++jumps_;
+    } else {
+      jumps_ = 1;
+      jump_offset_ns_ = offset;
+    }
+    if (jumps_ < kResyncAfter) {
+      ++counts_.rejected;
+      problem(stream, m.stamp_ns,
+              "rejected: stamp " + std::string(offset > offset_ns_ ? "+" : "-") +
+                  std::to_string(std::abs(offset - offset_ns_) / 1'000'000'000) +
+                  " s off the camera's clock against ours (a clock jump; resynchronised after " +
+                  std::to_string(kResyncAfter) + " in a row)");
+      return false;
+    }
+    resynchronise();
+  } else if (m.stamp_ns <= last_stream_ns || m.stamp_ns <= last_pair_ns_) {
+    jumps_ = 0;
+    if (++out_of_order_run_ < kResyncAfter) {
+      ++counts_.out_of_order;
+      problem(stream, m.stamp_ns,
+              std::string("out of order (not newer than the last ") + stream + " frame or pair): dropped");
+      return false;
+    }
+    resynchronise();
+  }
+  jumps_ = out_of_order_run_ = 0;
+  have_offset_ = true;
+  offset_ns_ = offset;
+  return true;
+}
+
+void RgbdPairer::on_colour(const ImageView& m) {
+  if (!admit("colour", m, last_colour_ns_)) return;
   std::string why = decode_colour_image(m, colour_scratch_);
   if (why.empty() && width_ && (colour_scratch_.cols != width_ || colour_scratch_.rows != height_))
     why = "size changed from " + size_text(uint32_t(width_), uint32_t(height_)) + " to " + size_text(m.width, m.height);
@@ -226,11 +306,7 @@ void RgbdPairer::on_colour(const ImageView& m) {
 }
 
 void RgbdPairer::on_depth(const ImageView& m) {
-  if (m.stamp_ns <= last_depth_ns_ || m.stamp_ns <= last_pair_ns_) {
-    ++counts_.out_of_order;
-    problem("depth", m.stamp_ns, "out of order (not newer than the last depth frame or pair): dropped");
-    return;
-  }
+  if (!admit("depth", m, last_depth_ns_)) return;
   std::string why = decode_depth_image(m, depth_scratch_);
   if (why.empty() && width_ && (depth_scratch_.cols != width_ || depth_scratch_.rows != height_))
     why = "depth " + size_text(m.width, m.height) + " does not match colour " +
@@ -268,6 +344,9 @@ void RgbdPairer::try_pair() {
   if (why.empty() && (intrinsics_.width != colour_.image.cols || intrinsics_.height != colour_.image.rows))
     why = "camera_info is for " + size_text(uint32_t(intrinsics_.width), uint32_t(intrinsics_.height)) +
           ", the images are " + size_text(uint32_t(colour_.image.cols), uint32_t(colour_.image.rows));
+  if (why.empty() && crop_ == CropMode::full && colour_.image.cols != colour_.image.rows)
+    why = "--crop full needs square images, these are " +
+          size_text(uint32_t(colour_.image.cols), uint32_t(colour_.image.rows)) + " (use --crop centre)";
   if (why.empty() && (colour_.image.cols < crop_size_ || colour_.image.rows < crop_size_))
     why = "images " + size_text(uint32_t(colour_.image.cols), uint32_t(colour_.image.rows)) + " are smaller than the " +
           std::to_string(crop_size_) + " px crop";

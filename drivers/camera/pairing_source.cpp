@@ -18,10 +18,8 @@ bool PairingSource::waiting() const {
 void PairingSource::account() {
   const RgbdPairer::Counts& c = pairer_.counts();
   const uint64_t dropped = c.unpaired + c.out_of_order;
-  for (; accounted_dropped_ < dropped; ++accounted_dropped_, ++logged_)
-    count_problem(true, pairer_.last_problem(), logged_ < 20 || logged_ % 100 == 0);
-  for (; accounted_rejected_ < c.rejected; ++accounted_rejected_, ++logged_)
-    count_problem(false, pairer_.last_problem(), logged_ < 20 || logged_ % 100 == 0);
+  for (; accounted_dropped_ < dropped; ++accounted_dropped_) count_problem(true, pairer_.last_problem(), true);
+  for (; accounted_rejected_ < c.rejected; ++accounted_rejected_) count_problem(false, pairer_.last_problem(), true);
 }
 
 void PairingSource::deliver_pair(Frame& frame) {

@@ -16,7 +16,7 @@ class PairingSource : public FrameSource {
   bool waiting() const override;
 
  protected:
-  // Every drop or rejection since the last call, into the counters (logged: the first 20, then 1 in 100).
+  // Every drop or rejection since the last call, into the counters (logged, throttled: log_problem).
   void account();
   // Moves the ready pair into `frame` and delivers it, stamped with the camera's time.
   void deliver_pair(Frame& frame);
@@ -24,7 +24,7 @@ class PairingSource : public FrameSource {
   RgbdPairer pairer_;
 
  private:
-  uint64_t accounted_dropped_ = 0, accounted_rejected_ = 0, logged_ = 0;
+  uint64_t accounted_dropped_ = 0, accounted_rejected_ = 0;
   std::atomic<int64_t> last_delivery_mono_ns_{0}, period_ns_{0};
 };
 

@@ -7,8 +7,9 @@
 namespace grconv::camera {
 namespace {
 
-// ROS 2's sensor-data profile: best effort, volatile, keep-last 5.
-constexpr dds::QosSpec kSensorDataQos{dds::Reliability::best_effort, dds::Durability::volatile_, 5};
+// ROS 2's sensor-data profile (best effort, volatile), but keep-last 1 on the images: the reader's history is
+// the memory bound on what a peer's images cost, and the pairing would drop an older frame anyway.
+constexpr dds::QosSpec kSensorDataQos{dds::Reliability::best_effort, dds::Durability::volatile_, 1};
 
 std::string dds_topic(const std::string& ros_topic) {
   return "rt" + (ros_topic.starts_with('/') ? ros_topic : "/" + ros_topic);
@@ -17,7 +18,8 @@ std::string dds_topic(const std::string& ros_topic) {
 ImageView view(const sensor_msgs_msg_dds__Image_& m) {
   ImageView v;
   v.stamp_ns = int64_t{m.header.stamp.sec} * 1'000'000'000 + m.header.stamp.nanosec;
-  v.frame_id = m.header.frame_id;
+  v.frame_id = m.header.frame_id ? std::string_view(m.header.frame_id) : std::string_view();
+  v.received_ns = dds::wall_time_ns();
   v.width = m.width;
   v.height = m.height;
   v.step = m.step;
@@ -26,6 +28,14 @@ ImageView view(const sensor_msgs_msg_dds__Image_& m) {
   v.data = m.data._buffer;
   v.size = m.data._length;
   return v;
+}
+
+// The sample's buffers go back to the heap after an image over the limit, rather than stay the size of it for
+// every later frame.
+void release_if_oversize(sensor_msgs_msg_dds__Image_& m) {
+  if (m.data._maximum <= kMaxImageBytes) return;
+  dds_sample_free(&m, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
+  m = {};
 }
 
 CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m) {
@@ -81,9 +91,10 @@ void Ros2ImageSource::stop() {
   dds_waitset_set_trigger(waitset_.get(), true);
 }
 
-// Takes colour and depth alternately so that a backlog of both pairs up in order; stops at the first pair.
+// Takes colour and depth alternately so that a backlog of both pairs up in order; stops at the first pair, and
+// when stop() was called (a flood of samples that never pair must not hold the node).
 bool Ros2ImageSource::drain() {
-  for (;;) {
+  while (!stopping_) {
     bool took = false;
     if (info_reader_.take_into(&info_msg_)) {
       pairer_.on_camera_info(view(info_msg_));
@@ -91,24 +102,27 @@ bool Ros2ImageSource::drain() {
     }
     if (colour_reader_.take_into(&colour_msg_)) {
       pairer_.on_colour(view(colour_msg_));
+      release_if_oversize(colour_msg_);
       took = true;
       account();
       if (pairer_.pair_ready()) return true;
     }
     if (depth_reader_.take_into(&depth_msg_)) {
       pairer_.on_depth(view(depth_msg_));
+      release_if_oversize(depth_msg_);
       took = true;
       account();
       if (pairer_.pair_ready()) return true;
     }
     if (!took) return false;
   }
+  return false;
 }
 
 bool Ros2ImageSource::next(Frame& frame) {
   for (;;) {
     if (limit_reached() || stopping_) return false;
-    if (drain() || pairer_.pair_ready()) {
+    if (drain() || (pairer_.pair_ready() && !stopping_)) {
       deliver_pair(frame);
       return true;
     }

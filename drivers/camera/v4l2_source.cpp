@@ -7,10 +7,8 @@
 #include <cstring>
 #include <utility>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "drivers/camera/intrinsics_lookup.hpp"
+#include "drivers/camera/v4l2_colour.hpp"
 #include "drivers/camera/v4l2_depth.hpp"
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
@@ -69,51 +67,15 @@ std::string V4l2Source::describe() const {
   return d;
 }
 
-bool V4l2Source::convert(const V4l2Stream::Buffer& buffer, cv::Mat& rgb, std::string& why) {
-  const int w = colour_->width(), h = colour_->height();
-  const size_t bytes = buffer.bytes;
-  auto* data = const_cast<uint8_t*>(buffer.data);  // read-only views: cv::Mat has no const constructor
-  const uint32_t bytes_per_line = colour_->bytes_per_line();
-  switch (colour_->pixel_format()) {
-    case kFourccYuyv: {
-      const size_t stride = bytes_per_line ? bytes_per_line : size_t(w) * 2;
-      if (bytes < stride * size_t(h)) break;
-      cv::cvtColor(cv::Mat(h, w, CV_8UC2, data, stride), rgb, cv::COLOR_YUV2RGB_YUYV);
-      return true;
-    }
-    case kFourccRgb24:
-    case kFourccBgr24: {
-      const size_t stride = bytes_per_line ? bytes_per_line : size_t(w) * 3;
-      if (bytes < stride * size_t(h)) break;
-      const cv::Mat view(h, w, CV_8UC3, data, stride);
-      if (colour_->pixel_format() == kFourccRgb24) view.copyTo(rgb);
-      else cv::cvtColor(view, rgb, cv::COLOR_BGR2RGB);
-      return true;
-    }
-    case kFourccMjpeg: {
-      bgr_ = cv::imdecode(cv::Mat(1, int(bytes), CV_8UC1, data), cv::IMREAD_COLOR);
-      if (bgr_.empty()) {
-        why = "MJPEG frame does not decode";
-        return false;
-      }
-      cv::cvtColor(bgr_, rgb, cv::COLOR_BGR2RGB);
-      return true;
-    }
-    default: break;
-  }
-  why = "short frame (" + std::to_string(bytes) + " bytes)";
-  return false;
-}
-
 void V4l2Source::take_colour() {
   V4l2Stream::Buffer b;
   if (!colour_->dequeue(b)) return;
-  std::string why;
-  bool ok = false;
-  if (b.damaged) why = "the driver flagged the frame as damaged";
-  else ok = convert(b, scratch_, why);
-  colour_->requeue(b);
-  if (!ok) {
+  const V4l2ColourFormat format{colour_->pixel_format(), colour_->width(), colour_->height(),
+                                colour_->bytes_per_line()};
+  const std::string why = b.damaged ? "the driver flagged the frame as damaged"
+                                    : v4l2_colour_to_rgb(format, b.data, b.bytes, scratch_, bgr_);
+  colour_->requeue(b);  // whatever the frame was, the buffer goes back to the driver
+  if (!why.empty()) {
     report_corrupt(colour_->device(), why);
     return;
   }
@@ -145,14 +107,13 @@ void V4l2Source::take_depth() {
   depth_pending_.present = true;
 }
 
-void V4l2Source::count_drop(const std::string& line) {
-  count_problem(true, line, drops_logged_ < 20 || drops_logged_ % 100 == 0);
-  ++drops_logged_;
-}
+void V4l2Source::count_drop(const std::string& line) { count_problem(true, line, true); }
 
 void V4l2Source::finish(Frame& frame, const Pending& colour) {
   frame.intrinsics = intrinsics_;
-  frame.crop = choose_crop(options_.crop, false, colour_->height(), colour_->width(), options_.crop_size, std::nullopt);
+  // By the decoded size (v4l2_colour_to_rgb made it the stream's), and frame_problem has checked it holds this.
+  frame.crop = choose_crop(options_.crop, false, frame.image.rgb.rows, frame.image.rgb.cols, options_.crop_size,
+                           std::nullopt);
   frame.name.clear();
   deliver(frame);
   const int64_t stamp = colour.stamp_mono_ns;
@@ -161,6 +122,14 @@ void V4l2Source::finish(Frame& frame, const Pending& colour) {
     frame.capture_mono_ns = stamp;
     frame.capture_wall_ns -= age;
   }
+}
+
+std::string V4l2Source::colour_frame_problem(const Frame& frame) const {
+  std::string why = frame_problem(frame.image, colour_->width(), colour_->height(), depth_ != nullptr,
+                                  options_.crop_size);
+  if (why.empty() && options_.crop == CropMode::full && frame.image.rgb.cols != frame.image.rgb.rows)
+    why = "--crop full needs square frames, these are " + size_text(frame.image.rgb.cols, frame.image.rgb.rows);
+  return why;
 }
 
 bool V4l2Source::next(Frame& frame) {
@@ -178,6 +147,10 @@ bool V4l2Source::next(Frame& frame) {
       std::swap(frame.image.rgb, colour_pending_.image);
       colour_pending_.present = false;
       frame.image.depth.release();
+      if (const std::string why = colour_frame_problem(frame); !why.empty()) {
+        report_corrupt(colour_->device(), why);
+        continue;
+      }
       finish(frame, colour_pending_);
       return true;
     }
@@ -198,7 +171,7 @@ bool V4l2Source::next(Frame& frame) {
     colour_pending_.present = depth_pending_.present = false;
     align_depth_to_colour(depth_pending_.image, calibration_, frame.image.depth);
     std::swap(frame.image.rgb, colour_pending_.image);
-    if (const std::string why = frame_problem(frame.image, 0, 0, true, options_.crop_size); !why.empty()) {
+    if (const std::string why = colour_frame_problem(frame); !why.empty()) {
       report_corrupt(depth_->device(), why);
       continue;
     }

@@ -3,9 +3,10 @@
 // separate depth node (Z16, a RealSense D4xx), each a V4l2Stream. Colour only: frames carry an empty depth image,
 // for RGB-only models (n = 3). With depth: colour and depth pair by their buffers' capture stamps (within half a
 // frame period; the older of an unpaired two is dropped and counted), and depth is aligned to colour with the
-// user's calibration file (SourceOptions::depth_calibration_path). Frames flagged as errored by the driver or
-// that fail to decode are counted as corrupt and skipped. Built on every Linux system (the kernel header is
-// always there); opening fails with a clear message naming the device when it does not exist.
+// user's calibration file (SourceOptions::depth_calibration_path). Frames flagged as errored by the driver, empty
+// or short buffers, cut-short JPEGs and frames that fail to decode or decode to another size (v4l2_colour.hpp)
+// are counted as corrupt and skipped, their buffers handed back to the driver. Built on every Linux system (the kernel
+// header is always there); opening fails with a clear message naming the device when it does not exist.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -34,11 +35,12 @@ class V4l2Source final : public FrameSource {
     bool driver_stamp = false;
     bool present = false;
   };
-  bool convert(const V4l2Stream::Buffer& buffer, cv::Mat& rgb, std::string& why);
+  // frame_problem for the stream (its size, depth when it has some) and the crop mode.
+  std::string colour_frame_problem(const Frame& frame) const;
   // Dequeue what the stream has ready, converted, into its pending frame (a pending one it replaces is dropped).
   void take_colour();
   void take_depth();
-  void count_drop(const std::string& line);  // logged: the first 20, then 1 in 100
+  void count_drop(const std::string& line);  // logged, throttled (FrameSource::log_problem)
   void finish(Frame& frame, const Pending& colour);
 
   std::unique_ptr<V4l2Stream> colour_, depth_;
@@ -49,7 +51,6 @@ class V4l2Source final : public FrameSource {
   Pending colour_pending_, depth_pending_;
   cv::Mat scratch_, depth_scratch_;  // conversion targets that become the pending image when the frame is good
   cv::Mat bgr_;                      // MJPEG decode scratch
-  uint64_t drops_logged_ = 0;
 };
 
 }  // namespace grconv::camera

@@ -18,5 +18,10 @@
         <Peer address="127.0.0.1" />
       </Peers>
     </Discovery>
+    <Internal>
+      <!-- A peer's sample larger than this is discarded by Cyclone with a warning: the bound on what one
+           message of a camera driver costs (the edge node takes images of up to 64 MiB, docs/edge.md "Bounds"). -->
+      <MaxSampleSize>65MiB</MaxSampleSize>
+    </Internal>
   </Domain>
 </CycloneDDS>

@@ -6,9 +6,64 @@
 #include <sensor_msgs/Image.h>
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 #include "drivers/ros1/baxter_topics.hpp"
 #include "model/base/error.hpp"
+
+namespace grconv::ros1 {
+
+// sensor_msgs/Image as the subscriber reads it: the same wire format (and md5), but the pixel data is copied
+// only when it is within camera::kMaxImageBytes; of a larger image only its declared size is kept (the view
+// then has no data and the decoder refuses it with the reason), so that it costs no more than the serialized
+// message roscpp already holds (freed after the callback).
+struct BoundedImage {
+  uint32_t seq = 0;
+  ros::Time stamp;
+  std::string frame_id, encoding;
+  uint32_t height = 0, width = 0, step = 0;
+  uint8_t is_bigendian = 0;
+  uint32_t declared_bytes = 0;
+  std::vector<uint8_t> data;
+};
+
+}  // namespace grconv::ros1
+
+namespace ros::message_traits {
+template <>
+struct MD5Sum<grconv::ros1::BoundedImage> : MD5Sum<sensor_msgs::Image> {};
+template <>
+struct DataType<grconv::ros1::BoundedImage> : DataType<sensor_msgs::Image> {};
+template <>
+struct Definition<grconv::ros1::BoundedImage> : Definition<sensor_msgs::Image> {};
+}  // namespace ros::message_traits
+
+namespace ros::serialization {
+template <>
+struct Serializer<grconv::ros1::BoundedImage> {
+  template <typename Stream>
+  static void read(Stream& stream, grconv::ros1::BoundedImage& m) {
+    stream.next(m.seq);
+    stream.next(m.stamp);
+    // Strings and the data are length-prefixed: a prefix beyond the message throws StreamOverrunException
+    // (the callback then never runs; roscpp logs it), so none allocates more than the message's own size.
+    stream.next(m.frame_id);
+    stream.next(m.height);
+    stream.next(m.width);
+    stream.next(m.encoding);
+    stream.next(m.is_bigendian);
+    stream.next(m.step);
+    stream.next(m.declared_bytes);
+    if (m.declared_bytes > grconv::camera::kMaxImageBytes) return;
+    const uint8_t* in = stream.advance(m.declared_bytes);
+    m.data.assign(in, in + m.declared_bytes);
+  }
+  static uint32_t serializedLength(const grconv::ros1::BoundedImage& m) {
+    return uint32_t(4 + 8 + 4 + m.frame_id.size() + 4 + 4 + 4 + m.encoding.size() + 1 + 4 + 4 + m.data.size());
+  }
+};
+}  // namespace ros::serialization
 
 namespace grconv::ros1 {
 namespace {
@@ -19,17 +74,17 @@ void require_master(const char* who) {
                 " (set ROS_MASTER_URI, and ROS_IP to this machine's address on the camera's network)");
 }
 
-camera::ImageView view(const sensor_msgs::Image& m) {
+camera::ImageView view(const BoundedImage& m) {
   camera::ImageView v;
-  v.stamp_ns = int64_t(m.header.stamp.toNSec());
-  v.frame_id = m.header.frame_id;
+  v.stamp_ns = int64_t(m.stamp.toNSec());  // uint32 seconds fit int64 ns; the pairer range-checks them
+  v.frame_id = m.frame_id;
   v.width = m.width;
   v.height = m.height;
   v.step = m.step;
   v.encoding = m.encoding;
   v.big_endian = m.is_bigendian != 0;
-  v.data = m.data.data();
-  v.size = m.data.size();
+  v.data = m.data.empty() ? nullptr : m.data.data();
+  v.size = m.declared_bytes;  // with no data when it was over the limit
   return v;
 }
 
@@ -41,8 +96,8 @@ struct Ros1ImageSubscriber::Impl {
   std::unique_ptr<ros::NodeHandle> node;
   ros::Subscriber colour, depth, info;
 
-  void on_colour(const sensor_msgs::Image::ConstPtr& m) { callbacks.colour(view(*m)); }
-  void on_depth(const sensor_msgs::Image::ConstPtr& m) { callbacks.depth(view(*m)); }
+  void on_colour(const boost::shared_ptr<const BoundedImage>& m) { callbacks.colour(view(*m)); }
+  void on_depth(const boost::shared_ptr<const BoundedImage>& m) { callbacks.depth(view(*m)); }
   void on_info(const sensor_msgs::CameraInfo::ConstPtr& m) {
     camera::CameraInfoView v;
     v.width = m->width;
@@ -70,10 +125,12 @@ Ros1ImageSubscriber::Ros1ImageSubscriber(const std::string& colour_topic, const 
   m.callbacks = std::move(callbacks);
   m.node = std::make_unique<ros::NodeHandle>();
   m.node->setCallbackQueue(&m.queue);
-  // Camera drivers publish over TCPROS; no Nagle delay on the frames, a few queued (the pairing drops the rest).
+  // Camera drivers publish over TCPROS; no Nagle delay on the frames. One image queued per topic: roscpp holds
+  // each message whole (up to its own bound of 1 GB) until its callback, so the queue is the memory bound, and
+  // the pairing would drop an older frame anyway.
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  m.colour = m.node->subscribe(colour_topic, 5, &Impl::on_colour, &m, hints);
-  m.depth = m.node->subscribe(depth_topic, 5, &Impl::on_depth, &m, hints);
+  m.colour = m.node->subscribe(colour_topic, kImageQueue, &Impl::on_colour, &m, hints);
+  m.depth = m.node->subscribe(depth_topic, kImageQueue, &Impl::on_depth, &m, hints);
   m.info = m.node->subscribe(camera_info_topic, 5, &Impl::on_info, &m, hints);
 }
 

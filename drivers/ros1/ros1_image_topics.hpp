@@ -15,6 +15,9 @@ struct ImageCallbacks {
   std::function<void(const camera::CameraInfoView&)> camera_info;
 };
 
+// Images queued per topic (roscpp's subscriber queue): the bound on what a peer's images cost in memory.
+inline constexpr uint32_t kImageQueue = 1;
+
 class Ros1ImageSubscriber {
  public:
   // Throws grconv::Error when no master answers at ROS_MASTER_URI.

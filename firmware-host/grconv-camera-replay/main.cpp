@@ -20,6 +20,7 @@
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
+#include "grconv-camera-replay/bad_frames.hpp"
 #include "model/base/error.hpp"
 #include "sensor_msgs.h"
 #ifdef GRCONV_WITH_ROS1
@@ -39,10 +40,10 @@ constexpr grconv::dds::QosSpec kSensorDataQos{grconv::dds::Reliability::best_eff
 
 std::string dds_topic(const std::string& t) { return "rt" + (t.starts_with('/') ? t : "/" + t); }
 
-void set_header(std_msgs_msg_dds__Header_& h, int64_t stamp_ns, const std::string& frame_id) {
+void set_header(sensor_msgs_msg_dds__CameraHeader_& h, int64_t stamp_ns, const std::string& frame_id) {
   h.stamp.sec = int32_t(stamp_ns / 1'000'000'000);
   h.stamp.nanosec = uint32_t(stamp_ns % 1'000'000'000);
-  std::snprintf(h.frame_id, sizeof h.frame_id, "%s", frame_id.c_str());
+  h.frame_id = const_cast<char*>(frame_id.c_str());  // the sample only borrows it
 }
 
 // The frames' pixels as the message carries them (no copy for rgb8 from a continuous image).
@@ -137,7 +138,7 @@ grconv::camera::ImageView image_view(const sensor_msgs_msg_dds__Image_& m, int64
 // The same frames over roscpp (TCPROS) on the master at ROS_MASTER_URI.
 int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::ImageTopics& topics,
                  const std::string& frame_id, const std::string& colour_encoding, const std::string& depth_encoding,
-                 double wait_s, bool verbose) {
+                 double wait_s, bool verbose, grconv::replay::BadFrames& bad) {
   grconv::ros1::Ros1ImagePublisher publisher(topics.colour, topics.depth, topics.camera_info);
   g_source = &source;
   grconv::program::stop_on_signals(stop_source);
@@ -155,9 +156,12 @@ int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::Imag
   sensor_msgs_msg_dds__Image_ colour{}, depth{};
   uint64_t published = 0;
   while (!grconv::program::stop_requested() && source.next(frame)) {
-    const int64_t stamp = grconv::clock::wall_ns();
+    const int64_t stamp = bad.stamp(published, grconv::clock::wall_ns());
+    const std::string id = bad.frame_id(published, frame_id, true);
+    bad.patch_depth(published, frame.image.depth);
     encoder.colour(frame.image.rgb, colour);
     encoder.depth(frame.image.depth, depth);
+    const std::vector<uint8_t>& colour_bytes = bad.colour_bytes(published, encoder.colour_bytes);
     grconv::ros1::CameraInfoOut info;
     const auto& k = frame.intrinsics;
     info.width = uint32_t(k.width);
@@ -165,7 +169,10 @@ int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::Imag
     const double K[9] = {k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1};
     std::copy(K, K + 9, info.k);
     std::copy(k.distortion.begin(), k.distortion.end(), info.d);
-    publisher.publish(image_view(colour, stamp, frame_id), image_view(depth, stamp, frame_id), info);
+    grconv::camera::ImageView colour_view = image_view(colour, stamp, id);
+    colour_view.data = colour_bytes.data();
+    colour_view.size = colour_bytes.size();
+    publisher.publish(colour_view, image_view(depth, stamp, id), info);
     ++published;
     if (verbose)
       std::fprintf(stderr, "grconv-camera-replay: published %s %lld\n", frame.name.c_str(), (long long)stamp);
@@ -210,6 +217,12 @@ int main(int argc, char** argv) {
   app.add_option("--wait-for-subscriber", wait_s, "Wait up to this many seconds for a subscriber before publishing");
   app.add_option("--domain", domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")->check(CLI::Range(0, 232));
   app.add_flag("--verbose,-v", verbose, "Print \"published <frame> <stamp ns>\" for every frame on stderr");
+  std::string bad_case;
+  grconv::replay::BadFrames bad;
+  app.add_option("--bad", bad_case,
+                 std::string("Craft a bad message into the stream, for tests: ") + grconv::replay::bad_case_names());
+  app.add_option("--bad-at", bad.at, "The first frame (from 0) that --bad changes")->capture_default_str();
+  app.add_option("--bad-count", bad.count, "How many frames --bad changes")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -218,6 +231,9 @@ int main(int argc, char** argv) {
 
   try {
     const bool ros1 = to.starts_with("ros1:");
+    if (!bad_case.empty()) bad.bad = grconv::replay::parse_bad_case(bad_case);
+    if (bad.bad == grconv::replay::BadCase::stamp_beyond_int32 && !ros1)
+      throw grconv::Error("--bad stamp-beyond-int32: only ROS 1 stamps have uint32 seconds");
     if (!to.starts_with("ros2:") && !ros1)
       throw grconv::Error("--to '" + to + "': expected ros2:NAMESPACE or ros1:NAMESPACE");
 #ifndef GRCONV_WITH_ROS1
@@ -233,7 +249,7 @@ int main(int argc, char** argv) {
       throw grconv::Error("'" + folder + "': expected DIR, replay:DIR, cornell:DIR or jacquard:DIR");
     auto source = grconv::camera::open_source(spec, options);
 #ifdef GRCONV_WITH_ROS1
-    if (ros1) return publish_ros1(*source, topics, frame_id, colour_encoding, depth_encoding, wait_s, verbose);
+    if (ros1) return publish_ros1(*source, topics, frame_id, colour_encoding, depth_encoding, wait_s, verbose, bad);
 #endif
 
     grconv::dds::ensure_dds_config();
@@ -258,11 +274,16 @@ int main(int argc, char** argv) {
     double d[5];
     uint64_t published = 0;
     while (!grconv::program::stop_requested() && source->next(frame)) {
-      const int64_t stamp = grconv::clock::wall_ns();
+      const int64_t stamp = bad.stamp(published, grconv::clock::wall_ns());
+      const std::string id = bad.frame_id(published, frame_id, false);
+      bad.patch_depth(published, frame.image.depth);
       fill_camera_info(frame.intrinsics, info, d);
       encoder.colour(frame.image.rgb, colour);
       encoder.depth(frame.image.depth, depth);
-      for (auto* h : {&info.header, &colour.header, &depth.header}) set_header(*h, stamp, frame_id);
+      const std::vector<uint8_t>& colour_bytes = bad.colour_bytes(published, encoder.colour_bytes);
+      colour.data._buffer = const_cast<uint8_t*>(colour_bytes.data());
+      colour.data._length = colour.data._maximum = uint32_t(colour_bytes.size());
+      for (auto* h : {&info.header, &colour.header, &depth.header}) set_header(*h, stamp, id);
       info_writer.write(&info);
       colour_writer.write(&colour);
       depth_writer.write(&depth);

@@ -146,9 +146,26 @@ void EdgeNode::capture_loop() {
 void EdgeNode::count_failure(const camera::Frame& frame, const Error& e) {
   failed_.fetch_add(1);
   const std::string line = "frame " + std::to_string(frame.sequence) + " (" + frame.name + ") failed: " + e.what();
-  std::fprintf(stderr, "grconv-edge: warning: %s\n", line.c_str());
-  std::lock_guard lock(mutex_);
-  last_message_ = line;
+  // Not a log line per frame at camera rate: the first, then at most one every 5 s with how many there were.
+  const int64_t now = dds::monotonic_ns();
+  uint64_t held_back = 0;
+  bool log = false;
+  {
+    std::lock_guard lock(mutex_);
+    last_message_ = line;
+    if (last_failure_log_ns_ == 0 || now - last_failure_log_ns_ >= 5'000'000'000) {
+      log = true;
+      last_failure_log_ns_ = now;
+      held_back = failures_unlogged_;
+      failures_unlogged_ = 0;
+    } else {
+      ++failures_unlogged_;
+    }
+  }
+  if (log)
+    std::fprintf(stderr, "grconv-edge: warning: %s%s\n", line.c_str(),
+                 held_back ? (" (and " + std::to_string(held_back) + " more failed frames since the last line)").c_str()
+                           : "");
 }
 
 bool EdgeNode::publish_grasps(const camera::Frame& frame) {

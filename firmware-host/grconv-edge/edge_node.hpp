@@ -99,6 +99,8 @@ class EdgeNode {
   std::condition_variable cv_;
   bool capture_done_ = false, worker_done_ = false, finished_ = false;
   std::string error_, last_message_;
+  int64_t last_failure_log_ns_ = 0;  // count_failure's log throttle
+  uint64_t failures_unlogged_ = 0;
   std::thread capture_thread_, prepare_thread_, worker_thread_, status_thread_;
 };
 

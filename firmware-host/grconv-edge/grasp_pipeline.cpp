@@ -4,10 +4,14 @@
 #include <cmath>
 #include <limits>
 
+#include "drivers/camera/image_views.hpp"
 #include "drivers/dds/dds.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::edge {
+// The camera sources refuse longer frame ids (camera::frame_id_problem), so the GraspArray writer never does.
+static_assert(camera::kMaxFrameIdBytes <= msg::kMaxFrameId);
+
 namespace {
 
 PreprocessOptions preprocess_options(const Network& network, const PipelineOptions& options) {

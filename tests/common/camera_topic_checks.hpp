@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -94,6 +96,95 @@ inline void measure_stamp_latency(const TempDir& dir, const std::string& transpo
   ::testing::Test::RecordProperty("p99_ms", std::to_string(latency.p99));
   EXPECT_GT(ms.front(), 0) << "the stamp is the camera's, before the grasps";
   EXPECT_LT(latency.p50, 2000) << "a frame's grasps come within seconds";
+}
+
+// The stamps `grconv-camera-replay -v` published, in the order it published them.
+inline std::vector<int64_t> published_stamps_in_order(const std::string& replay_stderr) {
+  std::vector<int64_t> stamps;
+  std::istringstream in(replay_stderr);
+  std::string line;
+  while (std::getline(in, line)) {
+    char stem[256];
+    long long ns = 0;
+    if (std::sscanf(line.c_str(), "grconv-camera-replay: published %255s %lld", stem, &ns) == 2) stamps.push_back(ns);
+  }
+  return stamps;
+}
+
+// One bad camera message in a stream of good ones: grconv-edge on camera topics `source` (ros2:NS or ros1:NS,
+// with `model` and `edge_args`) while grconv-camera-replay sends 14 frames of `frames` at 5 Hz with `--bad bad`
+// at frame 4 (for `bad_count` frames). The node stays up and keeps publishing EdgeStatus; the bad frame is a
+// counted skip (frames_corrupt, or frames_dropped) whose reason, `reason`, is in an EdgeStatus message; at least
+// half of the good frames after it come out as GraspArrays. With an empty `reason` the "bad" frames are good
+// ones (REP 117 depth): nothing is skipped or fails.
+inline void expect_rides_through_bad_frame(const TempDir& dir, const std::string& source, const std::string& frames,
+                                           const std::string& model, const std::string& bad, const std::string& reason,
+                                           int bad_count = 1, std::vector<std::string> edge_args = {},
+                                           std::vector<std::string> replay_args = {}) {
+  using namespace std::chrono_literals;
+  constexpr int kFrames = 14, kBadAt = 4;
+  auto status = start_program(dir, "grconv-echo", {"rt/grconv/status", "--timeout", "300"});
+  auto grasps = start_program(dir, "grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
+  std::vector<std::string> args = {"--source", source, "--model", model, "--status-period", "0.25", "--grasps", "3"};
+  args.insert(args.end(), edge_args.begin(), edge_args.end());
+  auto edge = start_program(dir, "grconv-edge", args);
+  std::vector<std::string> replay = {"--to",
+                                     source,
+                                     frames,
+                                     "--rate",
+                                     "5",
+                                     "--frames",
+                                     std::to_string(kFrames),
+                                     "--bad",
+                                     bad,
+                                     "--bad-at",
+                                     std::to_string(kBadAt),
+                                     "--bad-count",
+                                     std::to_string(bad_count),
+                                     "--wait-for-subscriber",
+                                     "30",
+                                     "-v"};
+  replay.insert(replay.end(), replay_args.begin(), replay_args.end());
+  auto driver = start_program(dir, "grconv-camera-replay", replay);
+  ASSERT_EQ(driver->wait(90s), 0) << driver->err() << edge->err();
+  const std::vector<int64_t> stamps = published_stamps_in_order(driver->err());
+  ASSERT_EQ(stamps.size(), size_t(kFrames)) << driver->err();
+  // The good frames after the bad ones; with no reason, the "bad" frames are good ones too.
+  const std::set<int64_t> good_after(stamps.begin() + kBadAt + (reason.empty() ? 0 : bad_count), stamps.end());
+  const size_t needed = (good_after.size() + 1) / 2;
+  auto arrays_after = [&] {
+    size_t n = 0;
+    for (const nlohmann::json& a : json_lines(grasps->out()))
+      if (good_after.count(header_stamp_ns(a["header"]))) ++n;
+    return n;
+  };
+  EXPECT_TRUE(eventually([&] { return arrays_after() >= needed; }, 20s))
+      << arrays_after() << " of " << good_after.size() << " good frames after the bad one came out\n"
+      << edge->err();
+  // Still up, still reporting: a status sample from after the camera stopped.
+  const size_t seen = json_lines(status->out()).size();
+  ASSERT_TRUE(eventually([&] { return json_lines(status->out()).size() >= seen + 2; }, 10s)) << edge->err();
+  ASSERT_TRUE(edge->running()) << edge->err();
+  const auto samples = json_lines(status->out());
+  const nlohmann::json& last = samples.back();
+  if (reason.empty()) {
+    EXPECT_EQ(last["frames_corrupt"], 0) << last;
+    EXPECT_EQ(last["frames_failed"], 0) << last;
+  } else {
+    EXPECT_GE(last["frames_corrupt"].get<uint64_t>() + last["frames_dropped"].get<uint64_t>(), uint64_t(bad_count))
+        << last;
+    bool said = false;
+    for (const nlohmann::json& st : samples)
+      said = said || st["message"].get<std::string>().find(reason) != std::string::npos;
+    EXPECT_TRUE(said) << "no EdgeStatus message says '" << reason << "': " << last << "\n" << edge->err();
+    EXPECT_NE(edge->err().find(reason), std::string::npos) << edge->err();
+  }
+  edge->signal(SIGTERM);
+  EXPECT_EQ(edge->wait(30s), 0) << edge->err();
+  for (auto* p : {&status, &grasps}) {
+    (*p)->signal(SIGTERM);
+    (*p)->wait(10s);
+  }
 }
 
 }  // namespace grconv::testing

@@ -1,7 +1,9 @@
 // The camera-topic decoding and colour/depth pairing (drivers/camera/image_topics.hpp) on hand-made messages.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "drivers/camera/image_topics.hpp"
@@ -237,6 +239,133 @@ TEST_F(Pairer, NoAllocationOnceTheBuffersOfASizeExist) {
       EXPECT_NE(std::find(seen.begin(), seen.end(), f.image.rgb.data), seen.end()) << "a new colour buffer at " << i;
     }
   }
+}
+
+TEST(ImageTopics, Rep117InfinitiesAndNaNAreMissingDepthAs16UC1Zeros) {
+  // The same scene as 16UC1 millimetres (0 = no depth) and as 32FC1 metres with REP 117's +Inf (too far),
+  // -Inf (too close) and NaN where the 16-bit image has 0: both decode to the same metres.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const uint32_t w = 8, h = 2;
+  std::vector<uint16_t> mm(w * h);
+  std::vector<float> metres(w * h);
+  const float specials[3] = {kInf, -kInf, std::numeric_limits<float>::quiet_NaN()};
+  for (uint32_t i = 0; i < w * h; ++i) {
+    mm[i] = i % 3 == 0 ? 0 : uint16_t(600 + 7 * i);
+    metres[i] = mm[i] == 0 ? specials[(i / 3) % 3] : float(mm[i]) * 0.001f;
+  }
+  ImageView v16{1, "cam", w, h, w * 2, "16UC1", false, reinterpret_cast<const uint8_t*>(mm.data()), mm.size() * 2};
+  ImageView v32{
+      1, "cam", w, h, w * 4, "32FC1", false, reinterpret_cast<const uint8_t*>(metres.data()), metres.size() * 4};
+  cv::Mat d16, d32;
+  ASSERT_EQ(decode_depth_image(v16, d16), "");
+  ASSERT_EQ(decode_depth_image(v32, d32), "");
+  for (uint32_t i = 0; i < w * h; ++i) {
+    const float a = d16.at<float>(int(i / w), int(i % w)), b = d32.at<float>(int(i / w), int(i % w));
+    EXPECT_TRUE(std::isfinite(b)) << i;
+    EXPECT_EQ(a, b) << i;
+  }
+}
+
+TEST(ImageTopics, ImagesOverTheSizeLimitOrNotCopiedAreRefusedWithTheReason) {
+  cv::Mat rgb;
+  const uint8_t byte = 0;
+  ImageView big{1, "cam", 320, 240, 960, "rgb8", false, &byte, kMaxImageBytes + 1};
+  EXPECT_NE(decode_colour_image(big, rgb).find("larger than the limit"), std::string::npos);
+  ImageView not_copied{1, "cam", 320, 240, 960, "rgb8", false, nullptr, 960 * 240};  // a transport refused it
+  EXPECT_NE(decode_colour_image(not_copied, rgb).find("larger than the limit"), std::string::npos);
+  ImageView empty{1, "cam", 320, 240, 960, "rgb8", false, nullptr, 0};
+  EXPECT_NE(decode_colour_image(empty, rgb).find("data has 0 bytes"), std::string::npos);
+}
+
+TEST(ImageTopics, FrameIdsAndStampsAreChecked) {
+  EXPECT_EQ(frame_id_problem(""), "");
+  EXPECT_EQ(frame_id_problem("camera_color_optical_frame"), "");
+  EXPECT_EQ(frame_id_problem(std::string(128, 'a')), "");
+  EXPECT_NE(frame_id_problem(std::string(129, 'a')).find("129 bytes, more than 128"), std::string::npos);
+  EXPECT_NE(frame_id_problem(std::string("cam\0x", 5)).find("0x00 at 3"), std::string::npos);
+  EXPECT_NE(frame_id_problem("cam\x01").find("0x01"), std::string::npos);
+  EXPECT_NE(frame_id_problem("caf\xc3\xa9").find("0xc3"), std::string::npos);
+  EXPECT_EQ(stamp_problem(0), "");
+  EXPECT_EQ(stamp_problem(int64_t{INT32_MAX} * kSecond), "");
+  EXPECT_NE(stamp_problem(-1).find("before 1970"), std::string::npos);
+  // ROS 1's uint32 seconds past 2038: refused, never wrapped to a negative int32.
+  EXPECT_NE(stamp_problem(4'000'000'000 * kSecond).find("does not fit int32"), std::string::npos);
+}
+
+// Feeds a pair stamped `stamp`, received at `received` (the receiver's clock); true when it paired.
+bool feed_pair(RgbdPairer& p, int64_t stamp, int64_t received, const std::string& frame_id = "cam_optical") {
+  Message c = colour_message(stamp, 320, 240), d = depth_message(stamp, 320, 240);
+  c.frame_id = frame_id;
+  c.view.frame_id = c.frame_id;
+  c.view.received_ns = d.view.received_ns = received;
+  p.on_colour(c.view);
+  p.on_depth(d.view);
+  Frame f;
+  return p.take_pair(f);
+}
+
+TEST_F(Pairer, BadFrameIdsAndStampsAreRejectedWithTheReasonAndTheStreamGoesOn) {
+  const int64_t t0 = 1'700'000'000 * kSecond;
+  ASSERT_TRUE(feed_pair(pairer, t0, t0));
+  EXPECT_FALSE(feed_pair(pairer, t0 + kPeriod, t0 + kPeriod, std::string(200, 'f')));
+  EXPECT_NE(pairer.last_problem().find("more than 128"), std::string::npos) << pairer.last_problem();
+  Message nul = colour_message(t0 + 2 * kPeriod, 320, 240);
+  nul.frame_id.assign("cam\0era", 7);
+  nul.view.frame_id = nul.frame_id;
+  pairer.on_colour(nul.view);
+  EXPECT_NE(pairer.last_problem().find("0x00"), std::string::npos) << pairer.last_problem();
+  EXPECT_FALSE(feed_pair(pairer, 4'000'000'000 * kSecond, t0 + 3 * kPeriod));
+  EXPECT_NE(pairer.last_problem().find("int32"), std::string::npos) << pairer.last_problem();
+  EXPECT_GE(pairer.counts().rejected, 3u);
+  EXPECT_TRUE(feed_pair(pairer, t0 + 4 * kPeriod, t0 + 4 * kPeriod)) << pairer.last_problem();
+}
+
+TEST_F(Pairer, OneFutureStampCostsThatFrameOnly) {
+  const int64_t t0 = 1'700'000'000 * kSecond;
+  ASSERT_TRUE(feed_pair(pairer, t0, t0));
+  EXPECT_FALSE(feed_pair(pairer, t0 + 1'000'000 * kSecond, t0 + kPeriod));
+  EXPECT_NE(pairer.last_problem().find("clock jump"), std::string::npos) << pairer.last_problem();
+  for (int i = 2; i < 10; ++i)
+    EXPECT_TRUE(feed_pair(pairer, t0 + i * kPeriod, t0 + i * kPeriod)) << i << ": " << pairer.last_problem();
+  EXPECT_EQ(pairer.resyncs(), 0u);
+}
+
+TEST_F(Pairer, ACameraClockThatJumpsEitherWayIsFollowedAfterThreeFrames) {
+  const int64_t t0 = 1'700'000'000 * kSecond;
+  for (const int64_t jump : {-t0 + kSecond, 3600 * kSecond}) {  // a restart on the device clock; an hour ahead
+    RgbdPairer p(10, CropMode::centre, 224);
+    p.on_camera_info(info.view());
+    int64_t now = t0;
+    ASSERT_TRUE(feed_pair(p, now, now));
+    int paired = 0;
+    for (int i = 1; i <= 10; ++i) {
+      now += kPeriod;
+      paired += feed_pair(p, now + jump, now) ? 1 : 0;
+    }
+    // Colour and depth of the first jumped frame are two of the three; the second frame's colour resynchronises.
+    EXPECT_EQ(paired, 9) << jump << ": " << p.last_problem();
+    EXPECT_EQ(p.resyncs(), 1u);
+  }
+}
+
+TEST_F(Pairer, ThreeOutOfOrderFramesInARowResynchronise) {
+  const int64_t t0 = 1'700'000'000 * kSecond;
+  ASSERT_TRUE(feed_pair(pairer, t0, t0));
+  // A camera that stamps every frame the same: each later pair is out of order, until the third in a row.
+  int paired = 0;
+  for (int i = 1; i <= 8; ++i) paired += feed_pair(pairer, t0, t0 + i * kPeriod) ? 1 : 0;
+  EXPECT_GE(paired, 3) << pairer.last_problem();
+  EXPECT_GE(pairer.resyncs(), 3u);
+  EXPECT_GE(pairer.counts().out_of_order, 4u);
+}
+
+TEST(PairerCrop, CropFullOnNonSquareImagesIsRejectedWithTheReason) {
+  RgbdPairer p(10, CropMode::full, 224);
+  Info info;
+  p.on_camera_info(info.view());
+  EXPECT_FALSE(feed_pair(p, 10 * kSecond, 0));
+  EXPECT_NE(p.last_problem().find("--crop full needs square images, these are 320x240"), std::string::npos)
+      << p.last_problem();
 }
 
 }  // namespace

@@ -81,5 +81,64 @@ TEST_F(Ros1Camera, LatencyFromCameraStampToGraspArray) {
   measure_stamp_latency(dir, "ros1", "ros1:latency_cam", scenes, model);
 }
 
+// One bad message from the camera driver never stops the node (issue 29): each is a counted, named skip and
+// the frames after it come out as grasps.
+TEST_F(Ros1Camera, ALongFrameIdIsACountedSkip) {
+  expect_rides_through_bad_frame(dir, "ros1:bad_id", scenes, model, "long-frame-id", "more than 128");
+}
+
+TEST_F(Ros1Camera, ANulInTheFrameIdIsACountedSkip) {
+  expect_rides_through_bad_frame(dir, "ros1:nul_id", scenes, model, "control-frame-id", "frame_id has byte 0x00");
+}
+
+TEST_F(Ros1Camera, AStampBeyondInt32SecondsIsRefusedNotWrapped) {
+  expect_rides_through_bad_frame(dir, "ros1:stamp32", scenes, model, "stamp-beyond-int32", "does not fit int32");
+}
+
+TEST_F(Ros1Camera, OneFutureStampCostsThatFrameOnly) {
+  expect_rides_through_bad_frame(dir, "ros1:future", scenes, model, "future-stamp", "clock jump");
+}
+
+TEST_F(Ros1Camera, ADriverRestartingOnItsDeviceClockIsFollowed) {
+  expect_rides_through_bad_frame(dir, "ros1:restart", scenes, model, "clock-restart", "clock jump");
+}
+
+TEST_F(Ros1Camera, Rep117InfiniteDepthIsMissingDepthNotAFailure) {
+  expect_rides_through_bad_frame(dir, "ros1:rep117", scenes, model, "inf-depth", "", 14 - 4, {},
+                                 {"--depth-encoding", "32FC1"});
+}
+
+TEST_F(Ros1Camera, AnEmptyImageIsACountedSkip) {
+  expect_rides_through_bad_frame(dir, "ros1:empty", scenes, model, "empty-image", "data has 0 bytes");
+}
+
+TEST_F(Ros1Camera, AnImageOverTheSizeLimitIsRefusedBeforeDecoding) {
+  expect_rides_through_bad_frame(dir, "ros1:oversize", scenes, model, "oversize-image", "larger than the limit");
+}
+
+// --crop full needs square frames: 640x480 ones are refused with the reason, and the node stays up.
+TEST_F(Ros1Camera, CropFullOnANonSquareCameraIsARefusalNotAnExit) {
+  auto status = start("grconv-echo", {"rt/grconv/status", "--timeout", "120"});
+  auto edge = start("grconv-edge",
+                    {"--source", "ros1:square", "--model", model, "--crop", "full", "--status-period", "0.25"});
+  auto replay = start("grconv-camera-replay",
+                      {"--to", "ros1:square", scenes, "--rate", "5", "--frames", "6", "--wait-for-subscriber", "30"});
+  ASSERT_EQ(replay->wait(60s), 0) << replay->err();
+  const std::string reason = "--crop full needs square images, these are 640x480";
+  EXPECT_TRUE(eventually(
+      [&] {
+        const auto s = json_lines(status->out());
+        return !s.empty() && s.back()["frames_corrupt"].get<uint64_t>() >= 3 &&
+               s.back()["message"].get<std::string>().find(reason) != std::string::npos;
+      },
+      20s))
+      << status->out() << edge->err();
+  EXPECT_TRUE(edge->running()) << edge->err();
+  edge->signal(SIGTERM);
+  EXPECT_EQ(edge->wait(30s), 0) << edge->err();
+  status->signal(SIGTERM);
+  status->wait(10s);
+}
+
 }  // namespace
 }  // namespace grconv::testing

@@ -97,7 +97,7 @@ bool has_missing_depth(const cv::Mat& view) {
   for (int y = 0; y < view.rows; ++y) {
     const float* row = view.ptr<float>(y);
     for (int x = 0; x < view.cols; ++x)
-      if (row[x] == 0.0f || std::isnan(row[x])) return true;
+      if (row[x] == 0.0f || !std::isfinite(row[x])) return true;  // NaN and REP 117's ±Inf are missing, as 0
   }
   return false;
 }

@@ -69,7 +69,7 @@ void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv:
     float* p = padded.ptr<float>(y);
     uint8_t* m = mask.ptr<uint8_t>(y);
     for (int x = 0; x < padded.cols; ++x) {
-      const float v = std::isnan(p[x]) ? 0.0f : p[x];  // NaN counts as missing, like 0
+      const float v = std::isfinite(p[x]) ? p[x] : 0.0f;  // NaN and ±Inf (REP 117) count as missing, like 0
       p[x] = v;
       const uint8_t missing = v == 0.0f ? 1 : 0;
       m[x] = missing;
@@ -87,7 +87,7 @@ void inpaint_depth_into(const cv::Mat& depth, cv::Mat& out, cv::Mat& padded, cv:
     return;
   }
   if (!(scale > 0.0f) || !std::isfinite(scale))
-    throw Error("inpaint_depth: the depth image has no valid pixel (or an infinite one) to inpaint from");
+    throw Error("inpaint_depth: the depth image has no valid pixel to inpaint from");
   for (int y = 0; y < padded.rows; ++y) {
     float* p = padded.ptr<float>(y);
     for (int x = 0; x < padded.cols; ++x) p[x] = p[x] / scale;
