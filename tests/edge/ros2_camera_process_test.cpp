@@ -228,5 +228,39 @@ TEST_F(Ros2Camera, OutOfSyncPairsWrongEncodingsAndSizesAreCountedAndNeverUsed) {
   status->wait(10s);
 }
 
+// One bad message from the camera driver never stops the node (issue 29): each is a counted, named skip and
+// the frames after it come out as grasps. Over DDS a frame_id longer than our messages' bound is read (the
+// reader's header is unbounded) and refused by the source with the reason, not dropped without a word.
+TEST_F(Ros2Camera, ALongFrameIdIsACountedSkipNotASilentDrop) {
+  add_frames(2);
+  expect_rides_through_bad_frame(dir, "ros2:bad_id", frames, model, "long-frame-id", "more than 128");
+}
+
+TEST_F(Ros2Camera, AControlByteInTheFrameIdIsACountedSkip) {
+  add_frames(2);
+  expect_rides_through_bad_frame(dir, "ros2:ctl_id", frames, model, "control-frame-id", "frame_id has byte 0x01");
+}
+
+TEST_F(Ros2Camera, OneFutureStampCostsThatFrameOnly) {
+  add_frames(2);
+  expect_rides_through_bad_frame(dir, "ros2:future", frames, model, "future-stamp", "clock jump");
+}
+
+TEST_F(Ros2Camera, ADriverRestartingOnItsDeviceClockIsFollowed) {
+  add_frames(2);
+  expect_rides_through_bad_frame(dir, "ros2:restart", frames, model, "clock-restart", "clock jump");
+}
+
+TEST_F(Ros2Camera, Rep117InfiniteDepthIsMissingDepthNotAFailure) {
+  add_frames(2);
+  expect_rides_through_bad_frame(dir, "ros2:rep117", frames, model, "inf-depth", "", 14 - 4, {},
+                                 {"--depth-encoding", "32FC1"});
+}
+
+TEST_F(Ros2Camera, AnEmptyImageIsACountedSkip) {
+  add_frames(2);
+  expect_rides_through_bad_frame(dir, "ros2:empty", frames, model, "empty-image", "data has 0 bytes");
+}
+
 }  // namespace
 }  // namespace grconv::testing
