@@ -15,7 +15,7 @@ std::string dds_topic(const std::string& ros_topic) {
   return "rt" + (ros_topic.starts_with('/') ? ros_topic : "/" + ros_topic);
 }
 
-ImageView view(const sensor_msgs_msg_dds__Image_& m) {
+ImageView view(const CameraImage& m) {
   ImageView v;
   v.stamp_ns = int64_t{m.header.stamp.sec} * 1'000'000'000 + m.header.stamp.nanosec;
   v.frame_id = m.header.frame_id ? std::string_view(m.header.frame_id) : std::string_view();
@@ -32,13 +32,13 @@ ImageView view(const sensor_msgs_msg_dds__Image_& m) {
 
 // The sample's buffers go back to the heap after an image over the limit, rather than stay the size of it for
 // every later frame.
-void release_if_oversize(sensor_msgs_msg_dds__Image_& m) {
+void release_if_oversize(CameraImage& m) {
   if (m.data._maximum <= kMaxImageBytes) return;
-  dds_sample_free(&m, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
+  dds_sample_free(&m, ros_image_type(), DDS_FREE_CONTENTS);
   m = {};
 }
 
-CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m) {
+CameraInfoView view(const CameraInfoSample& m) {
   CameraInfoView v;
   v.width = m.width;
   v.height = m.height;
@@ -61,10 +61,9 @@ Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& op
     : PairingSource(options),
       topics_(parse_image_topics(arg)),
       participant_(options.dds_domain >= 0 ? uint32_t(options.dds_domain) : dds::default_domain()),
-      colour_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.colour), kSensorDataQos),
-      depth_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.depth), kSensorDataQos),
-      info_reader_(participant_, &sensor_msgs_msg_dds__CameraInfo__desc, dds_topic(topics_.camera_info),
-                   kSensorDataQos) {
+      colour_reader_(participant_, ros_image_type(), dds_topic(topics_.colour), kSensorDataQos),
+      depth_reader_(participant_, ros_image_type(), dds_topic(topics_.depth), kSensorDataQos),
+      info_reader_(participant_, ros_camera_info_type(), dds_topic(topics_.camera_info), kSensorDataQos) {
   const dds_entity_t ws = dds_create_waitset(participant_.get());
   dds::check(ws, "dds_create_waitset(" + topics_.colour + ")");
   waitset_ = dds::Entity(ws);
@@ -75,9 +74,9 @@ Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& op
 }
 
 Ros2ImageSource::~Ros2ImageSource() {
-  dds_sample_free(&colour_msg_, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
-  dds_sample_free(&depth_msg_, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
-  dds_sample_free(&info_msg_, &sensor_msgs_msg_dds__CameraInfo__desc, DDS_FREE_CONTENTS);
+  dds_sample_free(&colour_msg_, ros_image_type(), DDS_FREE_CONTENTS);
+  dds_sample_free(&depth_msg_, ros_image_type(), DDS_FREE_CONTENTS);
+  dds_sample_free(&info_msg_, ros_camera_info_type(), DDS_FREE_CONTENTS);
 }
 
 std::string Ros2ImageSource::describe() const {

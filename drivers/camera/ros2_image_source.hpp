@@ -1,16 +1,17 @@
 #pragma once
 // ros2:NAMESPACE — a ROS 2 camera driver's topics (realsense2_camera, orbbec_camera, ...) read directly over
-// Cyclone DDS, no ROS 2 install: sensor_msgs/Image colour and depth aligned to colour, sensor_msgs/CameraInfo,
-// with the sensor-data QoS those drivers publish with (best effort, keep-last 5). Pairing, encodings and
-// intrinsics: image_topics.hpp. The spec may name the topics: ros2:NS[,color=TOPIC][,depth=TOPIC][,info=TOPIC].
+// Cyclone DDS, no ROS 2 install: sensor_msgs/Image colour and depth aligned to colour, sensor_msgs/CameraInfo
+// (camera_topic_types.hpp: ROS 2's CDR, frame_id unbounded so that the pairer names a long one), best effort as
+// those drivers publish, keep-last 1. Pairing, encodings and intrinsics: image_topics.hpp. The spec may name the
+// topics: ros2:NS[,color=TOPIC][,depth=TOPIC][,info=TOPIC].
 #include <atomic>
 #include <memory>
 #include <string>
 
+#include "drivers/camera/camera_topic_types.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/camera/pairing_source.hpp"
 #include "drivers/dds/dds.hpp"
-#include "sensor_msgs.h"
 
 namespace grconv::camera {
 
@@ -30,8 +31,8 @@ class Ros2ImageSource final : public PairingSource {
   dds::Participant participant_;
   dds::RawReader colour_reader_, depth_reader_, info_reader_;
   dds::Entity waitset_;
-  sensor_msgs_msg_dds__Image_ colour_msg_{}, depth_msg_{};
-  sensor_msgs_msg_dds__CameraInfo_ info_msg_{};
+  CameraImage colour_msg_{}, depth_msg_{};
+  CameraInfoSample info_msg_{};
   std::atomic<bool> stopping_{false};
 };
 

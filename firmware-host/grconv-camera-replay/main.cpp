@@ -16,13 +16,13 @@
 #include <CLI/CLI.hpp>
 
 #include "common/stop_signal.hpp"
+#include "drivers/camera/camera_topic_types.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
 #include "grconv-camera-replay/bad_frames.hpp"
 #include "model/base/error.hpp"
-#include "sensor_msgs.h"
 #ifdef GRCONV_WITH_ROS1
 #include "drivers/ros1/ros1_image_topics.hpp"
 #endif
@@ -40,7 +40,7 @@ constexpr grconv::dds::QosSpec kSensorDataQos{grconv::dds::Reliability::best_eff
 
 std::string dds_topic(const std::string& t) { return "rt" + (t.starts_with('/') ? t : "/" + t); }
 
-void set_header(sensor_msgs_msg_dds__CameraHeader_& h, int64_t stamp_ns, const std::string& frame_id) {
+void set_header(grconv_camera_dds__Header_& h, int64_t stamp_ns, const std::string& frame_id) {
   h.stamp.sec = int32_t(stamp_ns / 1'000'000'000);
   h.stamp.nanosec = uint32_t(stamp_ns % 1'000'000'000);
   h.frame_id = const_cast<char*>(frame_id.c_str());  // the sample only borrows it
@@ -51,7 +51,7 @@ struct Encoder {
   std::string colour_encoding = "rgb8", depth_encoding = "16UC1";
   std::vector<uint8_t> colour_bytes, depth_bytes;
 
-  void colour(const cv::Mat& rgb, sensor_msgs_msg_dds__Image_& m) {
+  void colour(const cv::Mat& rgb, grconv::camera::CameraImage& m) {
     const size_t w = size_t(rgb.cols), h = size_t(rgb.rows);
     const size_t channels = colour_encoding == "rgba8" ? 4 : 3;
     colour_bytes.resize(w * h * channels);
@@ -69,7 +69,7 @@ struct Encoder {
     fill(m, rgb, colour_encoding, uint32_t(w * channels), colour_bytes);
   }
 
-  void depth(const cv::Mat& metres, sensor_msgs_msg_dds__Image_& m) {
+  void depth(const cv::Mat& metres, grconv::camera::CameraImage& m) {
     const size_t w = size_t(metres.cols), h = size_t(metres.rows);
     const bool mm = depth_encoding == "16UC1";
     depth_bytes.resize(w * h * (mm ? 2 : 4));
@@ -89,7 +89,7 @@ struct Encoder {
     fill(m, metres, depth_encoding, uint32_t(w * (mm ? 2 : 4)), depth_bytes);
   }
 
-  static void fill(sensor_msgs_msg_dds__Image_& m, const cv::Mat& image, const std::string& encoding, uint32_t step,
+  static void fill(grconv::camera::CameraImage& m, const cv::Mat& image, const std::string& encoding, uint32_t step,
                    std::vector<uint8_t>& bytes) {
     m.width = uint32_t(image.cols);
     m.height = uint32_t(image.rows);
@@ -102,7 +102,7 @@ struct Encoder {
   }
 };
 
-void fill_camera_info(const grconv::calib::CameraIntrinsics& k, sensor_msgs_msg_dds__CameraInfo_& m,
+void fill_camera_info(const grconv::calib::CameraIntrinsics& k, grconv::camera::CameraInfoSample& m,
                       double* d_storage) {
   m.width = uint32_t(k.width);
   m.height = uint32_t(k.height);
@@ -121,7 +121,7 @@ void fill_camera_info(const grconv::calib::CameraIntrinsics& k, sensor_msgs_msg_
   m.roi = {};
 }
 
-grconv::camera::ImageView image_view(const sensor_msgs_msg_dds__Image_& m, int64_t stamp, const std::string& frame_id) {
+grconv::camera::ImageView image_view(const grconv::camera::CameraImage& m, int64_t stamp, const std::string& frame_id) {
   grconv::camera::ImageView v;
   v.stamp_ns = stamp;
   v.frame_id = frame_id;
@@ -153,7 +153,7 @@ int publish_ros1(grconv::camera::FrameSource& source, const grconv::camera::Imag
                topics.colour.c_str(), topics.depth.c_str(), topics.camera_info.c_str());
   Encoder encoder{colour_encoding, depth_encoding, {}, {}};
   grconv::camera::Frame frame;
-  sensor_msgs_msg_dds__Image_ colour{}, depth{};
+  grconv::camera::CameraImage colour{}, depth{};
   uint64_t published = 0;
   while (!grconv::program::stop_requested() && source.next(frame)) {
     const int64_t stamp = bad.stamp(published, grconv::clock::wall_ns());
@@ -254,11 +254,11 @@ int main(int argc, char** argv) {
 
     grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
-    grconv::dds::RawWriter colour_writer(participant, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics.colour),
+    grconv::dds::RawWriter colour_writer(participant, grconv::camera::ros_image_type(), dds_topic(topics.colour),
                                          kSensorDataQos);
-    grconv::dds::RawWriter depth_writer(participant, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics.depth),
+    grconv::dds::RawWriter depth_writer(participant, grconv::camera::ros_image_type(), dds_topic(topics.depth),
                                         kSensorDataQos);
-    grconv::dds::RawWriter info_writer(participant, &sensor_msgs_msg_dds__CameraInfo__desc,
+    grconv::dds::RawWriter info_writer(participant, grconv::camera::ros_camera_info_type(),
                                        dds_topic(topics.camera_info), kSensorDataQos);
     g_source = source.get();
     grconv::program::stop_on_signals(stop_source);
@@ -269,8 +269,8 @@ int main(int argc, char** argv) {
 
     Encoder encoder{colour_encoding, depth_encoding, {}, {}};
     grconv::camera::Frame frame;
-    sensor_msgs_msg_dds__Image_ colour{}, depth{};
-    sensor_msgs_msg_dds__CameraInfo_ info{};
+    grconv::camera::CameraImage colour{}, depth{};
+    grconv::camera::CameraInfoSample info{};
     double d[5];
     uint64_t published = 0;
     while (!grconv::program::stop_requested() && source->next(frame)) {

@@ -133,10 +133,10 @@ class CameraPeer {
   }
 
  private:
-  static void header(sensor_msgs_msg_dds__CameraHeader_& h, int64_t stamp) {
+  static void header(std_msgs_msg_dds__Header_& h, int64_t stamp) {
     h.stamp.sec = int32_t(stamp / 1'000'000'000);
     h.stamp.nanosec = uint32_t(stamp % 1'000'000'000);
-    h.frame_id = const_cast<char*>("peer_optical");
+    std::snprintf(h.frame_id, sizeof h.frame_id, "peer_optical");
   }
   static void image(dds::RawWriter& w, int64_t stamp, const cv::Mat& m, const char* encoding) {
     sensor_msgs_msg_dds__Image_ msg{};
