@@ -46,9 +46,11 @@ std::string BadFrames::frame_id(uint64_t frame, const std::string& normal, bool 
 void BadFrames::patch_depth(uint64_t frame, cv::Mat& metres) const {
   if (!applies(frame) || bad != BadCase::inf_depth || metres.empty()) return;
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  // The top rows too far, a band on the left too close: where a 16UC1 camera would send 0.
-  metres(cv::Rect(0, 0, metres.cols, metres.rows / 8)).setTo(kInf);
-  metres(cv::Rect(0, metres.rows / 4, metres.cols / 10, metres.rows / 4)).setTo(-kInf);
+  // A band of rows too far and a patch too close, both inside the centre crop the network sees: where a 16UC1
+  // camera would send 0.
+  const int w = metres.cols, h = metres.rows;
+  metres(cv::Rect(0, h * 3 / 10, w, h / 10)).setTo(kInf);
+  metres(cv::Rect(w * 35 / 100, h / 2, w / 10, h / 10)).setTo(-kInf);
 }
 
 const std::vector<uint8_t>& BadFrames::colour_bytes(uint64_t frame, const std::vector<uint8_t>& bytes) {
