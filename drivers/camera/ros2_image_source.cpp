@@ -7,17 +7,19 @@
 namespace grconv::camera {
 namespace {
 
-// ROS 2's sensor-data profile: best effort, volatile, keep-last 5.
-constexpr dds::QosSpec kSensorDataQos{dds::Reliability::best_effort, dds::Durability::volatile_, 5};
+// ROS 2's sensor-data profile (best effort, volatile), but keep-last 1 on the images: the reader's history is
+// the memory bound on what a peer's images cost, and the pairing would drop an older frame anyway.
+constexpr dds::QosSpec kSensorDataQos{dds::Reliability::best_effort, dds::Durability::volatile_, 1};
 
 std::string dds_topic(const std::string& ros_topic) {
   return "rt" + (ros_topic.starts_with('/') ? ros_topic : "/" + ros_topic);
 }
 
-ImageView view(const sensor_msgs_msg_dds__Image_& m) {
+ImageView view(const CameraImage& m) {
   ImageView v;
   v.stamp_ns = int64_t{m.header.stamp.sec} * 1'000'000'000 + m.header.stamp.nanosec;
-  v.frame_id = m.header.frame_id;
+  v.frame_id = m.header.frame_id ? std::string_view(m.header.frame_id) : std::string_view();
+  v.received_ns = dds::wall_time_ns();
   v.width = m.width;
   v.height = m.height;
   v.step = m.step;
@@ -28,7 +30,15 @@ ImageView view(const sensor_msgs_msg_dds__Image_& m) {
   return v;
 }
 
-CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m) {
+// The sample's buffers go back to the heap after an image over the limit, rather than stay the size of it for
+// every later frame.
+void release_if_oversize(CameraImage& m) {
+  if (m.data._maximum <= kMaxImageBytes) return;
+  dds_sample_free(&m, ros_image_type(), DDS_FREE_CONTENTS);
+  m = {};
+}
+
+CameraInfoView view(const CameraInfoSample& m) {
   CameraInfoView v;
   v.width = m.width;
   v.height = m.height;
@@ -51,10 +61,9 @@ Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& op
     : PairingSource(options),
       topics_(parse_image_topics(arg)),
       participant_(options.dds_domain >= 0 ? uint32_t(options.dds_domain) : dds::default_domain()),
-      colour_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.colour), kSensorDataQos),
-      depth_reader_(participant_, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics_.depth), kSensorDataQos),
-      info_reader_(participant_, &sensor_msgs_msg_dds__CameraInfo__desc, dds_topic(topics_.camera_info),
-                   kSensorDataQos) {
+      colour_reader_(participant_, ros_image_type(), dds_topic(topics_.colour), kSensorDataQos),
+      depth_reader_(participant_, ros_image_type(), dds_topic(topics_.depth), kSensorDataQos),
+      info_reader_(participant_, ros_camera_info_type(), dds_topic(topics_.camera_info), kSensorDataQos) {
   const dds_entity_t ws = dds_create_waitset(participant_.get());
   dds::check(ws, "dds_create_waitset(" + topics_.colour + ")");
   waitset_ = dds::Entity(ws);
@@ -65,9 +74,9 @@ Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& op
 }
 
 Ros2ImageSource::~Ros2ImageSource() {
-  dds_sample_free(&colour_msg_, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
-  dds_sample_free(&depth_msg_, &sensor_msgs_msg_dds__Image__desc, DDS_FREE_CONTENTS);
-  dds_sample_free(&info_msg_, &sensor_msgs_msg_dds__CameraInfo__desc, DDS_FREE_CONTENTS);
+  dds_sample_free(&colour_msg_, ros_image_type(), DDS_FREE_CONTENTS);
+  dds_sample_free(&depth_msg_, ros_image_type(), DDS_FREE_CONTENTS);
+  dds_sample_free(&info_msg_, ros_camera_info_type(), DDS_FREE_CONTENTS);
 }
 
 std::string Ros2ImageSource::describe() const {
@@ -81,9 +90,10 @@ void Ros2ImageSource::stop() {
   dds_waitset_set_trigger(waitset_.get(), true);
 }
 
-// Takes colour and depth alternately so that a backlog of both pairs up in order; stops at the first pair.
+// Takes colour and depth alternately so that a backlog of both pairs up in order; stops at the first pair, and
+// when stop() was called (a flood of samples that never pair must not hold the node).
 bool Ros2ImageSource::drain() {
-  for (;;) {
+  while (!stopping_) {
     bool took = false;
     if (info_reader_.take_into(&info_msg_)) {
       pairer_.on_camera_info(view(info_msg_));
@@ -91,24 +101,27 @@ bool Ros2ImageSource::drain() {
     }
     if (colour_reader_.take_into(&colour_msg_)) {
       pairer_.on_colour(view(colour_msg_));
+      release_if_oversize(colour_msg_);
       took = true;
       account();
       if (pairer_.pair_ready()) return true;
     }
     if (depth_reader_.take_into(&depth_msg_)) {
       pairer_.on_depth(view(depth_msg_));
+      release_if_oversize(depth_msg_);
       took = true;
       account();
       if (pairer_.pair_ready()) return true;
     }
     if (!took) return false;
   }
+  return false;
 }
 
 bool Ros2ImageSource::next(Frame& frame) {
   for (;;) {
     if (limit_reached() || stopping_) return false;
-    if (drain() || pairer_.pair_ready()) {
+    if (drain() || (pairer_.pair_ready() && !stopping_)) {
       deliver_pair(frame);
       return true;
     }
