@@ -13,7 +13,8 @@ map PKG/Bar to PKG::msg::dds_::Bar_. Its constants must be those of the IDL modu
 Messages used by a --msg but not given as --msg (std_msgs/Header, builtin_interfaces/Time) are looked up as
 DIR/PKG/msg/Name.msg under each --msg-path (default: ros2/ros2_std_msgs next to this script's repository)
 and checked the same way. A struct in any PKG::msg::dds_ module of the IDL without a .msg is an error, as is a
-keyed member (@key): a .msg type has no key, and a keyed type would not match a ROS 2 reader.
+keyed member (@key): a .msg type has no key, and a keyed type would not match a ROS 2 reader. Include guards
+(#ifndef/#define/#endif lines, which idlc needs where two included files include a third) are ignored.
 
 --allow-tighter-bound PKG/Type.field accepts a bounded string or sequence in the IDL where the .msg has an
 unbounded one (same CDR on the wire; the bounded side only refuses longer data); so does a line PKG/Type.field
@@ -26,6 +27,7 @@ Exit status: 0 when everything agrees, 1 with every difference printed otherwise
 import argparse
 import functools
 import pathlib
+import re
 import sys
 import tempfile
 
@@ -129,6 +131,15 @@ def scoped(node, scope, found):
             scoped(child, scope, found)
 
 
+GUARD_LINE = re.compile(r'^[ \t]*#[ \t]*(ifndef|define|endif)\b.*$', re.MULTILINE)
+
+
+def without_include_guards(text):
+    """The text with include-guard lines blanked: idlc needs them where two files include a third (every file
+    is loaded once here anyway), rosidl_parser's grammar knows only #include. Lines keep their numbers."""
+    return GUARD_LINE.sub('', text)
+
+
 class IdlModel:
     def __init__(self):
         self.structs = {}    # 'a::b::S' -> [(member name, type, annotations)]
@@ -143,7 +154,7 @@ class IdlModel:
         if not path.is_file():
             raise InputError(f'{path}: no such IDL file')
         self.files.append(path)
-        text = path.read_text(encoding='utf-8')
+        text = without_include_guards(path.read_text(encoding='utf-8'))
         try:
             tree = parse_idl_text(text)
         except Exception as e:  # lark's errors carry the line and column

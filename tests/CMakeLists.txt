@@ -94,7 +94,21 @@ if(GRCONV_SYSTEM_PYTHON3)
   add_test(NAME rosidl_sensor_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py
     --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/sensor_msgs.idl
     --msg sensor_msgs:${sensor_msgs_dir}/Image.msg --msg sensor_msgs:${sensor_msgs_dir}/CameraInfo.msg
-    --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --allow-tighter-bound std_msgs/Header.frame_id)
+    --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --msg sensor_msgs:${sensor_msgs_dir}/CompressedImage.msg
+    --allow-tighter-bound std_msgs/Header.frame_id)
+  # What RViz reads (overlay, markers, target pose, TF) against ROS 2's own definitions (ros2/ros2_std_msgs).
+  set(std_msgs_dir ${PROJECT_SOURCE_DIR}/ros2/ros2_std_msgs)
+  set(viz_args)
+  foreach(idl sensor_msgs geometry_msgs tf2_msgs visualization_msgs)
+    list(APPEND viz_args --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/${idl}.idl)
+  endforeach()
+  foreach(m Image CameraInfo RegionOfInterest CompressedImage)
+    list(APPEND viz_args --msg sensor_msgs:${sensor_msgs_dir}/${m}.msg)
+  endforeach()
+  add_test(NAME rosidl_viz_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py ${viz_args}
+    --msg visualization_msgs:${std_msgs_dir}/visualization_msgs/msg/MarkerArray.msg
+    --msg tf2_msgs:${std_msgs_dir}/tf2_msgs/msg/TFMessage.msg
+    --msg geometry_msgs:${std_msgs_dir}/geometry_msgs/msg/PoseStamped.msg)
   set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences rosidl_sensor_msgs
-    ros2_cpp_generation PROPERTIES TIMEOUT 300)
+    rosidl_viz_msgs ros2_cpp_generation PROPERTIES TIMEOUT 300)
 endif()

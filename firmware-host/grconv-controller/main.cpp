@@ -18,6 +18,8 @@
 #include "common/stop_signal.hpp"
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
+#include "drivers/dds/viz_topics.hpp"
+#include "grconv-controller/frame_publisher.hpp"
 #include "grconv-controller/grasp_input.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "grconv-controller/trajectory_plot.hpp"
@@ -31,11 +33,18 @@ using namespace grconv;
 struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
   std::string joint_sink = "dds", can_config;
-  std::string camera, robot_namespace;  // ROS 2 namespaces; "" = the topics without one
+  std::string camera, robot_namespace;       // ROS 2 namespaces; "" = the topics without one
+  controller::FramePublisherOptions frames;  // TF and the selected grasp for RViz
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
 };
+
+controller::FramePublisherOptions frame_options(const Options& o) {
+  controller::FramePublisherOptions f = o.frames;
+  f.target_topic = topics::in_namespace(o.camera, topics::kTarget);
+  return f;
+}
 
 double seconds_since(int64_t wall_ns, int64_t now_ns) { return static_cast<double>(now_ns - wall_ns) * 1e-9; }
 
@@ -68,6 +77,7 @@ class Controller {
         participant_(o.domain >= 0 ? static_cast<uint32_t>(o.domain) : dds::default_domain()),
         grasps_topic_(topics::in_namespace(o.camera, topics::kGrasps)),
         grasps_(participant_, grasps_topic_),
+        frames_(participant_, config.base_T_camera, frame_options(o)),
         robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config, o.robot_namespace})),
         plot_(kin::baxter_arm(config.limb, config.hand_to_tip_m)) {
     robot_->configure(config.limb);
@@ -105,6 +115,7 @@ class Controller {
   // One control period: read the arm and the grasps → machine.step → write. False when the arm faulted.
   bool step(double now_s) {
     grasps_.poll();
+    if (grasps_.have()) frames_.use_camera_frame(grasps_.newest().header.frame_id, dds::wall_time_ns());
     if (!robot_->read(dds::wall_time_ns(), state_)) return stop_on_fault(robot_->fault());
     const int64_t wall = dds::wall_time_ns();
     const task::ControlOutputs& out = machine_.step(inputs(now_s, wall));
@@ -171,6 +182,7 @@ class Controller {
                     seconds_since(grasps_.newest().header.stamp.to_ns(), wall) * 1e3, grasps_.newest().latency.total_ms,
                     machine_.stats().last_plan_ms);
       log_line(now_s, "pregrasp", buf);
+      frames_.publish_target(machine_.plan()->grasp, wall);
       // Which camera's array the plan came from: with several cameras on a domain, the proof of the wiring.
       const msg::GraspArray& a = grasps_.newest();
       planned_camera_ = a.camera_id;
@@ -249,6 +261,7 @@ class Controller {
   const dds::Participant participant_;
   const std::string grasps_topic_;
   controller::GraspInput grasps_;
+  controller::FramePublisher frames_;
   std::unique_ptr<robot::RobotInterface> robot_;  // after the participant: a DDS arm's endpoints belong to it
   controller::TrajectoryPlot plot_;
   robot::ArmState state_;
@@ -292,6 +305,12 @@ int main(int argc, char** argv) {
   app.add_option("--robot-namespace", o.robot_namespace,
                  "The DDS arm's topics under rt/NS/robot/... (grconv-sim-baxter --namespace NS), so several arms share "
                  "one domain");
+  app.add_option("--base-frame", o.frames.base_frame,
+                 "The robot's base TF frame (rt/tf_static's parent, the target's frame)")
+      ->capture_default_str();
+  app.add_option("--camera-frame", o.frames.camera_frame,
+                 "The camera's optical TF frame until a grasp array names one (rt/tf_static's child)")
+      ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);

@@ -47,6 +47,7 @@ EdgeNode::EdgeNode(const EdgeOptions& options, const dds::Participant& participa
   options_.pipeline.decode = decode_options_for_model(options_.pipeline.decode, model_path_);
   pipeline_ = std::make_unique<GraspPipeline>(*network_, options_.pipeline);
   source_ = camera::open_source(options_.source, options_.source_options);
+  visuals_ = std::make_unique<VisualPublisher>(participant, options_.visuals);
   if (options_.realtime_priority > 0) {
     // Here rather than in start(), so that a refusal stops the node before any thread runs.
     try {
@@ -70,6 +71,7 @@ EdgeNode::~EdgeNode() {
 void EdgeNode::start() {
   settle_discovery();
   start_mono_ns_ = dds::monotonic_ns();
+  visuals_->start();
   capture_thread_ = std::thread([this] { capture_loop(); });
   if (options_.throughput) {
     prepare_thread_ = std::thread([this] { prepare_loop(); });
@@ -173,6 +175,7 @@ void EdgeNode::worker_loop() {
       continue;
     }
     if (!publish_grasps(*frame)) break;
+    visuals_->offer(*frame, grasps_msg_);
   }
   worker_finished();
 }
@@ -203,6 +206,7 @@ void EdgeNode::pipelined_loop() {
     try {
       pipeline_->finish(*prepared, grasps_msg_);
       published = publish_grasps(prepared->frame);
+      if (published) visuals_->offer(prepared->frame, grasps_msg_);
     } catch (const Error& e) {
       count_failure(prepared->frame, e);
     }
@@ -328,6 +332,7 @@ bool EdgeNode::wait_for(std::chrono::milliseconds timeout) {
 void EdgeNode::join() {
   for (std::thread* t : {&capture_thread_, &prepare_thread_, &worker_thread_, &status_thread_})
     if (t->joinable()) t->join();
+  if (visuals_) visuals_->stop();  // after the worker: no offer can come any more
 }
 
 }  // namespace grconv::edge

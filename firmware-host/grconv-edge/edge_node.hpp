@@ -19,6 +19,7 @@
 #include "grconv-edge/grasp_pipeline.hpp"
 #include "grconv-edge/latency_window.hpp"
 #include "grconv-edge/prepared_handoff.hpp"
+#include "grconv-edge/visual_publisher.hpp"
 #include "model/base/error.hpp"
 #include "model/runtime/network.hpp"
 
@@ -36,6 +37,9 @@ struct EdgeOptions {
   bool verbose = false;                    // a status line on stderr every period
   bool throughput = false;                 // preprocess frame n + 1 while the network runs frame n
   int realtime_priority = 0;               // > 0: the frame threads on SCHED_FIFO at it, memory locked
+
+  // The overlay image and the RViz markers: off here (rates 0); grconv-edge turns them on at 5 Hz.
+  VisualOptions visuals{0, 0, {}, {}, {}};
 };
 
 struct EdgeCounters {
@@ -62,6 +66,7 @@ class EdgeNode {
   const std::string& model_hash() const { return model_hash_; }
   std::string network_description() const { return network_->description(); }
   LatencyWindow::Summary latency() const { return latency_.summary(); }
+  const VisualPublisher& visuals() const { return *visuals_; }
 
  private:
   void capture_loop();
@@ -81,6 +86,7 @@ class EdgeNode {
   std::unique_ptr<Network> network_;
   std::unique_ptr<camera::FrameSource> source_;
   std::unique_ptr<GraspPipeline> pipeline_;
+  std::unique_ptr<VisualPublisher> visuals_;  // after the pipeline: the frame thread offers it each frame
   dds::Writer<msg::GraspArray> grasps_writer_;
   dds::Writer<msg::EdgeStatus> status_writer_;
   FrameMailbox mailbox_;

@@ -9,6 +9,7 @@
 #include "common/stop_signal.hpp"
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
+#include "drivers/dds/viz_topics.hpp"
 #include "grconv-edge/edge_node.hpp"
 #include "model/base/error.hpp"
 #include "model/base/paths.hpp"
@@ -61,6 +62,16 @@ int main(int argc, char** argv) {
   app.add_option("--namespace", ros_namespace,
                  "Publish under this ROS 2 namespace: rt/NS/grconv/grasps and rt/NS/grconv/status (one per camera on "
                  "a shared domain; grconv-controller --camera NS follows it)");
+  o.visuals.overlay_rate_hz = o.visuals.markers_rate_hz = 5;
+  app.add_option("--overlay-rate", o.visuals.overlay_rate_hz,
+                 "Overlay image (rt/NS/grconv/overlay, sensor_msgs/Image rgb8) at most this often, Hz; 0 = off")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  app.add_flag("--overlay-roi", o.visuals.overlay.roi_only, "Overlay only the region the network saw, not the frame");
+  app.add_option("--markers-rate", o.visuals.markers_rate_hz,
+                 "RViz markers (rt/NS/grconv/markers, visualization_msgs/MarkerArray) at most this often, Hz; 0 = off")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
   app.add_flag("--verbose,-v", o.verbose, "Print the status line on stderr every period");
   app.add_flag("--throughput", o.throughput,
                "Throughput mode: preprocess the next frame while the network runs this one (more frames per "
@@ -87,6 +98,9 @@ int main(int argc, char** argv) {
     o.pipeline.decode.mode = grconv::parse_decode_mode(decode);
     o.grasps_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kGrasps);
     o.status_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kStatus);
+    o.visuals.overlay_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kOverlay);
+    o.visuals.markers_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kMarkers);
+    o.visuals.overlay.max_grasps = o.pipeline.decode.max_grasps;
     const std::string uri = grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
     grconv::program::stop_on_signals();

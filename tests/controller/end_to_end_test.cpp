@@ -26,6 +26,9 @@
 #include "drivers/camera/intrinsics_lookup.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/topics.hpp"
+#include "drivers/dds/viz_topics.hpp"
+#include "geometry_msgs.h"
+#include "tf2_msgs.h"
 #include "model/tools/synth/scene_generator.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -347,6 +350,65 @@ TEST_F(ControllerEndToEnd, EdgeNodeGraspsDriveThePick) {
               index, g.u, g.v, g.quality, mm, deg);
   EXPECT_LE(mm, 5.0);
   EXPECT_LE(deg, 3.0);
+}
+
+// What RViz sees from a running controller: rt/tf_static places the camera's optical frame (the one the grasp
+// arrays name) in the base frame at the hand-eye transform, and rt/grconv/target is the TCP pose the controller
+// planned, the same as its summary's grasp_pose_base.
+TEST_F(ControllerEndToEnd, PublishesTheCameraInTfAndTheSelectedGraspForRviz) {
+  const dds::Participant participant;
+  dds::RawReader target(participant, &geometry_msgs_msg_dds__PoseStamped__desc, topics::kTarget, topics::kTargetQos);
+  auto sim = start("grconv-sim-baxter", {});
+  auto controller = start("grconv-controller", {"--cycles", "1", "--timeout", "60"});
+  auto publisher = start_publisher();
+  geometry_msgs_msg_dds__PoseStamped_ pose{};
+  bool have_pose = false;
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  while (!have_pose && controller->running() && std::chrono::steady_clock::now() < give_up) {
+    have_pose = target.take_into(&pose);
+    std::this_thread::sleep_for(10ms);
+  }
+  // Joined late, after the grasps named the camera's frame: transient local still delivers the transform.
+  tf2_msgs_msg_dds__TFMessage_ tf{};
+  dds::RawReader tf_reader(participant, &tf2_msgs_msg_dds__TFMessage__desc, topics::kTfStatic, topics::kTfStaticQos);
+  bool have_tf = false;
+  for (int i = 0; i < 500 && !have_tf; ++i) {
+    have_tf = tf_reader.take_into(&tf);
+    std::this_thread::sleep_for(10ms);
+  }
+  controller->signal(SIGTERM);
+  ASSERT_EQ(controller->wait(30s), 0) << controller->err();
+  publisher->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  ASSERT_TRUE(have_pose) << controller->err();
+  ASSERT_TRUE(have_tf) << controller->err();
+  const json summary = last_json_line(controller->out());
+  ASSERT_TRUE(summary.contains("grasp_pose_base")) << controller->out();
+
+  EXPECT_STREQ(pose.header.frame_id, "base");
+  const auto want_p = summary["grasp_pose_base"]["position_m"].get<std::vector<double>>();
+  const auto want_q = summary["grasp_pose_base"]["rotation_xyzw"].get<std::vector<double>>();
+  EXPECT_NEAR(pose.pose.position.x, want_p[0], 1e-9);
+  EXPECT_NEAR(pose.pose.position.y, want_p[1], 1e-9);
+  EXPECT_NEAR(pose.pose.position.z, want_p[2], 1e-9);
+  // The same rotation (q and -q are one rotation): |<q, want>| = 1.
+  const double dot = pose.pose.orientation.x * want_q[0] + pose.pose.orientation.y * want_q[1] +
+                     pose.pose.orientation.z * want_q[2] + pose.pose.orientation.w * want_q[3];
+  EXPECT_NEAR(std::abs(dot), 1.0, 1e-9);
+
+  ASSERT_EQ(tf.transforms._length, 1u);
+  const auto& t = tf.transforms._buffer[0];
+  EXPECT_STREQ(t.header.frame_id, "base");
+  EXPECT_STREQ(t.child_frame_id, "camera_color_optical_frame") << "the frame the grasp arrays name";
+  const Eigen::Vector3d p = config.base_T_camera.translation();
+  EXPECT_NEAR(t.transform.translation.x, p.x(), 1e-9);
+  EXPECT_NEAR(t.transform.translation.y, p.y(), 1e-9);
+  EXPECT_NEAR(t.transform.translation.z, p.z(), 1e-9);
+  const Eigen::Quaterniond q(config.base_T_camera.linear());
+  const auto& r = t.transform.rotation;
+  EXPECT_NEAR(std::abs(r.x * q.x() + r.y * q.y() + r.z * q.z() + r.w * q.w()), 1.0, 1e-9);
+  dds_sample_free(&pose, &geometry_msgs_msg_dds__PoseStamped__desc, DDS_FREE_CONTENTS);
+  dds_sample_free(&tf, &tf2_msgs_msg_dds__TFMessage__desc, DDS_FREE_CONTENTS);
 }
 
 }  // namespace
