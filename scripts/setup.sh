@@ -22,6 +22,9 @@ packages=(
   # the tests and `./run demo --robot ros1` a real roscore and rostopic
   libroscpp-dev libstd-msgs-dev libsensor-msgs-dev python3-gencpp python3-genmsg python3-genpy
   ros-core python3-rostopic python3-sensor-msgs
+  # ROS 1 visuals (--ros1-publish: drivers/ros1/visuals): RViz's message types, and rospy/tf2_ros for their tests
+  libvisualization-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
+  python3-rospy python3-visualization-msgs python3-geometry-msgs python3-tf2-ros python3-tf2-msgs python3-std-msgs
 )
 if [[ "${GRCONV_INSTALL_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)

@@ -53,6 +53,15 @@ if(GRCONV_CLANG_FORMAT)
   set_tests_properties(format_check PROPERTIES ENVIRONMENT "CLANG_FORMAT=${GRCONV_CLANG_FORMAT}")
 endif()
 
+# test_ros1's rospy client of the ROS 1 visuals (tests/ros1/visuals_test.cpp) imports our generated grconv_msgs.
+if(TARGET test_ros1 AND TARGET grconv::ros1_visuals)
+  add_dependencies(test_ros1 grconv_ros1_grconv_msgs)
+  target_compile_definitions(test_ros1 PRIVATE GRCONV_ROS1_VISUALS_PYTHONPATH="${GRCONV_ROS1_VISUALS_PYTHONPATH}")
+  # ros1/grconv_msgs has the fields of ros2/grconv_msgs (genmsg and rosidl_adapter parse each side).
+  add_test(NAME ros1_grconv_msgs_match_ros2 COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ros1/ros1_msgs_check.py
+    ${PROJECT_SOURCE_DIR})
+endif()
+
 # test_edge's peer without our IDL bounds (tests/edge/dds_bounds_test.cpp).
 if(TARGET test_edge)
   idlc_generate(TARGET test_edge_peer_msgs FILES ${CMAKE_CURRENT_SOURCE_DIR}/edge/idl/unbounded_peer.idl

@@ -66,3 +66,8 @@ grconv_warnings(grconv_ros1)
 target_sources(grconv_camera PRIVATE ${PROJECT_SOURCE_DIR}/drivers/camera/ros1_image_source.cpp)
 target_link_libraries(grconv_camera PUBLIC grconv::ros1)
 target_compile_definitions(grconv_camera PRIVATE GRCONV_CAMERA_ROS1)
+
+# What RViz reads over ROS 1 (grconv-edge and grconv-controller --ros1-publish): needs the DDS IDL's C structs too.
+if(TARGET grconv_msgs)
+  add_subdirectory(visuals)
+endif()

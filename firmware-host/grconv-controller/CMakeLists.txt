@@ -16,3 +16,7 @@ endif()
 grconv_warnings(grconv_controller)
 grconv_program(grconv-controller SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
   LIBS grconv::controller grconv::program_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+# --ros1-publish: /tf_static and the selected grasp over ROS 1, in builds with ROS 1 only.
+if(TARGET grconv::ros1_visuals)
+  target_link_libraries(grconv-controller PRIVATE grconv::ros1_visuals)
+endif()

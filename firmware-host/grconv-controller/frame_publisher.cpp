@@ -44,6 +44,7 @@ bool valid_frame_name(const std::string& name) {
 FramePublisher::FramePublisher(const dds::Participant& participant, const Eigen::Isometry3d& base_T_camera,
                                const FramePublisherOptions& options)
     : base_T_camera_(base_T_camera),
+      options_(options),
       base_frame_(options.base_frame),
       camera_frame_(options.camera_frame),
       tf_writer_(participant, &tf2_msgs_msg_dds__TFMessage__desc, topics::kTfStatic, topics::kTfStaticQos),
@@ -75,6 +76,7 @@ void FramePublisher::publish_transform(int64_t wall_ns) {
   m.transforms._length = m.transforms._maximum = 1;
   m.transforms._release = false;
   tf_writer_.write(&m);
+  if (options_.also_transform) options_.also_transform(t);
   ++transforms_;
 }
 
@@ -86,6 +88,7 @@ void FramePublisher::publish_target(const Eigen::Isometry3d& base_T_tcp, int64_t
   m.pose.position = {p.x(), p.y(), p.z()};
   m.pose.orientation = quaternion(base_T_tcp.linear());
   target_writer_.write(&m);
+  if (options_.also_target) options_.also_target(m);
   ++targets_;
 }
 

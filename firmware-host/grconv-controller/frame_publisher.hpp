@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include <array>
+#include <functional>
 #include <string>
 
 #include "drivers/dds/dds.hpp"
@@ -19,6 +20,9 @@ struct FramePublisherOptions {
   std::string base_frame = "base";                          // Baxter's base link
   std::string camera_frame = "camera_color_optical_frame";  // grconv-edge's default --frame-id
   std::string target_topic;                                 // empty: topics::kTarget
+  // Where the same samples also go (grconv-controller --ros1-publish: drivers/ros1/visuals).
+  std::function<void(const geometry_msgs_msg_dds__TransformStamped_&)> also_transform;
+  std::function<void(const geometry_msgs_msg_dds__PoseStamped_&)> also_target;
 };
 
 class FramePublisher {
@@ -41,6 +45,7 @@ class FramePublisher {
   void publish_transform(int64_t wall_ns);
 
   Eigen::Isometry3d base_T_camera_;
+  FramePublisherOptions options_;
   std::string base_frame_, camera_frame_;
   dds::RawWriter tf_writer_, target_writer_;
   uint64_t transforms_ = 0, targets_ = 0;

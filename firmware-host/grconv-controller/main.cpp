@@ -25,6 +25,9 @@
 #include "grconv-controller/trajectory_plot.hpp"
 #include "model/base/error.hpp"
 #include "model/base/scene_camera.hpp"
+#if GRCONV_ROS1_VISUALS
+#include "drivers/ros1/visuals/ros1_visuals.hpp"
+#endif
 
 namespace {
 
@@ -35,14 +38,30 @@ struct Options {
   std::string joint_sink = "dds", can_config;
   std::string camera, robot_namespace;       // ROS 2 namespaces; "" = the topics without one
   controller::FramePublisherOptions frames;  // TF and the selected grasp for RViz
+  bool ros1_publish = false;                 // the same over ROS 1
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
 };
 
+#if GRCONV_ROS1_VISUALS
+std::unique_ptr<ros1::FrameVisuals> g_ros1_frames;  // --ros1-publish; released before main returns
+#endif
+
 controller::FramePublisherOptions frame_options(const Options& o) {
   controller::FramePublisherOptions f = o.frames;
   f.target_topic = topics::in_namespace(o.camera, topics::kTarget);
+  if (o.ros1_publish) {
+#if GRCONV_ROS1_VISUALS
+    // Lives until main returns: roscpp's latched publishers keep serving late subscribers meanwhile.
+    g_ros1_frames = std::make_unique<ros1::FrameVisuals>(ros1::ros1_topic(f.target_topic));
+    ros1::FrameVisuals* r = g_ros1_frames.get();
+    f.also_transform = [r](const geometry_msgs_msg_dds__TransformStamped_& t) { r->publish_transform(t); };
+    f.also_target = [r](const geometry_msgs_msg_dds__PoseStamped_& m) { r->publish_target(m); };
+#else
+    throw Error("--ros1-publish: this build has no ROS 1 (GRCONV_WITH_ROS1=OFF)");
+#endif
+  }
   return f;
 }
 
@@ -311,13 +330,19 @@ int main(int argc, char** argv) {
   app.add_option("--camera-frame", o.frames.camera_frame,
                  "The camera's optical TF frame until a grasp array names one (rt/tf_static's child)")
       ->capture_default_str();
+  app.add_flag("--ros1-publish", o.ros1_publish,
+               "Also publish /tf_static (latched) and the selected grasp over ROS 1 (master from $ROS_MASTER_URI)");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
   program::stop_on_signals();
   try {
     Controller controller(o, load_config(o));
-    return controller.run();
+    const int status = controller.run();
+#if GRCONV_ROS1_VISUALS
+    g_ros1_frames.reset();
+#endif
+    return status;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "grconv-controller: error: %s\n", e.what());
     return 1;

@@ -9,3 +9,7 @@ target_include_directories(grconv_edge_node PUBLIC ${PROJECT_SOURCE_DIR}/firmwar
 target_link_libraries(grconv_edge_node PUBLIC grconv::camera grconv::dds grconv::runtime grconv::kernels Threads::Threads)
 grconv_warnings(grconv_edge_node)
 grconv_program(grconv-edge SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp LIBS grconv::edge_node grconv::program_common CLI11::CLI11)
+# --ros1-publish: the ROS 1 side of the overlay, markers and grasps, in builds with ROS 1 only.
+if(TARGET grconv::ros1_visuals)
+  target_link_libraries(grconv-edge PRIVATE grconv::ros1_visuals)
+endif()

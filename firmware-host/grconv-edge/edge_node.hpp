@@ -39,7 +39,7 @@ struct EdgeOptions {
   int realtime_priority = 0;               // > 0: the frame threads on SCHED_FIFO at it, memory locked
 
   // The overlay image and the RViz markers: off here (rates 0); grconv-edge turns them on at 5 Hz.
-  VisualOptions visuals{0, 0, {}, {}, {}};
+  VisualOptions visuals{0, 0, {}, {}, {}, {}};
 };
 
 struct EdgeCounters {

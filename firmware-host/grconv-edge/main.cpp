@@ -3,6 +3,7 @@
 // config file (--config, TOML/INI with the long flag names as keys; flags given on the command line win).
 #include <cstdio>
 #include <exception>
+#include <memory>
 
 #include <CLI/CLI.hpp>
 
@@ -13,6 +14,9 @@
 #include "grconv-edge/edge_node.hpp"
 #include "model/base/error.hpp"
 #include "model/base/paths.hpp"
+#if GRCONV_ROS1_VISUALS
+#include "drivers/ros1/visuals/ros1_visuals.hpp"
+#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"grconv-edge: camera -> GR-ConvNet -> grasps over DDS (rt/grconv/grasps, rt/grconv/status)"};
@@ -72,6 +76,10 @@ int main(int argc, char** argv) {
                  "RViz markers (rt/NS/grconv/markers, visualization_msgs/MarkerArray) at most this often, Hz; 0 = off")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
+  bool ros1_publish = false;
+  app.add_flag(
+      "--ros1-publish", ros1_publish,
+      "Also publish grasps, overlay and markers over ROS 1 (the same topic names; master from $ROS_MASTER_URI)");
   app.add_flag("--verbose,-v", o.verbose, "Print the status line on stderr every period");
   app.add_flag("--throughput", o.throughput,
                "Throughput mode: preprocess the next frame while the network runs this one (more frames per "
@@ -101,6 +109,21 @@ int main(int argc, char** argv) {
     o.visuals.overlay_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kOverlay);
     o.visuals.markers_topic = grconv::topics::in_namespace(ros_namespace, grconv::topics::kMarkers);
     o.visuals.overlay.max_grasps = o.pipeline.decode.max_grasps;
+#if GRCONV_ROS1_VISUALS
+    std::unique_ptr<grconv::ros1::EdgeVisuals> ros1;  // outlives the node, whose visual thread calls it
+    if (ros1_publish) {
+      using grconv::ros1::ros1_topic;
+      ros1 = std::make_unique<grconv::ros1::EdgeVisuals>(ros1_topic(o.grasps_topic),
+                                                         ros1_topic(o.visuals.overlay_topic),
+                                                         ros1_topic(o.visuals.markers_topic));
+      grconv::ros1::EdgeVisuals* r = ros1.get();
+      o.visuals.sinks.grasps = [r](const grconv_msgs_msg_dds__GraspArray_& m) { r->publish_grasps(m); };
+      o.visuals.sinks.overlay = [r](const sensor_msgs_msg_dds__Image_& m) { r->publish_overlay(m); };
+      o.visuals.sinks.markers = [r](const visualization_msgs_msg_dds__MarkerArray_& m) { r->publish_markers(m); };
+    }
+#else
+    if (ros1_publish) throw grconv::Error("--ros1-publish: this build has no ROS 1 (GRCONV_WITH_ROS1=OFF)");
+#endif
     const std::string uri = grconv::dds::ensure_dds_config();
     grconv::dds::Participant participant(domain >= 0 ? uint32_t(domain) : grconv::dds::default_domain());
     grconv::program::stop_on_signals();

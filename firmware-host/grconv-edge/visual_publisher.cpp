@@ -62,7 +62,8 @@ void VisualPublisher::offer(const camera::Frame& frame, const msg::GraspArray& g
   const int64_t now = dds::monotonic_ns();
   const bool overlay = overlay_writer_ && now >= next_overlay_ns_ && !frame.image.rgb.empty();
   const bool markers = markers_writer_ && now >= next_markers_ns_;
-  if (!overlay && !markers) return;
+  const bool every_frame = bool(options_.sinks.grasps);
+  if (!overlay && !markers && !every_frame) return;
   std::unique_lock lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock() || pending_) return;  // the visual thread is busy: this frame is not drawn
   if (overlay) {
@@ -73,6 +74,7 @@ void VisualPublisher::offer(const camera::Frame& frame, const msg::GraspArray& g
   staged_.grasps = grasps;  // vector and strings keep their capacity
   staged_.overlay = overlay;
   staged_.markers = markers;
+  staged_.every_frame = every_frame;
   pending_ = true;
   lock.unlock();
   cv_.notify_one();
@@ -112,11 +114,19 @@ void VisualPublisher::publish(Staged& s) {
     m.data._buffer = overlay_.rgb.data();
     m.data._length = m.data._maximum = uint32_t(overlay_.rgb.size());
     overlay_writer_->write(&m);
+    if (options_.sinks.overlay) options_.sinks.overlay(m);
     overlays_.fetch_add(1);
   }
   if (s.markers) {
-    markers_writer_->write(&marker_builder_.build(s.grasps));
+    const visualization_msgs_msg_dds__MarkerArray_& m = marker_builder_.build(s.grasps);
+    markers_writer_->write(&m);
+    if (options_.sinks.markers) options_.sinks.markers(m);
     markers_.fetch_add(1);
+  }
+  if (s.every_frame) {
+    grconv_msgs_msg_dds__GraspArray_ c{};
+    msg::Traits<msg::GraspArray>::encode(s.grasps, c, grasps_scratch_);
+    options_.sinks.grasps(c);
   }
 }
 

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -20,15 +21,26 @@
 #include "drivers/dds/messages.hpp"
 #include "grconv-edge/grasp_markers.hpp"
 #include "grconv-edge/grasp_overlay.hpp"
+#include "grconv_grasps.h"
 #include "sensor_msgs.h"
 
 namespace grconv::edge {
+
+// Where the same samples also go (grconv-edge --ros1-publish: drivers/ros1/visuals): the overlay and markers as
+// they are written to DDS, and with `grasps` set every frame's grasp array staged, unless the visual thread is
+// busy with a picture when it comes.
+struct VisualSinks {
+  std::function<void(const grconv_msgs_msg_dds__GraspArray_&)> grasps;
+  std::function<void(const sensor_msgs_msg_dds__Image_&)> overlay;
+  std::function<void(const visualization_msgs_msg_dds__MarkerArray_&)> markers;
+};
 
 struct VisualOptions {
   double overlay_rate_hz = 5;  // 0: no overlay topic
   double markers_rate_hz = 5;  // 0: no markers topic
   OverlayOptions overlay;
   std::string overlay_topic, markers_topic;  // empty: topics::kOverlay / kMarkers
+  VisualSinks sinks;
 };
 
 class VisualPublisher {
@@ -39,7 +51,7 @@ class VisualPublisher {
   VisualPublisher(const VisualPublisher&) = delete;
   VisualPublisher& operator=(const VisualPublisher&) = delete;
 
-  bool enabled() const { return overlay_writer_ || markers_writer_; }
+  bool enabled() const { return overlay_writer_ || markers_writer_ || options_.sinks.grasps; }
   void start();
   void stop();
   // The frame thread, after its grasps went out (grasps.latency.total_ms is the frame's latency).
@@ -53,7 +65,7 @@ class VisualPublisher {
   struct Staged {
     cv::Mat rgb;
     msg::GraspArray grasps;
-    bool overlay = false, markers = false;
+    bool overlay = false, markers = false, every_frame = false;  // what is due
   };
   void loop();
   void publish(Staged& s);
@@ -65,6 +77,7 @@ class VisualPublisher {
   Staged staged_, working_;
   OverlayImage overlay_;
   GraspMarkers marker_builder_;
+  msg::Traits<msg::GraspArray>::Scratch grasps_scratch_;
   sensor_msgs_msg_dds__Image_ image_msg_{};
 
   mutable std::mutex mutex_;

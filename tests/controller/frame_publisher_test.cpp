@@ -44,6 +44,14 @@ void expect_near(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double 
   EXPECT_LT((a.matrix() - b.matrix()).cwiseAbs().maxCoeff(), tol) << a.matrix() << "\n vs \n" << b.matrix();
 }
 
+controller::FramePublisherOptions frames(const char* base, const char* camera, const char* target_topic) {
+  controller::FramePublisherOptions o;
+  o.base_frame = base;
+  o.camera_frame = camera;
+  o.target_topic = target_topic;
+  return o;
+}
+
 class FramePublisherTest : public ::testing::Test {
  protected:
   void SetUp() override { dds_env(); }
@@ -71,7 +79,7 @@ TEST_F(FramePublisherTest, StaticTransformIsTheHandEyeAndReachesALateReader) {
 }
 
 TEST_F(FramePublisherTest, AnotherCameraFrameRepublishesAMalformedOneIsIgnored) {
-  controller::FramePublisher pub(participant, hand_eye(), {"world_base", "cam0_optical", ""});
+  controller::FramePublisher pub(participant, hand_eye(), frames("world_base", "cam0_optical", ""));
   EXPECT_TRUE(pub.use_camera_frame("cam0_optical", dds::wall_time_ns()));
   EXPECT_TRUE(pub.use_camera_frame("", dds::wall_time_ns()));
   EXPECT_EQ(pub.transforms_published(), 1u) << "same frame: nothing new";
@@ -89,14 +97,14 @@ TEST_F(FramePublisherTest, AnotherCameraFrameRepublishesAMalformedOneIsIgnored) 
 }
 
 TEST_F(FramePublisherTest, InvalidFrameNamesAreRefused) {
-  EXPECT_THROW(controller::FramePublisher(participant, hand_eye(), {"", "cam", ""}), Error);
-  EXPECT_THROW(controller::FramePublisher(participant, hand_eye(), {"base", "two words", ""}), Error);
+  EXPECT_THROW(controller::FramePublisher(participant, hand_eye(), frames("", "cam", "")), Error);
+  EXPECT_THROW(controller::FramePublisher(participant, hand_eye(), frames("base", "two words", "")), Error);
 }
 
 TEST_F(FramePublisherTest, TargetIsAPoseStampedInTheBaseFrame) {
   dds::RawReader reader(participant, &geometry_msgs_msg_dds__PoseStamped__desc, "rt/cam7/grconv/target",
                         topics::kTargetQos);
-  controller::FramePublisher pub(participant, hand_eye(), {"base", "cam", "rt/cam7/grconv/target"});
+  controller::FramePublisher pub(participant, hand_eye(), frames("base", "cam", "rt/cam7/grconv/target"));
   Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
   tcp.linear() = Eigen::AngleAxisd(3.0, Eigen::Vector3d(1, 0, 0)).toRotationMatrix();  // gripper pointing down
   tcp.translation() = Eigen::Vector3d(0.7, 0.1, -0.05);
