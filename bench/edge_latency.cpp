@@ -10,6 +10,10 @@
 //     sample scenes as fast as it can read them, latency-first (0) and in throughput mode (1, preprocess of
 //     frame n + 1 beside the network on frame n): published frames per second (fps) and capture → publish
 //     latency (p50_ms / p99_ms over the node's last 128 frames), on 2 inference threads.
+//   CameraFrameToPublishVisuals/0 and /1 — CameraFrameToPublish as the worker does it with the visual thread off
+//     (0) and on (1: grconv-edge's defaults, overlay and markers at 5 Hz each, a reader subscribed to both): the
+//     frame thread's extra work is only the offer, so p50_ms / p99_ms of /1 stay within 5 % of /0;
+//     worker_p50_ms / worker_p99_ms include the offer (the worker's time per frame before it takes the next).
 // Each reports the median and p99 of its samples as counters (p50_ms / p99_ms, hop_p50_us / hop_p99_us).
 #include <benchmark/benchmark.h>
 
@@ -45,6 +49,8 @@ int main() {
 #include "grconv-edge/edge_node.hpp"
 #include "grconv-edge/grasp_pipeline.hpp"
 #include "grconv-edge/latency_window.hpp"
+#include "grconv-edge/visual_publisher.hpp"
+#include "drivers/dds/viz_topics.hpp"
 #include "model/runtime/quant/int8_network.hpp"
 #include "model/runtime/network.hpp"
 #include "model/base/paths.hpp"
@@ -134,6 +140,57 @@ void BM_CameraFrameToPublish(benchmark::State& state) {
   set_percentiles(state, total_ms, "p50_ms", "p99_ms");
   set_percentiles(state, network_ms, "network_p50_ms", "network_p99_ms");
   state.SetLabel(label);
+}
+
+void BM_CameraFrameToPublishVisuals(benchmark::State& state) {
+  grconv::dds::Participant participant;
+  grconv::dds::Writer<grconv::msg::GraspArray> writer(participant, grconv::topics::kGrasps, grconv::topics::kGraspsQos);
+  // A viewer of both topics, so that the visual thread's samples really go out.
+  grconv::dds::RawReader overlay_reader(participant, &sensor_msgs_msg_dds__Image__desc, grconv::topics::kOverlay,
+                                        grconv::topics::kOverlayQos);
+  grconv::dds::RawReader markers_reader(participant, &visualization_msgs_msg_dds__MarkerArray__desc,
+                                        grconv::topics::kMarkers, grconv::topics::kMarkersQos);
+  grconv::edge::VisualOptions vo;  // grconv-edge's defaults: 5 Hz each
+  if (state.range(0) == 0) vo.overlay_rate_hz = vo.markers_rate_hz = 0;
+  grconv::edge::VisualPublisher visuals(participant, vo);
+  visuals.start();
+  std::string label;
+  std::unique_ptr<grconv::Network> network;
+  try {
+    network = bench_network(label);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  grconv::edge::PipelineOptions options;
+  options.decode.max_grasps = 5;
+  grconv::edge::GraspPipeline pipeline(*network, options);
+  std::vector<grconv::camera::Frame> frames = bench_frames();
+  if (frames.empty()) {
+    state.SkipWithError("no frames");
+    return;
+  }
+  grconv::msg::GraspArray out;
+  std::vector<float> total_ms, busy_ms;
+  size_t i = 0;
+  for (auto _ : state) {
+    grconv::camera::Frame& frame = frames[i++ % frames.size()];
+    frame.capture_mono_ns = grconv::dds::monotonic_ns();
+    frame.capture_wall_ns = grconv::dds::wall_time_ns();
+    pipeline.run(frame, out);
+    out.latency.total_ms = float(double(grconv::dds::monotonic_ns() - frame.capture_mono_ns) * 1e-6);
+    writer.write(out);
+    const int64_t done = grconv::dds::monotonic_ns();
+    total_ms.push_back(float(double(done - frame.capture_mono_ns) * 1e-6));
+    visuals.offer(frame, out);  // after the grasps went out, as the worker does it
+    busy_ms.push_back(float(double(grconv::dds::monotonic_ns() - frame.capture_mono_ns) * 1e-6));
+  }
+  visuals.stop();
+  set_percentiles(state, total_ms, "p50_ms", "p99_ms");
+  set_percentiles(state, busy_ms, "worker_p50_ms", "worker_p99_ms");  // until the offer returned
+  state.counters["overlays"] = double(visuals.overlays_published());
+  state.counters["marker_arrays"] = double(visuals.markers_published());
+  state.SetLabel(label + (state.range(0) ? ", overlay + markers at 5 Hz" : ", no visuals"));
 }
 
 pid_t spawn_echo_child() {
@@ -252,6 +309,15 @@ void BM_EdgeNodeThroughput(benchmark::State& state) {
 
 BENCHMARK(BM_EdgeNodeThroughput)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_CameraFrameToPublish)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+// Off, on, off, on: the same run, twice each, so that a drift of the machine shows as a spread.
+BENCHMARK(BM_CameraFrameToPublishVisuals)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->UseRealTime();
 BENCHMARK(BM_DdsHop)->Unit(benchmark::kMicrosecond)->Iterations(2000)->UseRealTime();
 
 }  // namespace

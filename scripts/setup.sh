@@ -25,6 +25,7 @@ packages=(
   # ROS 1 visuals (--ros1-publish: drivers/ros1/visuals): RViz's message types, and rospy/tf2_ros for their tests
   libvisualization-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
   python3-rospy python3-visualization-msgs python3-geometry-msgs python3-tf2-ros python3-tf2-msgs python3-std-msgs
+  rviz xvfb imagemagick  # scripts/rviz_screenshot.sh (./run test all): RViz 1.14 under Xvfb, captured by `import`
 )
 if [[ "${GRCONV_INSTALL_TRAINING:-0}" == 1 ]]; then
   packages+=(libtorch-dev libopenblas0-pthread)
