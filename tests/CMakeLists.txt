@@ -67,6 +67,11 @@ if(TARGET test_edge)
   idlc_generate(TARGET test_edge_peer_msgs FILES ${CMAKE_CURRENT_SOURCE_DIR}/edge/idl/unbounded_peer.idl
     WARNINGS no-implicit-extensibility)
   target_link_libraries(test_edge PRIVATE test_edge_peer_msgs)
+  # A plain DDS reader with ROS 2's unbounded frame_id (tests/edge/frame_id_bound_test.cpp).
+  add_subdirectory(edge/ros2_peer)
+  add_dependencies(test_edge grconv-ros2-view-reader grconv-ours-view-reader)
+  target_compile_definitions(test_edge PRIVATE GRCONV_ROS2_VIEW_READER="$<TARGET_FILE:grconv-ros2-view-reader>"
+    GRCONV_OURS_VIEW_READER="$<TARGET_FILE:grconv-ours-view-reader>" GRCONV_FRAME_ID_BOUNDED=${GRCONV_FRAME_ID_BOUNDED})
 endif()
 
 # The ROS 2 message package (ros2/grconv_msgs) and the DDS IDL describe the same types: scripts/rosidl_check.py
