@@ -23,7 +23,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-sim_args=() controller_args=() over=""
+sim_args=() controller_args=() edge_args=() over=""
 if [[ $robot == ros1 ]]; then
   if [[ ! -x "$bin/grconv-controller" ]] || ! "$bin/grconv-sim-baxter" --help | grep -q -- --ros1; then
     echo "demo: this build has no ROS 1 support (configure with GRCONV_WITH_ROS1=ON)" >&2
@@ -42,7 +42,8 @@ if [[ $robot == ros1 ]]; then
     /usr/bin/python3 -c "import socket; socket.create_connection(('127.0.0.1', $port), 0.2)" 2>/dev/null && break
     sleep 0.5
   done
-  sim_args=(--ros1) controller_args=(--joint-sink ros1) over=" over ROS 1"
+  sim_args=(--ros1) controller_args=(--joint-sink ros1 --ros1-publish) over=" over ROS 1"
+  edge_args=(--ros1-publish)  # the grasps, overlay and markers on ROS 1 too (docs/visualize.md)
 fi
 
 source_arg="cornell:$scene"
@@ -52,7 +53,20 @@ echo "== system: grconv-sim-baxter ${sim_args[*]}, grconv-controller ${controlle
 "$bin/grconv-controller" "${controller_args[@]}" --cycles 1 --timeout 240 --grasp-timeout 30 \
   --plot "$root/out/demo/joints.png" --scene-camera "$scene/camera.json" > "$log/controller.log" 2>&1 &
 controller=$!
-"$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 > "$log/edge.log" 2>&1 & pids+=($!)
+"$bin/grconv-edge" --source "$source_arg" --model "$model" --rate 2 --frames 1000 ${edge_args[@]+"${edge_args[@]}"} \
+  > "$log/edge.log" 2>&1 & pids+=($!)
+# Where to look while it runs (docs/visualize.md): the grasps as numbers, the overlay image, RViz.
+echo "== to see the grasps (ROS 2 on DDS domain $GRCONV_DDS_DOMAIN with rmw_cyclonedds_cpp and this CYCLONEDDS_URI):"
+echo "     ros2 topic echo /grconv/grasps grconv_msgs/msg/GraspArray --qos-durability transient_local"
+echo "     ros2 run rqt_image_view rqt_image_view /grconv/overlay"
+echo "     rviz2 -d $root/ros2/rviz/grconv.rviz        # markers, overlay, TF (base -> camera), target"
+if [[ $robot == ros1 ]]; then
+  echo "   ROS 1 (ROS_MASTER_URI=$ROS_MASTER_URI, PYTHONPATH with $build_dir/drivers/ros1/visuals/python):"
+  echo "     rostopic echo -n 1 /grconv/grasps; rostopic echo -n 1 /grconv/target"
+  echo "     rviz -d $root/ros1/rviz/grconv.rviz"
+else
+  echo "   ROS 1: ./run demo --robot ros1 (then rostopic echo /grconv/grasps, rviz -d ros1/rviz/grconv.rviz)"
+fi
 echo "== one GraspArray from rt/grconv/grasps:"
 "$bin/grconv-echo" rt/grconv/grasps --count 1 --timeout 60 || echo "(no grasps received within 60 s)"
 echo "== controller (pick-and-place$over, one cycle):"
