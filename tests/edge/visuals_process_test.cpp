@@ -49,9 +49,11 @@ TEST_F(VisualsProcess, OverlayShowsThePublishedBestGraspAndMarkersFollowTheGrasp
                          topics::kOverlayQos);
   dds::RawReader markers(participant, &visualization_msgs_msg_dds__MarkerArray__desc,
                          topics::in_namespace("viz1", topics::kMarkers), topics::kMarkersQos);
-  // Frames 0.25 s apart: the 5 Hz default lets each one through.
-  auto edge = start("grconv-edge", {"--source", "replay:" + frames, "--model", model, "--rate", "4", "--once",
-                                    "--grasps", "3", "--namespace", "viz1", "--frame-id", "viz_optical"});
+  // The bundled model on the sample scenes (grasps of a real size; the random test model's are a few pixels),
+  // frames 0.25 s apart: the 5 Hz default lets each one through.
+  auto edge = start("grconv-edge", {"--source", "cornell:" + source_path("scenes"), "--model",
+                                    source_path("models/default_int8.grcv"), "--rate", "4", "--frames", "4", "--grasps",
+                                    "3", "--namespace", "viz1", "--frame-id", "viz_optical"});
   std::map<int64_t, msg::GraspArray> arrays;
   std::vector<Overlay> overlays;
   std::vector<Markers> marker_arrays;
@@ -92,7 +94,7 @@ TEST_F(VisualsProcess, OverlayShowsThePublishedBestGraspAndMarkersFollowTheGrasp
   ASSERT_FALSE(overlays.empty()) << "no overlay at the default rate; " << edge->err();
   ASSERT_FALSE(marker_arrays.empty()) << "no markers at the default rate; " << edge->err();
 
-  size_t checked = 0;
+  size_t checked = 0, points = 0;
   for (const Overlay& o : overlays) {
     EXPECT_EQ(o.encoding, "rgb8");
     EXPECT_EQ(o.frame_id, "viz_optical");
@@ -112,11 +114,16 @@ TEST_F(VisualsProcess, OverlayShowsThePublishedBestGraspAndMarkersFollowTheGrasp
       const bool in_cross = std::abs(p.col - a.grasps[0].u) < 6 && std::abs(p.row - a.grasps[0].v) < 6;
       if (near_roi || in_label || in_cross || p.col < 0 || p.row < 0 || p.col > 639 || p.row > 479) continue;
       EXPECT_EQ(pixel_at(o.data.data(), o.width, o.height, p.col, p.row), best)
-          << "frame at " << o.stamp_ns << ": best grasp's edge at " << p.col << "," << p.row;
+          << "frame at " << o.stamp_ns << ": best grasp's edge at " << p.col << "," << p.row << " (grasp at "
+          << a.grasps[0].u << "," << a.grasps[0].v << ", " << a.grasps[0].width_px << " x " << a.grasps[0].jaw_px
+          << ")";
+      ++points;
     }
     ++checked;
   }
   EXPECT_GT(checked, 0u) << "no overlay matched a received grasp array by stamp";
+  EXPECT_GE(points, 6u) << "too few of the best rectangles' edge points were checked";
+  std::printf("[ overlay ] %zu overlays checked against their grasp arrays, %zu edge points\n", checked, points);
 
   for (const Markers& m : marker_arrays) {
     ASSERT_FALSE(m.actions.empty());
