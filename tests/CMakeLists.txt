@@ -53,11 +53,25 @@ if(GRCONV_CLANG_FORMAT)
   set_tests_properties(format_check PROPERTIES ENVIRONMENT "CLANG_FORMAT=${GRCONV_CLANG_FORMAT}")
 endif()
 
+# test_ros1's rospy client of the ROS 1 visuals (tests/ros1/visuals_test.cpp) imports our generated grconv_msgs.
+if(TARGET test_ros1 AND TARGET grconv::ros1_visuals)
+  add_dependencies(test_ros1 grconv_ros1_grconv_msgs)
+  target_compile_definitions(test_ros1 PRIVATE GRCONV_ROS1_VISUALS_PYTHONPATH="${GRCONV_ROS1_VISUALS_PYTHONPATH}")
+  # ros1/grconv_msgs has the fields of ros2/grconv_msgs (genmsg and rosidl_adapter parse each side).
+  add_test(NAME ros1_grconv_msgs_match_ros2 COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ros1/ros1_msgs_check.py
+    ${PROJECT_SOURCE_DIR})
+endif()
+
 # test_edge's peer without our IDL bounds (tests/edge/dds_bounds_test.cpp).
 if(TARGET test_edge)
   idlc_generate(TARGET test_edge_peer_msgs FILES ${CMAKE_CURRENT_SOURCE_DIR}/edge/idl/unbounded_peer.idl
     WARNINGS no-implicit-extensibility)
   target_link_libraries(test_edge PRIVATE test_edge_peer_msgs)
+  # A plain DDS reader with ROS 2's unbounded frame_id (tests/edge/frame_id_bound_test.cpp).
+  add_subdirectory(edge/ros2_peer)
+  add_dependencies(test_edge grconv-ros2-view-reader grconv-ours-view-reader)
+  target_compile_definitions(test_edge PRIVATE GRCONV_ROS2_VIEW_READER="$<TARGET_FILE:grconv-ros2-view-reader>"
+    GRCONV_OURS_VIEW_READER="$<TARGET_FILE:grconv-ours-view-reader>" GRCONV_FRAME_ID_BOUNDED=${GRCONV_FRAME_ID_BOUNDED})
 endif()
 
 # The ROS 2 message package (ros2/grconv_msgs) and the DDS IDL describe the same types: scripts/rosidl_check.py
@@ -94,7 +108,21 @@ if(GRCONV_SYSTEM_PYTHON3)
   add_test(NAME rosidl_sensor_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py
     --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/sensor_msgs.idl
     --msg sensor_msgs:${sensor_msgs_dir}/Image.msg --msg sensor_msgs:${sensor_msgs_dir}/CameraInfo.msg
-    --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --allow-tighter-bound std_msgs/Header.frame_id)
+    --msg sensor_msgs:${sensor_msgs_dir}/RegionOfInterest.msg --msg sensor_msgs:${sensor_msgs_dir}/CompressedImage.msg
+    --allow-tighter-bound std_msgs/Header.frame_id)
+  # What RViz reads (overlay, markers, target pose, TF) against ROS 2's own definitions (ros2/ros2_std_msgs).
+  set(std_msgs_dir ${PROJECT_SOURCE_DIR}/ros2/ros2_std_msgs)
+  set(viz_args)
+  foreach(idl sensor_msgs geometry_msgs tf2_msgs visualization_msgs)
+    list(APPEND viz_args --idl ${PROJECT_SOURCE_DIR}/drivers/dds/idl/${idl}.idl)
+  endforeach()
+  foreach(m Image CameraInfo RegionOfInterest CompressedImage)
+    list(APPEND viz_args --msg sensor_msgs:${sensor_msgs_dir}/${m}.msg)
+  endforeach()
+  add_test(NAME rosidl_viz_msgs COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/rosidl_check.py ${viz_args}
+    --msg visualization_msgs:${std_msgs_dir}/visualization_msgs/msg/MarkerArray.msg
+    --msg tf2_msgs:${std_msgs_dir}/tf2_msgs/msg/TFMessage.msg
+    --msg geometry_msgs:${std_msgs_dir}/geometry_msgs/msg/PoseStamped.msg)
   set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences rosidl_sensor_msgs
-    ros2_cpp_generation PROPERTIES TIMEOUT 300)
+    rosidl_viz_msgs ros2_cpp_generation PROPERTIES TIMEOUT 300)
 endif()

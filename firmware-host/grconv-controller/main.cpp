@@ -20,11 +20,16 @@
 #include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/topics.hpp"
+#include "drivers/dds/viz_topics.hpp"
+#include "grconv-controller/frame_publisher.hpp"
 #include "grconv-controller/grasp_input.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "grconv-controller/trajectory_plot.hpp"
 #include "model/base/error.hpp"
 #include "model/base/scene_camera.hpp"
+#if GRCONV_ROS1_VISUALS
+#include "drivers/ros1/visuals/ros1_visuals.hpp"
+#endif
 
 namespace {
 
@@ -33,8 +38,10 @@ using namespace grconv;
 struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
   std::string joint_sink = "dds", can_config;
-  std::string camera, robot_namespace;  // ROS 2 namespaces; "" = the topics without one
-  std::string camera_id;                // the camera the calibration is for; "" = the hand-eye file's, else the first
+  std::string camera, robot_namespace;       // ROS 2 namespaces; "" = the topics without one
+  std::string camera_id;  // the camera the calibration is for; "" = the hand-eye file's, else the first
+  controller::FramePublisherOptions frames;  // TF and the selected grasp for RViz
+  bool ros1_publish = false;                 // the same over ROS 1
   int cycles = -1;
   double rate_hz = 0, timeout_s = 0, grasp_timeout_s = 0;
   int domain = -1;
@@ -48,6 +55,28 @@ double seconds_since(int64_t then_ns, int64_t now_ns) { return static_cast<doubl
 double age_s(int64_t received_ns, int64_t now_ns) {
   return received_ns > now_ns ? std::numeric_limits<double>::infinity() : seconds_since(received_ns, now_ns);
 }
+
+#if GRCONV_ROS1_VISUALS
+std::unique_ptr<ros1::FrameVisuals> g_ros1_frames;  // --ros1-publish; released before main returns
+#endif
+
+controller::FramePublisherOptions frame_options(const Options& o) {
+  controller::FramePublisherOptions f = o.frames;
+  f.target_topic = topics::in_namespace(o.camera, topics::kTarget);
+  if (o.ros1_publish) {
+#if GRCONV_ROS1_VISUALS
+    // Lives until main returns: roscpp's latched publishers keep serving late subscribers meanwhile.
+    g_ros1_frames = std::make_unique<ros1::FrameVisuals>(ros1::ros1_topic(f.target_topic));
+    ros1::FrameVisuals* r = g_ros1_frames.get();
+    f.also_transform = [r](const geometry_msgs_msg_dds__TransformStamped_& t) { r->publish_transform(t); };
+    f.also_target = [r](const geometry_msgs_msg_dds__PoseStamped_& m) { r->publish_target(m); };
+#else
+    throw Error("--ros1-publish: this build has no ROS 1 (GRCONV_WITH_ROS1=OFF)");
+#endif
+  }
+  return f;
+}
+
 
 void log_line(double t, const char* stage, const std::string& text) {
   std::fprintf(stderr, "[controller %8.3f] %-14s %s\n", t, stage, text.c_str());
@@ -92,6 +121,7 @@ class Controller {
         participant_(o.domain >= 0 ? static_cast<uint32_t>(o.domain) : dds::default_domain()),
         grasps_topic_(topics::in_namespace(o.camera, topics::kGrasps)),
         grasps_(participant_, grasps_topic_, calibrated_camera_id(o, config)),
+        frames_(participant_, config.base_T_camera, frame_options(o)),
         robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config, o.robot_namespace})),
         plot_(kin::baxter_arm(config.limb, config.hand_to_tip_m)) {
     robot_->configure(config.limb);
@@ -132,6 +162,7 @@ class Controller {
   // One control period: read the arm and the grasps → machine.step → write. False when the arm faulted.
   bool step(double now_s) {
     grasps_.poll();
+    if (grasps_.have()) frames_.use_camera_frame(grasps_.newest().header.frame_id, dds::wall_time_ns());
     if (!robot_->read(dds::wall_time_ns(), state_)) return stop_on_fault(robot_->fault());
     const int64_t wall = dds::wall_time_ns();
     const task::ControlOutputs& out = machine_.step(inputs(now_s, dds::monotonic_ns()));
@@ -199,6 +230,7 @@ class Controller {
                     seconds_since(grasps_.newest().header.stamp.to_ns(), wall) * 1e3, grasps_.newest().latency.total_ms,
                     machine_.stats().last_plan_ms);
       log_line(now_s, "pregrasp", buf);
+      frames_.publish_target(machine_.plan()->grasp, wall);
       // Which camera's array the plan came from: with several cameras on a domain, the proof of the wiring.
       const msg::GraspArray& a = grasps_.newest();
       planned_camera_ = a.camera_id;
@@ -290,6 +322,7 @@ class Controller {
   const dds::Participant participant_;
   const std::string grasps_topic_;
   controller::GraspInput grasps_;
+  controller::FramePublisher frames_;
   std::unique_ptr<robot::RobotInterface> robot_;  // after the participant: a DDS arm's endpoints belong to it
   controller::TrajectoryPlot plot_;
   robot::ArmState state_;
@@ -336,13 +369,25 @@ int main(int argc, char** argv) {
   app.add_option("--robot-namespace", o.robot_namespace,
                  "The DDS arm's topics under rt/NS/robot/... (grconv-sim-baxter --namespace NS), so several arms share "
                  "one domain");
+  app.add_option("--base-frame", o.frames.base_frame,
+                 "The robot's base TF frame (rt/tf_static's parent, the target's frame)")
+      ->capture_default_str();
+  app.add_option("--camera-frame", o.frames.camera_frame,
+                 "The camera's optical TF frame until a grasp array names one (rt/tf_static's child)")
+      ->capture_default_str();
+  app.add_flag("--ros1-publish", o.ros1_publish,
+               "Also publish /tf_static (latched) and the selected grasp over ROS 1 (master from $ROS_MASTER_URI)");
   app.add_option("--domain", o.domain, "DDS domain id (default: $GRCONV_DDS_DOMAIN, else 0)")
       ->check(CLI::Range(0, 232));
   CLI11_PARSE(app, argc, argv);
   program::stop_on_signals();
   try {
     Controller controller(o, load_config(o));
-    return controller.run();
+    const int status = controller.run();
+#if GRCONV_ROS1_VISUALS
+    g_ros1_frames.reset();
+#endif
+    return status;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "grconv-controller: error: %s\n", e.what());
     return 1;
