@@ -14,6 +14,8 @@ std::string dds_topic(const std::string& ros_topic) {
   return "rt" + (ros_topic.starts_with('/') ? ros_topic : "/" + ros_topic);
 }
 
+}  // namespace
+
 ImageView view(const sensor_msgs_msg_dds__Image_& m) {
   ImageView v;
   v.stamp_ns = int64_t{m.header.stamp.sec} * 1'000'000'000 + m.header.stamp.nanosec;
@@ -44,8 +46,6 @@ CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m) {
   v.roi_height = m.roi.height;
   return v;
 }
-
-}  // namespace
 
 Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& options)
     : PairingSource(options),

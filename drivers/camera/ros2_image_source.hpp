@@ -14,6 +14,10 @@
 
 namespace grconv::camera {
 
+// A received sample as the pairing takes it (views into the sample: it must outlive them).
+ImageView view(const sensor_msgs_msg_dds__Image_& m);
+CameraInfoView view(const sensor_msgs_msg_dds__CameraInfo_& m);
+
 class Ros2ImageSource final : public PairingSource {
  public:
   Ros2ImageSource(const std::string& spec_arg, const SourceOptions& options);

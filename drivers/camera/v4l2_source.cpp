@@ -7,10 +7,8 @@
 #include <cstring>
 #include <utility>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "drivers/camera/intrinsics_lookup.hpp"
+#include "drivers/camera/v4l2_colour.hpp"
 #include "drivers/camera/v4l2_depth.hpp"
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
@@ -70,39 +68,9 @@ std::string V4l2Source::describe() const {
 }
 
 bool V4l2Source::convert(const V4l2Stream::Buffer& buffer, cv::Mat& rgb, std::string& why) {
-  const int w = colour_->width(), h = colour_->height();
-  const size_t bytes = buffer.bytes;
-  auto* data = const_cast<uint8_t*>(buffer.data);  // read-only views: cv::Mat has no const constructor
-  const uint32_t bytes_per_line = colour_->bytes_per_line();
-  switch (colour_->pixel_format()) {
-    case kFourccYuyv: {
-      const size_t stride = bytes_per_line ? bytes_per_line : size_t(w) * 2;
-      if (bytes < stride * size_t(h)) break;
-      cv::cvtColor(cv::Mat(h, w, CV_8UC2, data, stride), rgb, cv::COLOR_YUV2RGB_YUYV);
-      return true;
-    }
-    case kFourccRgb24:
-    case kFourccBgr24: {
-      const size_t stride = bytes_per_line ? bytes_per_line : size_t(w) * 3;
-      if (bytes < stride * size_t(h)) break;
-      const cv::Mat view(h, w, CV_8UC3, data, stride);
-      if (colour_->pixel_format() == kFourccRgb24) view.copyTo(rgb);
-      else cv::cvtColor(view, rgb, cv::COLOR_BGR2RGB);
-      return true;
-    }
-    case kFourccMjpeg: {
-      bgr_ = cv::imdecode(cv::Mat(1, int(bytes), CV_8UC1, data), cv::IMREAD_COLOR);
-      if (bgr_.empty()) {
-        why = "MJPEG frame does not decode";
-        return false;
-      }
-      cv::cvtColor(bgr_, rgb, cv::COLOR_BGR2RGB);
-      return true;
-    }
-    default: break;
-  }
-  why = "short frame (" + std::to_string(bytes) + " bytes)";
-  return false;
+  why = v4l2_colour_to_rgb(colour_->pixel_format(), buffer.data, buffer.bytes, colour_->width(), colour_->height(),
+                           colour_->bytes_per_line(), bgr_, rgb);
+  return why.empty();
 }
 
 void V4l2Source::take_colour() {

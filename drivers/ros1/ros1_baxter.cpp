@@ -386,4 +386,42 @@ bool Ros1Baxter::robot_enabled() const {
   return impl_->enabled;
 }
 
+namespace {
+// As roscpp's MessageDeserializer: a message that does not deserialise is logged and dropped.
+template <class Message>
+bool deserialize(const uint8_t* data, size_t size, Message& m) {
+  ros::serialization::IStream in(const_cast<uint8_t*>(data), uint32_t(size));
+  try {
+    ros::serialization::deserialize(in, m);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool Ros1Baxter::deliver_serialized(Topic topic, const uint8_t* data, size_t size) {
+  switch (topic) {
+    case Topic::joint_states: {
+      sensor_msgs::JointState m;
+      if (!deserialize(data, size, m)) return false;
+      impl_->on_joints(m);
+      return true;
+    }
+    case Topic::robot_state: {
+      baxter_core_msgs::AssemblyState m;
+      if (!deserialize(data, size, m)) return false;
+      impl_->on_state(m);
+      return true;
+    }
+    case Topic::gripper_state: {
+      baxter_core_msgs::EndEffectorState m;
+      if (!deserialize(data, size, m)) return false;
+      impl_->on_gripper(m);
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace grconv::ros1

@@ -14,6 +14,7 @@
 // write() only copy fixed-size data under the mutex: they allocate nothing and never wait on the network,
 // while roscpp's deserialisation and serialisation (which allocate) stay off the control thread.
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -52,6 +53,12 @@ class Ros1Baxter final : public robot::RobotInterface {
   // What the robot reported last (for logs and tests).
   uint32_t gripper_id() const;
   bool robot_enabled() const;
+
+  // One serialized message on a subscribed topic as roscpp delivers it, deserialised and handed to the topic's
+  // callback on the caller's thread, with no master needed (configure() first). For the fuzz target
+  // (fuzz/fuzz_ros1_baxter.cpp). False when roscpp would drop the message as not deserialisable.
+  enum class Topic { joint_states, robot_state, gripper_state };
+  bool deliver_serialized(Topic topic, const uint8_t* data, size_t size);
 
  private:
   struct Impl;

@@ -8,6 +8,7 @@
 #include <algorithm>
 
 #include "drivers/ros1/baxter_topics.hpp"
+#include "drivers/ros1/ros1_image_views.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::ros1 {
@@ -18,6 +19,8 @@ void require_master(const char* who) {
     throw Error(std::string(who) + ": no ROS master answers at " + ros::master::getURI() +
                 " (set ROS_MASTER_URI, and ROS_IP to this machine's address on the camera's network)");
 }
+
+}  // namespace
 
 camera::ImageView view(const sensor_msgs::Image& m) {
   camera::ImageView v;
@@ -33,7 +36,22 @@ camera::ImageView view(const sensor_msgs::Image& m) {
   return v;
 }
 
-}  // namespace
+camera::CameraInfoView view(const sensor_msgs::CameraInfo& m) {
+  camera::CameraInfoView v;
+  v.width = m.width;
+  v.height = m.height;
+  v.distortion_model = m.distortion_model;
+  v.d = m.D.data();
+  v.d_count = m.D.size();
+  v.k = m.K.data();
+  v.binning_x = m.binning_x;
+  v.binning_y = m.binning_y;
+  v.roi_x = m.roi.x_offset;
+  v.roi_y = m.roi.y_offset;
+  v.roi_width = m.roi.width;
+  v.roi_height = m.roi.height;
+  return v;
+}
 
 struct Ros1ImageSubscriber::Impl {
   ImageCallbacks callbacks;
@@ -43,22 +61,7 @@ struct Ros1ImageSubscriber::Impl {
 
   void on_colour(const sensor_msgs::Image::ConstPtr& m) { callbacks.colour(view(*m)); }
   void on_depth(const sensor_msgs::Image::ConstPtr& m) { callbacks.depth(view(*m)); }
-  void on_info(const sensor_msgs::CameraInfo::ConstPtr& m) {
-    camera::CameraInfoView v;
-    v.width = m->width;
-    v.height = m->height;
-    v.distortion_model = m->distortion_model;
-    v.d = m->D.data();
-    v.d_count = m->D.size();
-    v.k = m->K.data();
-    v.binning_x = m->binning_x;
-    v.binning_y = m->binning_y;
-    v.roi_x = m->roi.x_offset;
-    v.roi_y = m->roi.y_offset;
-    v.roi_width = m->roi.width;
-    v.roi_height = m->roi.height;
-    callbacks.camera_info(v);
-  }
+  void on_info(const sensor_msgs::CameraInfo::ConstPtr& m) { callbacks.camera_info(view(*m)); }
 };
 
 Ros1ImageSubscriber::Ros1ImageSubscriber(const std::string& colour_topic, const std::string& depth_topic,
