@@ -4,7 +4,9 @@
 # (fuzz/corpus/<target>/); fails when any target crashes, leaks, hits a sanitizer report, times out on one
 # input or lets anything but grconv::Error escape.
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]     (default 10)
-# Environment: GRCONV_FUZZ_JOBS build parallelism (default 1), GRCONV_FUZZ_BUILD build folder (build/asan).
+# Environment: GRCONV_FUZZ_JOBS build parallelism (default 1), GRCONV_FUZZ_BUILD build folder (build/asan),
+# GRCONV_FUZZ_SEED libFuzzer's random seed (default 1: CI replays the corpus and mutates it the same way each run;
+# open-ended fuzzing outside CI takes another seed or none, and what it finds becomes corpus entries and tests).
 # New inputs found go to a scratch folder (the committed seeds are never modified); crashing inputs are kept
 # in <build>/crashes/<target>/ — turn each into a fixed bug and a regression test.
 set -euo pipefail
@@ -13,6 +15,7 @@ root=$(pwd)
 seconds=${1:-10}
 build=${GRCONV_FUZZ_BUILD:-$root/build/asan}
 jobs=${GRCONV_FUZZ_JOBS:-1}
+seed=${GRCONV_FUZZ_SEED:-1}
 start=$(date +%s)
 
 if [[ ! -f "$build/build.ninja" ]]; then
@@ -32,6 +35,8 @@ declare -A max_len=(
   [pickle]=1048576 [cornell_pcd]=262144 [cornell_grasps]=262144 [jacquard_grasps]=262144
   [calib_files]=65536 [pick_place_config]=65536 [scene_camera]=65536 [can_bus_config]=65536
   [dds_wire]=8192  # the largest valid sample is about 6 KB
+  # Camera messages and V4L2 buffers: room for frames a few times the 32x24 seeds; message sequences of several.
+  [ros1_camera]=65536 [dds_camera]=65536 [camera_pairing]=131072 [v4l2_frames]=16384 [ros1_baxter]=16384
 )
 
 work=$(mktemp -d)
@@ -49,7 +54,7 @@ for t in "${targets[@]}"; do
   log=$work/$name.log
   len_option=()
   [[ -n "${max_len[$name]:-}" ]] && len_option=(-max_len="${max_len[$name]}")
-  if TMPDIR=$work/tmp/$name nice -n 10 "$build/$t" "${len_option[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if TMPDIR=$work/tmp/$name nice -n 10 "$build/$t" "${len_option[@]}" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$work/artifacts/$name/" "$work/corpus/$name" "$seeds" >"$log" 2>&1; then
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 || true)
