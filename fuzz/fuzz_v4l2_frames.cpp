@@ -3,7 +3,7 @@
 // bytes per line: packed, or up to 8 bytes short of a row to 247 beyond it), the rest is the buffer as the
 // driver filled it (any length, empty included). Colour goes through v4l2_colour_to_rgb; Z16 through
 // z16_to_metres and then the alignment to a colour camera (align_depth_to_colour), as for a D4xx depth node.
-// Checks: a converted colour frame is RGB of the stream's size (MJPEG: of the image's), pixel for pixel for the
+// Checks: a converted colour frame is RGB of the stream's size (MJPEG too), pixel for pixel for the
 // RGB formats; depth is finite metres in [0, 65.535 * scale]; aligned depth is finite, non-negative, of the
 // colour size; a refusal says why; nothing escapes (OpenCV's asserts included).
 #include <cmath>
@@ -37,7 +37,6 @@ void colour(uint32_t fourcc, const uint8_t* data, size_t bytes, int w, int h, ui
   const std::string why = camera::v4l2_colour_to_rgb(fourcc, data, bytes, w, h, bytes_per_line, bgr, rgb);
   if (!why.empty()) return;
   require(rgb.type() == CV_8UC3 && !rgb.empty());
-  if (fourcc == camera::kFourccMjpeg) return;  // the JPEG's own size
   require(rgb.cols == w && rgb.rows == h);
   if (fourcc == camera::kFourccYuyv) return;
   const size_t stride = bytes_per_line ? bytes_per_line : size_t(w) * 3;

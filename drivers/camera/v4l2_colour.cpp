@@ -10,6 +10,35 @@ namespace {
 std::string stride_problem(size_t stride, size_t row) {
   return "row stride " + std::to_string(stride) + " is shorter than a row of " + std::to_string(row) + " bytes";
 }
+
+// The image size in a JPEG's frame header (SOFn), read before decoding: cv::imdecode takes any format it knows
+// and allocates what the header claims, so only a JPEG of the stream's size may reach it. "" or why not.
+std::string jpeg_size(const uint8_t* p, size_t n, int& width, int& height) {
+  if (n < 4 || p[0] != 0xff || p[1] != 0xd8) return "MJPEG frame does not start with a JPEG marker";
+  size_t at = 2;
+  while (at + 4 <= n) {
+    if (p[at] != 0xff) return "MJPEG frame has a damaged marker";
+    const uint8_t marker = p[at + 1];
+    if (marker == 0xff) {  // fill byte
+      ++at;
+      continue;
+    }
+    if (marker == 0xd8 || marker == 0xd9 || marker == 0xda) break;  // no frame header before the scan
+    const size_t length = size_t(p[at + 2]) << 8 | p[at + 3];
+    const bool frame_header = marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc;
+    if (frame_header) {
+      if (length < 7 || at + 9 > n) break;
+      height = int(p[at + 5]) << 8 | p[at + 6];
+      width = int(p[at + 7]) << 8 | p[at + 8];
+      return "";
+    }
+    if (length < 2) return "MJPEG frame has a damaged marker";
+    at += 2 + length;
+  }
+  return "MJPEG frame has no JPEG frame header";
+}
+
+std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 }  // namespace
 
 std::string v4l2_colour_to_rgb(uint32_t fourcc, const uint8_t* data, size_t bytes, int width, int height,
@@ -37,8 +66,15 @@ std::string v4l2_colour_to_rgb(uint32_t fourcc, const uint8_t* data, size_t byte
     }
     case kFourccMjpeg: {
       if (!data || bytes == 0) break;  // imdecode asserts on an empty buffer
+      int w = 0, h = 0;
+      if (std::string why = jpeg_size(data, bytes, w, h); !why.empty()) return why;
+      if (w != width || h != height)
+        return "MJPEG frame is " + size_text(w, h) + ", the stream is " + size_text(width, height);
       bgr = cv::imdecode(cv::Mat(1, int(bytes), CV_8UC1, pixels), cv::IMREAD_COLOR);
       if (bgr.empty()) return "MJPEG frame does not decode";
+      if (bgr.cols != width || bgr.rows != height)
+        return "MJPEG frame decodes to " + size_text(bgr.cols, bgr.rows) + ", the stream is " +
+               size_text(width, height);
       cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
       return "";
     }

@@ -64,7 +64,32 @@ TEST(V4l2Colour, EmptyMjpegBufferIsAShortFrameNotAnOpenCvAssert) {
   EXPECT_EQ(v4l2_colour_to_rgb(camera::kFourccMjpeg, nullptr, 0, 640, 480, 0, bgr, rgb), "short frame (0 bytes)");
   const std::vector<uint8_t> not_jpeg(100, 0x5a);
   EXPECT_EQ(v4l2_colour_to_rgb(camera::kFourccMjpeg, not_jpeg.data(), not_jpeg.size(), 640, 480, 0, bgr, rgb),
-            "MJPEG frame does not decode");
+            "MJPEG frame does not start with a JPEG marker");
+}
+
+// cv::imdecode decodes any format it knows and allocates the size its header claims: only a JPEG whose frame
+// header gives the stream's size is decoded (a PNG, or a JPEG claiming 30000x30000, costs nothing).
+TEST(V4l2Colour, MjpegFrameOfAnotherSizeOrFormatIsRefusedBeforeDecoding) {
+  const cv::Mat grey(8, 16, CV_8UC3, cv::Scalar(90, 90, 90));
+  std::vector<uint8_t> jpeg, png;
+  ASSERT_TRUE(cv::imencode(".jpg", grey, jpeg));
+  ASSERT_TRUE(cv::imencode(".png", grey, png));
+  cv::Mat bgr, rgb;
+  EXPECT_EQ(v4l2_colour_to_rgb(camera::kFourccMjpeg, jpeg.data(), jpeg.size(), 640, 480, 0, bgr, rgb),
+            "MJPEG frame is 16x8, the stream is 640x480");
+  EXPECT_EQ(v4l2_colour_to_rgb(camera::kFourccMjpeg, png.data(), png.size(), 16, 8, 0, bgr, rgb),
+            "MJPEG frame does not start with a JPEG marker");
+  // The frame header's size bytes rewritten to 30000x30000.
+  std::vector<uint8_t> huge = jpeg;
+  size_t at = 2;
+  while (at + 9 < huge.size() && !(huge[at] == 0xff && huge[at + 1] >= 0xc0 && huge[at + 1] <= 0xc2))
+    at += 2 + (size_t(huge[at + 2]) << 8 | huge[at + 3]);
+  ASSERT_LT(at + 9, huge.size());
+  huge[at + 5] = huge[at + 7] = 30000 >> 8;
+  huge[at + 6] = huge[at + 8] = 30000 & 0xff;
+  EXPECT_EQ(v4l2_colour_to_rgb(camera::kFourccMjpeg, huge.data(), huge.size(), 16, 8, 0, bgr, rgb),
+            "MJPEG frame is 30000x30000, the stream is 16x8");
+  EXPECT_TRUE(rgb.empty());
 }
 
 // A row stride shorter than a row, a YUYV frame of odd width (its pixels come in pairs) or a buffer short of the
