@@ -29,6 +29,9 @@ class RawWireEndpoint {
     reader_ = dds::Entity(dds::check(dds_create_reader(p.get(), t, nullptr, nullptr), "dds_create_reader", topic));
     if (!writer_.wait_for_readers(1, std::chrono::seconds(10))) throw Error(topic + ": reader never matched");
   }
+  ~RawWireEndpoint() {
+    if (sertype_) ddsi_sertype_unref(const_cast<ddsi_sertype*>(sertype_));
+  }
   RawWireEndpoint(const RawWireEndpoint&) = delete;
   RawWireEndpoint& operator=(const RawWireEndpoint&) = delete;
 
@@ -51,7 +54,7 @@ class RawWireEndpoint {
   std::string topic_name_;
   dds::RawWriter writer_;
   dds::Entity reader_;
-  const ddsi_sertype* sertype_ = nullptr;  // kept for the process's life
+  const ddsi_sertype* sertype_ = nullptr;  // our reference, released before the participant goes
 };
 
 // Image and CameraInfo, on a DDS domain of their own (a lease: fuzzers side by side never discover each other).

@@ -38,7 +38,7 @@ void colour(uint32_t fourcc, const uint8_t* data, size_t bytes, int w, int h, ui
   if (!why.empty()) return;
   require(rgb.type() == CV_8UC3 && !rgb.empty());
   require(rgb.cols == w && rgb.rows == h);
-  if (fourcc == camera::kFourccYuyv) return;
+  if (fourcc == camera::kFourccYuyv || fourcc == camera::kFourccMjpeg) return;  // pixels of their own coding
   const size_t stride = bytes_per_line ? bytes_per_line : size_t(w) * 3;
   const bool swap = fourcc == camera::kFourccBgr24;
   for (const int r : {0, h - 1}) {
