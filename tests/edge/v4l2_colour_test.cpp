@@ -33,8 +33,7 @@ TEST(V4l2Colour, Rgb24AndBgr24ConvertPixelForPixelWithRowPadding) {
 
 TEST(V4l2Colour, YuyvGreyConvertsToGrey) {
   const int w = 4, h = 2;
-  std::vector<uint8_t> buffer;
-  for (int i = 0; i < w * h / 2; ++i) buffer.insert(buffer.end(), {128, 128, 128, 128});  // Y U Y V, no chroma
+  const std::vector<uint8_t> buffer(w * h * 2, 128);  // Y U Y V all 128: mid grey, no chroma
   cv::Mat bgr, rgb;
   ASSERT_EQ(v4l2_colour_to_rgb(camera::kFourccYuyv, buffer.data(), buffer.size(), w, h, 0, bgr, rgb), "");
   ASSERT_EQ(rgb.size(), cv::Size(w, h));
