@@ -221,6 +221,18 @@ void v4l2_seeds(const std::vector<Scene>& scenes) {
   std::vector<uint8_t> jpeg;
   if (!cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90})) throw Error("JPEG encoding failed");
   put("v4l2_frames", "mjpeg", with(v4l2_header(1, 0), jpeg));
+  // What V4l2Colour.EmptyMjpegBufferIsAShortFrameNotAnOpenCvAssert and
+  // V4l2Colour.MjpegFrameOfAnotherSizeOrFormatIsRefusedBeforeDecoding keep: an empty buffer (cv::imdecode
+  // asserted on it) and the JPEG's frame header claiming 30000x30000 (imdecode would allocate for it).
+  put("v4l2_frames", "regression_mjpeg_empty", v4l2_header(1, 0));
+  Bytes huge = jpeg;
+  size_t at = 2;
+  while (at + 9 < huge.size() && !(huge[at] == 0xff && huge[at + 1] >= 0xc0 && huge[at + 1] <= 0xc2))
+    at += 2 + (size_t(huge[at + 2]) << 8 | huge[at + 3]);
+  if (at + 9 >= huge.size()) throw Error("no JPEG frame header");
+  huge[at + 5] = huge[at + 7] = 30000 >> 8;
+  huge[at + 6] = huge[at + 8] = 30000 & 0xff;
+  put("v4l2_frames", "regression_mjpeg_claims_30000x30000", with(v4l2_header(1, 0), huge));
   put("v4l2_frames", "rgb24", with(v4l2_header(2, 0), colour_bytes(s.rgb, "rgb8")));
   put("v4l2_frames", "bgr24", with(v4l2_header(3, 0), colour_bytes(scenes[2].rgb, "bgr8")));
   put("v4l2_frames", "z16", with(v4l2_header(4, 0), depth_bytes(s.depth, true)));
