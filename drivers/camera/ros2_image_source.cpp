@@ -15,6 +15,8 @@ std::string dds_topic(const std::string& ros_topic) {
   return "rt" + (ros_topic.starts_with('/') ? ros_topic : "/" + ros_topic);
 }
 
+}  // namespace
+
 ImageView view(const CameraImage& m) {
   ImageView v;
   v.stamp_ns = int64_t{m.header.stamp.sec} * 1'000'000'000 + m.header.stamp.nanosec;
@@ -30,6 +32,8 @@ ImageView view(const CameraImage& m) {
   return v;
 }
 
+namespace {
+
 // The sample's buffers go back to the heap after an image over the limit, rather than stay the size of it for
 // every later frame.
 void release_if_oversize(CameraImage& m) {
@@ -37,6 +41,8 @@ void release_if_oversize(CameraImage& m) {
   dds_sample_free(&m, ros_image_type(), DDS_FREE_CONTENTS);
   m = {};
 }
+
+}  // namespace
 
 CameraInfoView view(const CameraInfoSample& m) {
   CameraInfoView v;
@@ -54,8 +60,6 @@ CameraInfoView view(const CameraInfoSample& m) {
   v.roi_height = m.roi.height;
   return v;
 }
-
-}  // namespace
 
 Ros2ImageSource::Ros2ImageSource(const std::string& arg, const SourceOptions& options)
     : PairingSource(options),

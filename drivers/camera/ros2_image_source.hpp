@@ -15,6 +15,10 @@
 
 namespace grconv::camera {
 
+// A received sample as the pairing takes it (views into the sample: it must outlive them).
+ImageView view(const CameraImage& m);
+CameraInfoView view(const CameraInfoSample& m);
+
 class Ros2ImageSource final : public PairingSource {
  public:
   Ros2ImageSource(const std::string& spec_arg, const SourceOptions& options);

@@ -1,8 +1,9 @@
 #pragma once
 // A V4L2 colour node's buffer (YUYV, MJPEG, RGB24, BGR24) as an RGB image of the stream's size, or why the
-// buffer is not a frame: empty or short, a JPEG that is cut short (no end-of-image marker) or does not decode,
-// or decodes to another size than the stream's. Separate from the stream so that tests and fuzzers run it
-// without a device.
+// buffer is not a frame: empty or short, an odd YUYV width or a row stride short of a row, a JPEG that is cut
+// short (no end-of-image marker), whose frame header gives another size than the stream's (checked before
+// decoding: cv::imdecode allocates what a header claims), that does not decode, or decodes to another size.
+// Separate from the stream so that tests and fuzzers run it without a device.
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -10,60 +10,8 @@
 #include <vector>
 
 #include "drivers/ros1/baxter_topics.hpp"
+#include "drivers/ros1/ros1_image_views.hpp"
 #include "model/base/error.hpp"
-
-namespace grconv::ros1 {
-
-// sensor_msgs/Image as the subscriber reads it: the same wire format (and md5), but the pixel data is copied
-// only when it is within camera::kMaxImageBytes; of a larger image only its declared size is kept (the view
-// then has no data and the decoder refuses it with the reason), so that it costs no more than the serialized
-// message roscpp already holds (freed after the callback).
-struct BoundedImage {
-  uint32_t seq = 0;
-  ros::Time stamp;
-  std::string frame_id, encoding;
-  uint32_t height = 0, width = 0, step = 0;
-  uint8_t is_bigendian = 0;
-  uint32_t declared_bytes = 0;
-  std::vector<uint8_t> data;
-};
-
-}  // namespace grconv::ros1
-
-namespace ros::message_traits {
-template <>
-struct MD5Sum<grconv::ros1::BoundedImage> : MD5Sum<sensor_msgs::Image> {};
-template <>
-struct DataType<grconv::ros1::BoundedImage> : DataType<sensor_msgs::Image> {};
-template <>
-struct Definition<grconv::ros1::BoundedImage> : Definition<sensor_msgs::Image> {};
-}  // namespace ros::message_traits
-
-namespace ros::serialization {
-template <>
-struct Serializer<grconv::ros1::BoundedImage> {
-  template <typename Stream>
-  static void read(Stream& stream, grconv::ros1::BoundedImage& m) {
-    stream.next(m.seq);
-    stream.next(m.stamp);
-    // Strings and the data are length-prefixed: a prefix beyond the message throws StreamOverrunException
-    // (the callback then never runs; roscpp logs it), so none allocates more than the message's own size.
-    stream.next(m.frame_id);
-    stream.next(m.height);
-    stream.next(m.width);
-    stream.next(m.encoding);
-    stream.next(m.is_bigendian);
-    stream.next(m.step);
-    stream.next(m.declared_bytes);
-    if (m.declared_bytes > grconv::camera::kMaxImageBytes) return;
-    const uint8_t* in = stream.advance(m.declared_bytes);
-    m.data.assign(in, in + m.declared_bytes);
-  }
-  static uint32_t serializedLength(const grconv::ros1::BoundedImage& m) {
-    return uint32_t(4 + 8 + 4 + m.frame_id.size() + 4 + 4 + 4 + m.encoding.size() + 1 + 4 + 4 + m.data.size());
-  }
-};
-}  // namespace ros::serialization
 
 namespace grconv::ros1 {
 namespace {
@@ -73,6 +21,8 @@ void require_master(const char* who) {
     throw Error(std::string(who) + ": no ROS master answers at " + ros::master::getURI() +
                 " (set ROS_MASTER_URI, and ROS_IP to this machine's address on the camera's network)");
 }
+
+}  // namespace
 
 camera::ImageView view(const BoundedImage& m) {
   camera::ImageView v;
@@ -88,7 +38,22 @@ camera::ImageView view(const BoundedImage& m) {
   return v;
 }
 
-}  // namespace
+camera::CameraInfoView view(const sensor_msgs::CameraInfo& m) {
+  camera::CameraInfoView v;
+  v.width = m.width;
+  v.height = m.height;
+  v.distortion_model = m.distortion_model;
+  v.d = m.D.data();
+  v.d_count = m.D.size();
+  v.k = m.K.data();
+  v.binning_x = m.binning_x;
+  v.binning_y = m.binning_y;
+  v.roi_x = m.roi.x_offset;
+  v.roi_y = m.roi.y_offset;
+  v.roi_width = m.roi.width;
+  v.roi_height = m.roi.height;
+  return v;
+}
 
 struct Ros1ImageSubscriber::Impl {
   ImageCallbacks callbacks;
@@ -98,22 +63,7 @@ struct Ros1ImageSubscriber::Impl {
 
   void on_colour(const boost::shared_ptr<const BoundedImage>& m) { callbacks.colour(view(*m)); }
   void on_depth(const boost::shared_ptr<const BoundedImage>& m) { callbacks.depth(view(*m)); }
-  void on_info(const sensor_msgs::CameraInfo::ConstPtr& m) {
-    camera::CameraInfoView v;
-    v.width = m->width;
-    v.height = m->height;
-    v.distortion_model = m->distortion_model;
-    v.d = m->D.data();
-    v.d_count = m->D.size();
-    v.k = m->K.data();
-    v.binning_x = m->binning_x;
-    v.binning_y = m->binning_y;
-    v.roi_x = m->roi.x_offset;
-    v.roi_y = m->roi.y_offset;
-    v.roi_width = m->roi.width;
-    v.roi_height = m->roi.height;
-    callbacks.camera_info(v);
-  }
+  void on_info(const sensor_msgs::CameraInfo::ConstPtr& m) { callbacks.camera_info(view(*m)); }
 };
 
 Ros1ImageSubscriber::Ros1ImageSubscriber(const std::string& colour_topic, const std::string& depth_topic,

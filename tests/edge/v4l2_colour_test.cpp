@@ -3,6 +3,7 @@
 // never an exception.
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -60,6 +61,48 @@ TEST(V4l2Colour, EmptyShortTruncatedAndMisSizedBuffersAreNamedCorruptFrames) {
   EXPECT_NE(v4l2_colour_to_rgb({kFourccMjpeg, 64, 48, 0}, garbage.data(), garbage.size(), rgb, bgr), "");
   EXPECT_NE(v4l2_colour_to_rgb({kFourccZ16, 64, 48, 0}, yuyv.data(), yuyv.size(), rgb, bgr).find("not a colour format"),
             std::string::npos);
+}
+
+// cv::imdecode decodes any format it knows and allocates the size its header claims: only a JPEG whose frame
+// header gives the stream's size is decoded (a PNG, or a JPEG claiming 30000x30000, costs nothing). Found by
+// fuzz/fuzz_v4l2_frames.cpp.
+TEST(V4l2Colour, MjpegFrameOfAnotherSizeOrFormatIsRefusedBeforeDecoding) {
+  const cv::Mat grey(8, 16, CV_8UC3, cv::Scalar(90, 90, 90));
+  std::vector<uint8_t> jpeg, png;
+  ASSERT_TRUE(cv::imencode(".jpg", grey, jpeg));
+  ASSERT_TRUE(cv::imencode(".png", grey, png));
+  cv::Mat bgr, rgb;
+  const V4l2ColourFormat vga{kFourccMjpeg, 640, 480, 0}, small{kFourccMjpeg, 16, 8, 0};
+  EXPECT_EQ(v4l2_colour_to_rgb(vga, jpeg.data(), jpeg.size(), rgb, bgr), "MJPEG frame is 16x8, the stream is 640x480");
+  EXPECT_EQ(v4l2_colour_to_rgb(small, png.data(), png.size(), rgb, bgr),
+            "MJPEG frame does not start with a JPEG marker");
+  // The frame header's size bytes rewritten to 30000x30000.
+  std::vector<uint8_t> huge = jpeg;
+  size_t at = 2;
+  while (at + 9 < huge.size() && !(huge[at] == 0xff && huge[at + 1] >= 0xc0 && huge[at + 1] <= 0xc2))
+    at += 2 + (size_t(huge[at + 2]) << 8 | huge[at + 3]);
+  ASSERT_LT(at + 9, huge.size());
+  huge[at + 5] = huge[at + 7] = 30000 >> 8;
+  huge[at + 6] = huge[at + 8] = 30000 & 0xff;
+  EXPECT_EQ(v4l2_colour_to_rgb(small, huge.data(), huge.size(), rgb, bgr),
+            "MJPEG frame is 30000x30000, the stream is 16x8");
+  EXPECT_TRUE(rgb.empty());
+}
+
+// A YUYV frame of odd width (its pixels come in pairs) or a row stride shorter than a row would have OpenCV
+// assert or read beyond the buffer: each is refused with why.
+TEST(V4l2Colour, OddYuyvWidthsAndShortStridesAreRefusedWithWhy) {
+  cv::Mat bgr, rgb;
+  const std::vector<uint8_t> buffer(64 * 48 * 3, 0);
+  EXPECT_EQ(v4l2_colour_to_rgb({kFourccYuyv, 5, 4, 0}, buffer.data(), buffer.size(), rgb, bgr),
+            "YUYV frame of odd width 5");
+  EXPECT_NE(
+      v4l2_colour_to_rgb({kFourccYuyv, 8, 4, 15}, buffer.data(), buffer.size(), rgb, bgr).find("shorter than a row"),
+      std::string::npos);
+  EXPECT_NE(
+      v4l2_colour_to_rgb({kFourccRgb24, 8, 4, 23}, buffer.data(), buffer.size(), rgb, bgr).find("shorter than a row"),
+      std::string::npos);
+  EXPECT_TRUE(rgb.empty());  // nothing converted
 }
 
 }  // namespace
