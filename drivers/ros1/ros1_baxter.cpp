@@ -6,6 +6,8 @@
 #include <baxter_core_msgs/JointCommand.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+
+#include <boost/make_shared.hpp>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 
@@ -507,9 +509,12 @@ bool deserialize(const uint8_t* data, size_t size, Message& m) {
 bool Ros1Baxter::deliver_serialized(Topic topic, const uint8_t* data, size_t size) {
   switch (topic) {
     case Topic::joint_states: {
-      sensor_msgs::JointState m;
-      if (!deserialize(data, size, m)) return false;
-      impl_->on_joints(m);
+      const auto m = boost::make_shared<sensor_msgs::JointState>();
+      if (!deserialize(data, size, *m)) return false;
+      // As from one publishing node (the connection header's callerid), the robot's.
+      const auto header = boost::make_shared<ros::M_string>();
+      (*header)["callerid"] = "/robot";
+      impl_->on_joints(ros::MessageEvent<sensor_msgs::JointState const>(m, header, ros::Time()));
       return true;
     }
     case Topic::robot_state: {
