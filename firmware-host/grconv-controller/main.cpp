@@ -38,8 +38,8 @@ using namespace grconv;
 struct Options {
   std::string config, hand_eye, scene_camera, limb, plot;
   std::string joint_sink = "dds", can_config;
-  std::string camera, robot_namespace;       // ROS 2 namespaces; "" = the topics without one
-  std::string camera_id;  // the camera the calibration is for; "" = the hand-eye file's, else the first
+  std::string camera, robot_namespace;  // ROS 2 namespaces; "" = the topics without one
+  std::string camera_id;                // the camera the calibration is for; "" = the hand-eye file's, else the first
   controller::FramePublisherOptions frames;  // TF and the selected grasp for RViz
   bool ros1_publish = false;                 // the same over ROS 1
   int cycles = -1;
@@ -76,7 +76,6 @@ controller::FramePublisherOptions frame_options(const Options& o) {
   }
   return f;
 }
-
 
 void log_line(double t, const char* stage, const std::string& text) {
   std::fprintf(stderr, "[controller %8.3f] %-14s %s\n", t, stage, text.c_str());

@@ -275,7 +275,8 @@ TEST(PickPlaceConfig, ReadsOverridesAndRejectsMistakes) {
   calib::HandEyeResult he;
   he.base_T_camera = demo_base_T_camera();
   he.base_T_camera.translation().x() += 0.05;
-  calib::write_hand_eye(dir / "he.json", he, "camA");
+  he.camera_id = "camA";
+  calib::write_hand_eye(dir / "he.json", he);
   const PickPlaceConfig h = read_pick_place_config(write(R"({"hand_eye_file": "he.json"})"));
   EXPECT_EQ(h.camera_id, "camA");
   EXPECT_LT((h.base_T_camera.matrix() - he.base_T_camera.matrix()).norm(), 1e-9);

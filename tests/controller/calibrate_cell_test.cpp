@@ -170,7 +170,9 @@ TEST_F(CalibrateCell, WritesTheCameraPoseWithinToleranceAndPicksWithIt) {
   k.cx = 319.5;
   k.cy = 239.5;
   const Eigen::Vector2d px = calib::project(k, top_camera);
+  // From the camera the file is for: the controller takes only its arrays (the file's camera_id).
   const json grasps = {{"rate_hz", 30.0},
+                       {"camera_id", "cell_camera"},
                        {"image_width", 640},
                        {"image_height", 480},
                        {"grasps",

@@ -492,7 +492,8 @@ TEST_F(ControllerEndToEnd, PlansOnlyFromTheCalibratedCamerasGraspsOnAMixedTopic)
   std::ofstream(dir / "camB.json") << b.dump();
   calib::HandEyeResult hand_eye;
   hand_eye.base_T_camera = config.base_T_camera;
-  calib::write_hand_eye(dir / "hand_eye.json", hand_eye, "camA");
+  hand_eye.camera_id = "camA";
+  calib::write_hand_eye(dir / "hand_eye.json", hand_eye);
 
   auto sim = start("grconv-sim-baxter", {});
   auto controller = start("grconv-controller",

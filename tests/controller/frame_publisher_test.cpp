@@ -54,7 +54,8 @@ controller::FramePublisherOptions frames(const char* base, const char* camera, c
 
 class FramePublisherTest : public ::testing::Test {
  protected:
-  void SetUp() override { dds_env(); }
+  // Leased first (members are built before SetUp): the participant must be in this process's own domain.
+  DdsTestEnvironment& env = dds_env();
   dds::Participant participant;
 
   // A reader started after the publisher: transient local delivers the transform all the same.

@@ -54,9 +54,8 @@ TEST(V4l2Colour, EmptyShortTruncatedAndMisSizedBuffersAreNamedCorruptFrames) {
             std::string::npos);
   EXPECT_EQ(jpeg_end(jpeg.data(), jpeg.size() / 2), 0u);
   EXPECT_EQ(jpeg_end(jpeg.data(), jpeg.size()), jpeg.size());
-  EXPECT_NE(
-      v4l2_colour_to_rgb({kFourccMjpeg, 640, 480, 0}, jpeg.data(), jpeg.size(), rgb, bgr).find("decodes to 64x48"),
-      std::string::npos);
+  EXPECT_EQ(v4l2_colour_to_rgb({kFourccMjpeg, 640, 480, 0}, jpeg.data(), jpeg.size(), rgb, bgr),
+            "MJPEG frame is 64x48, the stream is 640x480");
   std::vector<uint8_t> garbage = {0xFF, 0xD8, 1, 2, 3, 4, 5, 0xFF, 0xD9};  // markers, nothing between
   EXPECT_NE(v4l2_colour_to_rgb({kFourccMjpeg, 64, 48, 0}, garbage.data(), garbage.size(), rgb, bgr), "");
   EXPECT_NE(v4l2_colour_to_rgb({kFourccZ16, 64, 48, 0}, yuyv.data(), yuyv.size(), rgb, bgr).find("not a colour format"),

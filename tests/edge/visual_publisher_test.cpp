@@ -62,7 +62,8 @@ struct MarkersSample {
 
 class VisualPublisherTest : public ::testing::Test {
  protected:
-  void SetUp() override { dds_env(); }
+  // Leased first (members are built before SetUp): the participant must be in this process's own domain.
+  DdsTestEnvironment& env = dds_env();
   dds::Participant participant;
   dds::RawReader overlay_reader{participant, &sensor_msgs_msg_dds__Image__desc, topics::kOverlay, topics::kOverlayQos};
   dds::RawReader markers_reader{participant, &visualization_msgs_msg_dds__MarkerArray__desc, topics::kMarkers,
