@@ -62,7 +62,7 @@ if [[ -d "$val" ]]; then
 fi
 [[ -n "$cornell_src" ]] || exit 0
 
-# Fine-tuning on real frames (docs/training.md, Real frames): pcd0150-0189 only. pcd0190-0199 validate and select
+# Fine-tuning on real frames (docs/training.md, Fine-tuning on real frames): pcd0150-0189 only. pcd0190-0199 validate and select
 # the epoch; pcd0100-0149 are never read by this script.
 [[ -f "$val/pcd0199cpos.txt" ]] || { echo "train_default_model: validation frames pcd0190-0199 missing in $val (set CORNELL_VAL)" >&2; exit 1; }
 real="$work/cornell-train"
@@ -89,13 +89,13 @@ ln -sfn "$work/synth160" "$work/mix/synth"
 real_common=(--dataset cornell --val-root "$val" --val-limit 10 --channels 16 --input rgbd --input-size 224
              --width-norm 150 --zoom-min 0.5 --batch-size 8 --lr 1e-3 --dropout 0.1 --threads 1
              --init "$work/default.grcv")
-# Stage 4 (experiment A): the real frames alone (pcd0165 is skipped: a NaN corner). Best epoch 2 of 2.
+# Stage 4: the real frames alone (pcd0165 is skipped: a NaN corner). Best epoch 2 of 2.
 "$grconv" train "${real_common[@]}" --root "$work/real-x5" --seed 11 --epochs 2 \
   --checkpoints "$work/stage4" --out "$work/real_only.grcv"
-# Stage 5 (experiment B): real and synthetic mixed. Best epoch 3 of 3.
+# Stage 5: real and synthetic mixed. Best epoch 3 of 3.
 "$grconv" train "${real_common[@]}" --root "$work/mix" --seed 12 --epochs 3 \
   --checkpoints "$work/stage5" --out "$work/mixed.grcv"
-# Stage 6 (experiment C): the mix again, from stage 4's epoch 2. The recorded run stopped on its time limit after
+# Stage 6: the mix again, from stage 4's epoch 2. The recorded run stopped on its time limit after
 # 27 of epoch 3's 45 batches; every epoch's order is seeded, so resuming with a 27-batch cap draws those batches.
 "$grconv" train "${real_common[@]/$work\/default.grcv/$work/stage4/epoch_02.grcv}" --root "$work/mix" --seed 13 \
   --epochs 2 --checkpoints "$work/stage6" --out "$work/mixed_from_real.grcv"
@@ -116,9 +116,9 @@ for m in real_only mixed mixed_from_real; do
   done
 done
 
-# Session 7 (docs/training.md, "Session 7 runs"): from stage 4's epoch 2, the mixes at lr 1e-4 with 40-batch
+# Stages 7-8 (docs/training.md, Runs, 2026-12-21): from stage 4's epoch 2, the mixes at lr 1e-4 with 40-batch
 # epochs; mix10 = the real frames ten times + the 160 synthetic scenes (71 % real samples). Neither kept the real
-# frames' gain, so neither replaced the default.
+# frames' gain, so neither is the bundled model.
 mkdir -p "$work/mix10"
 for k in 0 1 2 3 4 5 6 7 8 9; do
   mkdir -p "$work/real-x10/c$k"
@@ -132,7 +132,7 @@ slow=("${slow[@]/1e-3/1e-4}")
   --checkpoints "$work/stage7" --out "$work/mix10_slow.grcv"
 "$grconv" train "${slow[@]}" --root "$work/mix" --seed 22 --epochs 5 --steps-per-epoch 40 \
   --checkpoints "$work/stage8" --out "$work/mix_slow.grcv"
-# Stage 9 (L3): 89 % real samples — the real frames ten times and synthetic scenes 0-39; stopped after 2 epochs.
+# Stage 9: 89 % real samples — the real frames ten times and synthetic scenes 0-39; stopped after 2 epochs.
 mkdir -p "$work/synth40" "$work/mix-real89"
 for f in "$work"/synth160/pcd00[0-3]?{r.png,d.tiff,cpos.txt}; do ln -sfn "$f" "$work/synth40/"; done
 for k in 0 1 2 3 4 5 6 7 8 9; do ln -sfn "$work/real-x10/c$k" "$work/mix-real89/c$k"; done
@@ -140,7 +140,7 @@ ln -sfn "$work/synth40" "$work/mix-real89/synth"
 "$grconv" train "${slow[@]}" --root "$work/mix-real89" --seed 23 --epochs 2 --steps-per-epoch 40 \
   --checkpoints "$work/stage9" --out "$work/mix_real89.grcv"
 
-# Session 8 (docs/training.md, "Session 8 runs"): scenes from Cornell's own set-up (`grconv synth --setup cornell`:
+# Stages 10-16 (docs/training.md, Runs, 2026-12-22): scenes from Cornell's own set-up (`grconv synth --setup cornell`:
 # its oblique Kinect, range depth, board and backdrop, measured from the tiffs), so that the real frames are not
 # the only examples of that camera. Training: seed 21 (480 scenes); held-out test: seed 23 (200).
 [[ -f "$work/csynth/pcd0479cpos.txt" ]] || "$grconv" synth --setup cornell --seed 21 --count 480 --out "$work/csynth"
@@ -156,20 +156,20 @@ for layout in mixc csonly mixr10; do
 done
 cornell_common=(--dataset cornell --val-root "$val" --val-limit 10 --channels 16 --input rgbd --input-size 224
                 --width-norm 150 --zoom-min 0.5 --batch-size 8 --dropout 0.1 --threads 1 --steps-per-epoch 60)
-# Stage 10 (r1): from the default, constant lr 1e-3, 8 epochs of 60 batches. Stage 11 (r2): the same without real frames.
+# Stage 10: from the synthetic base, constant lr 1e-3, 8 epochs of 60 batches. Stage 11: the same without real frames.
 "$grconv" train "${cornell_common[@]}" --init "$work/default.grcv" --lr 1e-3 --root "$work/mixc" --seed 21 \
   --epochs 8 --checkpoints "$work/stage10" --out "$work/cornell_mix.grcv"
 "$grconv" train "${cornell_common[@]}" --init "$work/default.grcv" --lr 1e-3 --root "$work/csonly" --seed 22 \
   --epochs 8 --checkpoints "$work/stage11" --out "$work/cornell_synthetic_only.grcv"
-# Stages 12-13 (r3, r4): from stage 10's epoch 7, a cosine schedule 5e-4 -> 1e-5 over 8 epochs on mixc and mixr10.
+# Stages 12-13: from stage 10's epoch 7, a cosine schedule 5e-4 -> 1e-5 over 8 epochs on mixc and mixr10.
 for stage in 12 13; do
   layout=$([[ $stage == 12 ]] && echo mixc || echo mixr10)
   "$grconv" train "${cornell_common[@]}" --init "$work/stage10/epoch_07.grcv" --lr 5e-4 --lr-schedule cosine \
     --lr-min 1e-5 --root "$work/$layout" --seed $((19 + stage)) --epochs 8 --checkpoints "$work/stage$stage" \
     --out "$work/${layout}_cosine.grcv"
 done
-# Stage 14 (r5, the bundled default): from stage 13's epoch 6 on mixr20 (real x20, 55 % real samples), cosine
-# 3e-4 -> 1e-5 over 6 epochs; its output is the best validation epoch (2). Stage 15 (r6): from stage 13's epoch 5
+# Stage 14 (the bundled default): from stage 13's epoch 6 on mixr20 (real x20, 55 % real samples), cosine
+# 3e-4 -> 1e-5 over 6 epochs; its output is the best validation epoch (2). Stage 15: from stage 13's epoch 5
 # on mixr10, cosine 2e-4 -> 1e-6.
 mkdir -p "$work/mixr20"
 for k in $(seq 0 19); do
@@ -185,7 +185,7 @@ ln -sfn "$work/synth160" "$work/mixr20/synth"
 "$grconv" train "${cornell_common[@]}" --init "$work/stage13/epoch_05.grcv" --lr 2e-4 --lr-schedule cosine \
   --lr-min 1e-6 --root "$work/mixr10" --seed 42 --epochs 6 --checkpoints "$work/stage15" \
   --out "$work/mixr10_slow_cosine.grcv"
-# Stage 16 (r7): from stage 14's output at a lower rate, cosine 1e-4 -> 1e-6; it did not improve on it.
+# Stage 16: from stage 14's output at a lower rate, cosine 1e-4 -> 1e-6; it did not improve on it.
 "$grconv" train "${cornell_common[@]}" --init "$work/cornell_default.grcv" --lr 1e-4 --lr-schedule cosine \
   --lr-min 1e-6 --root "$work/mixr20" --seed 51 --epochs 6 --checkpoints "$work/stage16" \
   --out "$work/mixr20_slow_cosine.grcv"
