@@ -10,6 +10,7 @@
 // No timing asserts: every wait is generous, so a loaded machine only makes it slower.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -271,6 +272,99 @@ TEST(Fleet, ThreeCamerasTwoArmsEachArmActsOnlyOnItsOwnCamerasNewestGrasps) {
       EXPECT_GT(other, 0.02) << "another camera's grasp is as close: the scenes do not tell the cameras apart";
     }
   }
+}
+
+// Two edge nodes started without a namespace (a second camera whose launch forgot it): camA and camB interleave
+// on rt/grconv/grasps. The controller calibrated for camA plans only from camA's arrays, counts camB's and
+// reports the topic mixed; the arm closes at camA's grasp, far from camB's.
+TEST(Fleet, TwoEdgeNodesOnOneTopicOnlyTheCalibratedCamerasGraspsArePlannedFrom) {
+  dds_env();
+  for (const char* p : {"grconv-edge", "grconv-controller", "grconv-sim-baxter"})
+    ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
+  TempDir dir;
+  const uint32_t seeds[] = {11, 23};
+  for (size_t k = 0; k < 2; ++k) {
+    const std::string frames = dir / kCameras[k];
+    std::filesystem::create_directories(frames);
+    const synth::SceneGenerator generator(seeds[k]);
+    RgbdFrame frame;
+    generator.render(0, frame);
+    write_frame(frames, std::string(kCameras[k]) + "_scene_", frame.rgb, frame.depth);
+  }
+  const task::PickPlaceConfig config;
+
+  const dds::Participant participant;
+  dds::Reader<msg::GraspArray> topic(participant, topics::kGrasps, topics::kGraspsQos);
+  std::map<std::string, std::vector<CellRecorder::Array>> arrays;  // by camera id, as published
+  auto record = [&] {
+    msg::GraspArray a;
+    while (topic.try_take(a)) {
+      CellRecorder::Array r{a.frame_number, a.camera_id, a.source_frame, {}};
+      for (const msg::Grasp& g : a.grasps) r.points.emplace_back(g.x, g.y, g.z);
+      arrays[a.camera_id].push_back(std::move(r));
+    }
+  };
+  int n = 0;
+  auto start = [&](const std::string& name, std::vector<std::string> args) {
+    args.insert(args.begin(), program(name));
+    const std::string base = dir / (name + "-" + std::to_string(n++));
+    return std::make_unique<ChildProcess>(args, base + ".out", base + ".err");
+  };
+  const std::string sim_record = dir / "arm.jsonl";
+  auto sim = start("grconv-sim-baxter", {"--record", sim_record});
+  std::unique_ptr<ChildProcess> edges[2];
+  for (size_t k = 0; k < 2; ++k)
+    edges[k] = start("grconv-edge", {"--source", "replay:" + (dir / kCameras[k]), "--loop", "--rate", "4", "--threads",
+                                     "1", "--grasps", "3", "--camera-id", kCameras[k]});
+  auto controller = start("grconv-controller",
+                          {"--camera-id", "camA", "--cycles", "1", "--timeout", "150", "--grasp-timeout", "10"});
+  ASSERT_TRUE(eventually(
+      [&] {
+        record();
+        return !controller->running();
+      },
+      160s))
+      << controller->err();
+  const int code = controller->wait(10s);
+  record();
+  for (auto& e : edges) e->signal(SIGTERM);
+  sim->signal(SIGTERM);
+  for (auto& e : edges) EXPECT_EQ(e->wait(20s), 0) << e->err();
+  ASSERT_EQ(sim->wait(20s), 0) << sim->err();
+  ASSERT_EQ(code, 0) << controller->err();
+  ASSERT_FALSE(arrays["camA"].empty()) << edges[0]->err();
+  ASSERT_FALSE(arrays["camB"].empty()) << "camB never shared the topic: nothing was mixed\n" << edges[1]->err();
+
+  const json s = summary_of(*controller);
+  ASSERT_TRUE(s.is_object()) << controller->out();
+  ASSERT_EQ(s["result"], "done") << controller->err();
+  EXPECT_EQ(s["camera_id"], "camA");
+  EXPECT_EQ(s["grasp_camera_id"], "camA");
+  EXPECT_TRUE(s["mixed_grasp_topic"].get<bool>());
+  EXPECT_GT(s["other_cameras"]["camB"].get<uint64_t>(), 0u);
+  for (const auto& [camera, frame] : plans(controller->err())) EXPECT_EQ(camera, "camA") << controller->err();
+  EXPECT_NE(controller->err().find("camB"), std::string::npos) << "the other camera is not named";
+
+  // The plan is the grasp of camA's array it names, and the arm closed there, far from every grasp of camB.
+  const uint64_t frame = s["grasp_frame_number"].get<uint64_t>();
+  const auto& own = arrays["camA"];
+  auto it = std::find_if(own.begin(), own.end(), [&](const auto& a) { return a.frame_number == frame; });
+  ASSERT_NE(it, own.end()) << "camA's frame " << frame << " was never published";
+  const int index = s["grasp_index"].get<int>();
+  ASSERT_LT(index, int(it->points.size()));
+  const json& pos = s["grasp_pose_base"]["position_m"];
+  const Eigen::Vector3d planned(pos[0].get<double>(), pos[1].get<double>(), pos[2].get<double>());
+  EXPECT_LT((planned - grasp_position(config, it->points[size_t(index)])).norm(), 1e-3);
+  const auto closes = close_positions(sim_record, config.gripper_closed);
+  ASSERT_EQ(closes.size(), 1u);
+  double to_b = 1e9;
+  for (const auto& a : arrays["camB"])
+    for (const Eigen::Vector3d& q : a.points)
+      if (q.allFinite()) to_b = std::min(to_b, (grasp_position(config, q) - closes[0]).norm());
+  std::printf("[ fleet ] one topic, two cameras: closed %.1f mm from the plan, %.1f mm from camB's nearest grasp\n",
+              (closes[0] - planned).norm() * 1e3, to_b * 1e3);
+  EXPECT_LT((closes[0] - planned).norm(), 0.005);
+  EXPECT_GT(to_b, 0.02) << "camB's grasps are as close: the scenes do not tell the cameras apart";
 }
 
 }  // namespace
