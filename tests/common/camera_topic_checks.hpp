@@ -112,7 +112,7 @@ inline std::vector<int64_t> published_stamps_in_order(const std::string& replay_
 }
 
 // One bad camera message in a stream of good ones: grconv-edge on camera topics `source` (ros2:NS or ros1:NS,
-// with `model` and `edge_args`) while grconv-camera-replay sends 14 frames of `frames` at 5 Hz with `--bad bad`
+// with `model` and `edge_args`) while grconv-camera-replay sends 14 frames of `frames` at `rate_hz` with `--bad bad`
 // at frame 4 (for `bad_count` frames). The node stays up and keeps publishing EdgeStatus; the bad frame is a
 // counted skip (frames_corrupt, or frames_dropped) whose reason, `reason`, is in an EdgeStatus message; at least
 // half of the good frames after it come out as GraspArrays. With an empty `reason` the "bad" frames are good
@@ -120,7 +120,7 @@ inline std::vector<int64_t> published_stamps_in_order(const std::string& replay_
 inline void expect_rides_through_bad_frame(const TempDir& dir, const std::string& source, const std::string& frames,
                                            const std::string& model, const std::string& bad, const std::string& reason,
                                            int bad_count = 1, std::vector<std::string> edge_args = {},
-                                           std::vector<std::string> replay_args = {}) {
+                                           std::vector<std::string> replay_args = {}, double rate_hz = 5) {
   using namespace std::chrono_literals;
   constexpr int kFrames = 14, kBadAt = 4;
   auto status = start_program(dir, "grconv-echo", {"rt/grconv/status", "--timeout", "300"});
@@ -132,7 +132,7 @@ inline void expect_rides_through_bad_frame(const TempDir& dir, const std::string
                                      source,
                                      frames,
                                      "--rate",
-                                     "5",
+                                     std::to_string(rate_hz),
                                      "--frames",
                                      std::to_string(kFrames),
                                      "--bad",
@@ -168,8 +168,14 @@ inline void expect_rides_through_bad_frame(const TempDir& dir, const std::string
   const auto samples = json_lines(status->out());
   const nlohmann::json& last = samples.back();
   if (reason.empty()) {
-    EXPECT_EQ(last["frames_corrupt"], 0) << last;
+    // Nothing skipped but, at most, the first pair: camera_info travels on a connection of its own, so on a
+    // loaded machine the first images can come before it (refused: "no camera_info received yet", as they must).
     EXPECT_EQ(last["frames_failed"], 0) << last;
+    EXPECT_LE(last["frames_corrupt"].get<uint64_t>(), 1u) << last;
+    for (const nlohmann::json& st : samples) {
+      const std::string m = st["message"].get<std::string>();
+      EXPECT_TRUE(m.empty() || m.find("no camera_info received yet") != std::string::npos) << st;
+    }
   } else {
     EXPECT_GE(last["frames_corrupt"].get<uint64_t>() + last["frames_dropped"].get<uint64_t>(), uint64_t(bad_count))
         << last;

@@ -113,7 +113,10 @@ TEST_F(Ros1Camera, AnEmptyImageIsACountedSkip) {
 }
 
 TEST_F(Ros1Camera, AnImageOverTheSizeLimitIsRefusedBeforeDecoding) {
-  expect_rides_through_bad_frame(dir, "ros1:oversize", scenes, model, "oversize-image", "larger than the limit");
+  // 2 Hz: roscpp keeps one image per topic, and on a loaded machine the next frame could replace the 64 MiB one in
+  // that queue before the callback runs (the bound works either way; the count is what this checks).
+  expect_rides_through_bad_frame(dir, "ros1:oversize", scenes, model, "oversize-image", "larger than the limit", 1, {},
+                                 {}, 2);
 }
 
 // --crop full needs square frames: 640x480 ones are refused with the reason, and the node stays up.
