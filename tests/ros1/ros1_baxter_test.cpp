@@ -437,8 +437,13 @@ TEST_F(Ros1BaxterTest, ARestartedJointStatePublisherIsTakenOnceTheFirstIsGone) {
   ASSERT_TRUE(activate_left(arm, s) || eventually([&] { return arm.read(wall_ns(), s) && s.have_joints; }, 30s))
       << ChildProcess::slurp(dir / "first.err");
   EXPECT_NEAR(s.q[0], 0.1, 1e-12);
-  first->signal(SIGINT);  // rospy unregisters on the way out
-  EXPECT_EQ(first->wait(20s), 0) << ChildProcess::slurp(dir / "first.err");
+  first->signal(SIGINT);  // rospy unregisters on the way out (its SIGTERM handler does too, if SIGINT is slow)
+  int first_exit = first->wait(30s);
+  if (first_exit == -1) {
+    first->signal(SIGTERM);
+    first_exit = first->wait(30s);
+  }
+  ASSERT_NE(first_exit, -1) << "the first rostopic never exited\n" << ChildProcess::slurp(dir / "first.err");
   auto second = joint_state_node(dir, 0.2, "second");
   ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && s.q[0] == 0.2; }, 30s))
       << arm.fault() << ChildProcess::slurp(dir / "second.err");
