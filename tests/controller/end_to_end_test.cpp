@@ -397,6 +397,8 @@ double wait_for_pregrasp(ChildProcess& controller) {
 // watchdog still holds the arm within 1 s of the publisher's death, because ages are measured from reception on
 // the controller's clock. On the sender's stamps it would hold only 0.5 + 0.8 s later.
 TEST_F(ControllerEndToEnd, WatchdogHoldsOnTheControllersClockWhenThePublishersClockIsAhead) {
+  if (kAddressSanitizer)
+    GTEST_SKIP() << "libfaketime does not run inside an ASan-instrumented program (the release suite runs this)";
   const dds::Participant participant;
   dds::Reader<msg::JointCommand> commands(participant, topics::kLeftJointCommand, topics::kCommandQos);
   dds::Reader<msg::GraspArray> arrays(participant, topics::kGrasps, topics::kGraspsQos);
@@ -456,6 +458,8 @@ TEST_F(ControllerEndToEnd, WatchdogHoldsOnTheControllersClockWhenThePublishersCl
 
 // A publisher 30 s ahead: every array is refused and counted; nothing is planned.
 TEST_F(ControllerEndToEnd, GraspsStampedFarAheadOfTheControllersClockAreRefusedAndCounted) {
+  if (kAddressSanitizer)
+    GTEST_SKIP() << "libfaketime does not run inside an ASan-instrumented program (the release suite runs this)";
   const dds::Participant participant;
   dds::Reader<msg::GraspArray> arrays(participant, topics::kGrasps, topics::kGraspsQos);
   auto sim = start("grconv-sim-baxter", {});

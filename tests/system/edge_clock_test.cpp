@@ -50,6 +50,8 @@ class ScopedEnv {
 };
 
 TEST(EdgeClock, AnEdgeNodeWhoseClockRunsAheadIsHeldOnTheControllersClockWhenItDies) {
+  if (kAddressSanitizer)
+    GTEST_SKIP() << "libfaketime does not run inside an ASan-instrumented program (the release suite runs this)";
   dds_env();
   for (const char* p : {"grconv-edge", "grconv-controller", "grconv-sim-baxter"})
     ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
@@ -81,7 +83,6 @@ TEST(EdgeClock, AnEdgeNodeWhoseClockRunsAheadIsHeldOnTheControllersClockWhenItDi
     std::vector<std::pair<std::string, std::string>> vars = {{"LD_PRELOAD", kLibFaketime},
                                                              {"FAKETIME", "+0.8"},
                                                              {"FAKETIME_DONT_FAKE_MONOTONIC", "1"}};
-    if (kAddressSanitizer) vars.emplace_back("ASAN_OPTIONS", "detect_leaks=0:verify_asan_link_order=0");
     const ScopedEnv env(vars);
     edge = start("grconv-edge", {"--source", "replay:" + (dir / "scene"), "--loop", "--rate", "10", "--threads", "1",
                                  "--grasps", "3", "--camera-id", "camA"});
