@@ -60,7 +60,10 @@ inline void check_depth(const camera::ImageView& m, cv::Mat& depth) {
         std::memcpy(&mm, in + 2 * c, 2);
         require(std::isfinite(got) && got >= 0 && got <= 65.536f && std::abs(got - mm * 0.001f) <= 1e-6f);
       } else {
-        require(std::memcmp(&got, in + 4 * c, 4) == 0);
+        float sent;
+        std::memcpy(&sent, in + 4 * c, 4);
+        if (std::isfinite(sent)) require(std::memcmp(&got, &sent, 4) == 0);
+        else require(got == 0.0f);  // NaN and ±Inf (REP 117) are missing depth, as 16UC1's 0
       }
     }
   }
