@@ -228,7 +228,7 @@ TEST_F(Ros2Camera, OutOfSyncPairsWrongEncodingsAndSizesAreCountedAndNeverUsed) {
   status->wait(10s);
 }
 
-// One bad message from the camera driver never stops the node (issue 29): each is a counted, named skip and
+// One bad message from the camera driver never stops the node: each is a counted, named skip and
 // the frames after it come out as grasps. Over DDS a frame_id longer than our messages' bound is read (the
 // reader's header is unbounded) and refused by the source with the reason, not dropped without a word.
 TEST_F(Ros2Camera, ALongFrameIdIsACountedSkipNotASilentDrop) {

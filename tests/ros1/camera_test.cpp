@@ -81,7 +81,7 @@ TEST_F(Ros1Camera, LatencyFromCameraStampToGraspArray) {
   measure_stamp_latency(dir, "ros1", "ros1:latency_cam", scenes, model);
 }
 
-// One bad message from the camera driver never stops the node (issue 29): each is a counted, named skip and
+// One bad message from the camera driver never stops the node: each is a counted, named skip and
 // the frames after it come out as grasps.
 TEST_F(Ros1Camera, ALongFrameIdIsACountedSkip) {
   expect_rides_through_bad_frame(dir, "ros1:bad_id", scenes, model, "long-frame-id", "more than 128");
