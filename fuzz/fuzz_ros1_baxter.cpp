@@ -71,8 +71,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       kin::JointVector q;
       // The measured joints change only to this message's (a refused
       // message: a joint named twice or missing, non-finite, from a second node, leaves them as they were).
-      if (state.q != before.q)
-        require(expected_joints(limb_names, names, positions, q) && state.q == q);
+      if (state.q != before.q) require(expected_joints(limb_names, names, positions, q) && state.q == q);
     }
     if (delivered && topic == Topic::gripper_state && n >= 24) {
       float position;
