@@ -1,20 +1,10 @@
 # One executable per sub-folder: grconv, grconv-edge, grconv-controller, grconv-sim-baxter, grconv-echo, ...
-# Every .cpp in a folder belongs to that program (commands self-register; see grconv/command.hpp), unless the
-# folder has a CMakeLists.txt of its own: an application whose code tests and benchmarks link as a library
-# (grconv-edge, grconv-controller) says there how it is built.
-# A folder with a NEEDS_DDS file is skipped when GRCONV_WITH_DDS is off. common/ is no program: it is the
-# code they all share (grconv::program_common, e.g. how SIGINT/SIGTERM stop them), which every program links.
+# Each folder's CMakeLists.txt builds its program with grconv_program() and names the libraries it links (those its
+# files include, no more). A folder with a NEEDS_DDS file is skipped when GRCONV_WITH_DDS is off. common/ is no
+# program: it is the code they all share (grconv::program_common, e.g. how SIGINT/SIGTERM stop them).
 add_subdirectory(common)
 file(GLOB program_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(REMOVE_ITEM program_dirs ${CMAKE_CURRENT_SOURCE_DIR}/common)
-set(libs grconv::program_common grconv::runtime grconv::calib grconv::robot grconv::camera grconv::can CLI11::CLI11 nlohmann_json::nlohmann_json)
-if(GRCONV_WITH_DDS)
-  list(APPEND libs grconv::dds)
-endif()
-set(grconv_libs grconv::tools)
-if(GRCONV_WITH_TRAINING)
-  list(APPEND grconv_libs grconv::train)
-endif()
 
 # Two packages (packaging/Packaging.cmake): grconv-edge, what runs on the board next to the camera, and
 # grconv-tools, the offline CLI, the host controller and the simulators. The edge programs link the runtime
@@ -40,32 +30,12 @@ function(grconv_program program)
 endfunction()
 
 foreach(dir IN LISTS program_dirs)
-  if(NOT IS_DIRECTORY ${dir})
-    continue()
-  endif()
-  if(NOT GRCONV_WITH_DDS AND EXISTS ${dir}/NEEDS_DDS)
+  if(NOT IS_DIRECTORY ${dir} OR (NOT GRCONV_WITH_DDS AND EXISTS ${dir}/NEEDS_DDS))
     continue()
   endif()
   get_filename_component(program ${dir} NAME)
-  if(EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir} ${CMAKE_CURRENT_BINARY_DIR}/${program}.dir)  # (its own build folder: the program
-    continue()                                                           #  itself is ${program} here)
-  endif()
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
-  # USES_ROS1: the program's *ros1*.cpp files need grconv::ros1 (and are left out of builds without it).
-  set(program_libs ${libs})
-  if(EXISTS ${dir}/USES_ROS1 AND TARGET grconv::ros1)
-    list(APPEND program_libs grconv::ros1)
-  elseif(EXISTS ${dir}/USES_ROS1)
-    list(FILTER sources EXCLUDE REGEX "ros1[^/]*\\.cpp$")
-  endif()
-  if(sources)
-    grconv_program(${program} SOURCES ${sources} LIBS ${program_libs})
-  endif()
-endforeach()
-if(TARGET grconv)  # only the CLI links the offline tools
-  target_link_libraries(grconv PRIVATE ${grconv_libs} grconv::bench_command)
-endif()
+  add_subdirectory(${dir} ${CMAKE_CURRENT_BINARY_DIR}/${program}.dir)  # (its own build folder: the program itself
+endforeach()                                                           #  is ${program} here)
 # The programs of the packages this build makes (a cross build packages the edge only): packaging/build_deb.sh
 # builds these.
 set(packaged_programs "")

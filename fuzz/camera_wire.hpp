@@ -1,6 +1,6 @@
 #pragma once
 // A ROS 2 camera driver's messages (sensor_msgs Image and CameraInfo, as the ros2: source reads them:
-// drivers/camera/camera_topic_types.hpp) as Cyclone
+// drivers/camera/ros2/camera_topic_types.hpp) as Cyclone
 // sees them on the wire: the serialized-type object of each descriptor, taken from a real topic, and the
 // serialized payload of a sample (the 4-byte CDR encapsulation header, then the CDR). Shared by fuzz_dds_camera
 // (which feeds arbitrary payloads to Cyclone's receive path) and make_camera_corpus (which writes its seeds).
@@ -15,7 +15,7 @@
 
 #include "drivers/dds/dds.hpp"
 #include "drivers/dds/domain_lease.hpp"
-#include "drivers/camera/camera_topic_types.hpp"
+#include "drivers/camera/ros2/camera_topic_types.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::fuzz {

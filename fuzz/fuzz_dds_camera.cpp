@@ -1,14 +1,14 @@
 // A ROS 2 camera driver's samples as the edge node's ros2: source receives them over Cyclone DDS: the input's
 // first byte picks the topic (colour image, depth image, camera_info), the rest is the serialized payload a
 // peer's DATA submessage carries (the 4-byte CDR encapsulation header, then CDR). It takes Cyclone's own receive
-// path for the types the ros2: source reads (drivers/camera/camera_topic_types.hpp): ddsi_serdata_from_ser_iov
+// path for the types the ros2: source reads (drivers/camera/ros2/camera_topic_types.hpp): ddsi_serdata_from_ser_iov
 // (which checks the CDR against the type: lengths against the data, string terminators) and ddsi_serdata_to_sample
 // (what dds_take does); then the source's view of the sample and image_topics' decoding.
 // Checks (fuzz/camera_checks.hpp): what is accepted meets the decode's contract, pixel for pixel at the corners;
 // a delivered sample's strings are there.
 #include <cstring>
 
-#include "drivers/camera/ros2_image_source.hpp"
+#include "drivers/camera/ros2/ros2_image_source.hpp"
 #include "fuzz/camera_checks.hpp"
 #include "fuzz/camera_wire.hpp"
 

@@ -9,7 +9,7 @@
 
 #include "calib/task/grasp_plan.hpp"
 #include "calib/task/pick_place_config.hpp"
-#include "drivers/dds/camera_grasps.hpp"
+#include "grconv-controller/camera_grasps.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/sample_order.hpp"
 #include "drivers/robot/limb_joints.hpp"

@@ -13,7 +13,7 @@
 
 #include "calib/task/grasp_plan.hpp"
 #include "calib/task/pick_place_config.hpp"
-#include "drivers/dds/camera_grasps.hpp"
+#include "grconv-controller/camera_grasps.hpp"
 #include "drivers/dds/json.hpp"
 #include "drivers/dds/received.hpp"
 #include "drivers/robot/limb_joints.hpp"

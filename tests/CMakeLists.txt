@@ -1,29 +1,25 @@
-# One GoogleTest binary per sub-folder (tests/<area>/*.cpp -> test_<area>).
+# One GoogleTest binary per sub-folder (tests/<area>/*.cpp -> test_<area>). Each area names the libraries its files
+# include and the programs its tests start as processes (they are built before it): `--target test_<area>` builds
+# what that area needs and no more. tests/common/ is header-only (the helpers link what their users link).
 include(GoogleTest)
-file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-set(libs grconv::tools grconv::calib grconv::robot grconv::camera grconv::camera_synthetic grconv::can GTest::gtest_main GTest::gmock
-  nlohmann_json::nlohmann_json)
-if(GRCONV_WITH_DDS)
-  list(APPEND libs grconv::dds grconv::edge_node grconv::controller)
-endif()
-if(GRCONV_WITH_TRAINING)
-  list(APPEND libs grconv::train)
-endif()
-foreach(dir IN LISTS test_dirs)
-  if(NOT IS_DIRECTORY ${dir})
-    continue()
-  endif()
-  get_filename_component(area ${dir} NAME)
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
-  if(area STREQUAL "common" OR NOT sources OR (NOT GRCONV_WITH_DDS AND EXISTS ${dir}/NEEDS_DDS)
-     OR (NOT TARGET grconv::ros1 AND EXISTS ${dir}/NEEDS_ROS1))
-    continue()
-  endif()
+set(test_libs GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+
+# grconv_test(<area> [LIBS ...] [PROGRAMS ...] [NEEDS dds|ros1 ...]): test_<area> from tests/<area>/,
+# skipped in builds without what NEEDS names.
+function(grconv_test area)
+  cmake_parse_arguments(ARG "" "" "LIBS;PROGRAMS;NEEDS" ${ARGN})
+  foreach(need IN LISTS ARG_NEEDS)
+    if((need STREQUAL "dds" AND NOT GRCONV_WITH_DDS) OR (need STREQUAL "ros1" AND NOT TARGET grconv::ros1))
+      return()
+    endif()
+  endforeach()
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   add_executable(test_${area} ${sources})
-  target_link_libraries(test_${area} PRIVATE ${libs})
-  if(EXISTS ${dir}/NEEDS_ROS1)
-    target_link_libraries(test_${area} PRIVATE grconv::ros1)
+  target_link_libraries(test_${area} PRIVATE ${ARG_LIBS} ${test_libs})
+  if("ros1" IN_LIST ARG_NEEDS)
     set_target_properties(test_${area} PROPERTIES CXX_STANDARD 17)  # roscpp's message headers (drivers/ros1)
+  endif()
+  if(TARGET grconv::ros1)  # tests/ros1/ros_master.hpp (a roscore for the test) and rostopic's message modules
     target_compile_definitions(test_${area} PRIVATE GRCONV_ROS1_PYTHONPATH="${GRCONV_ROS1_PYTHONPATH}"
       GRCONV_ROS1_MSG_DIR="${PROJECT_SOURCE_DIR}/drivers/ros1/msg")
   endif()
@@ -33,18 +29,42 @@ foreach(dir IN LISTS test_dirs)
     GRCONV_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     GRCONV_BIN_DIR="${PROJECT_BINARY_DIR}/firmware-host")
   grconv_warnings(test_${area})
-  # Tests run the programs as real processes: build them first.
-  foreach(program grconv grconv-edge grconv-echo grconv-controller grconv-sim-baxter grconv-can-drive-sim
-      grconv-camera-replay grconv-calibrate-cell)
+  foreach(program IN LISTS ARG_PROGRAMS)
     if(TARGET ${program})
       add_dependencies(test_${area} ${program})
     endif()
   endforeach()
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
-endforeach()
-if(TARGET test_bench)
-  target_link_libraries(test_bench PRIVATE grconv::bench_peak)
+endfunction()
+
+# area        libraries it includes                                          programs it starts
+grconv_test(kernels    LIBS grconv::runtime_core grconv::kernels                    PROGRAMS grconv-bench)
+grconv_test(bench      LIBS grconv::bench_peak grconv::runtime_core)
+grconv_test(int8       LIBS grconv::tools grconv::quantizer)
+grconv_test(format     LIBS grconv::runtime libzip::zip)
+grconv_test(model      LIBS grconv::tools)
+grconv_test(import     LIBS grconv::tools libzip::zip                                PROGRAMS grconv)
+grconv_test(pipeline   LIBS grconv::tools)
+grconv_test(synth      LIBS grconv::scenes                                           PROGRAMS grconv)
+if(GRCONV_WITH_TRAINING)  # without LibTorch test_train checks that `grconv train` says how to enable it
+  grconv_test(train    LIBS grconv::train                                            PROGRAMS grconv)
+else()
+  grconv_test(train    LIBS grconv::base                                             PROGRAMS grconv)
 endif()
+grconv_test(calib      LIBS grconv::calib)
+grconv_test(can        LIBS grconv::can grconv::dds                                  PROGRAMS grconv-can-drive-sim grconv-controller
+                       NEEDS dds)
+grconv_test(edge       LIBS grconv::edge_node grconv::camera_synthetic grconv::tools
+                       PROGRAMS grconv grconv-edge grconv-echo grconv-camera-replay  NEEDS dds)
+grconv_test(controller LIBS grconv::controller grconv::camera grconv::scenes
+                       PROGRAMS grconv grconv-edge grconv-controller grconv-sim-baxter grconv-calibrate-cell NEEDS dds)
+grconv_test(faults     LIBS grconv::dds grconv::calib grconv::runtime
+                       PROGRAMS grconv-edge grconv-controller grconv-sim-baxter      NEEDS dds)
+grconv_test(system     LIBS grconv::dds grconv::calib grconv::scenes
+                       PROGRAMS grconv-edge grconv-controller grconv-sim-baxter      NEEDS dds)
+grconv_test(ros1       LIBS grconv::ros1 grconv::dds grconv::calib
+                       PROGRAMS grconv-edge grconv-controller grconv-sim-baxter grconv-echo grconv-camera-replay
+                       NEEDS dds ros1)
 
 # The C++ files follow .clang-format (scripts/format_check.sh), checked with the rest of the quick suite.
 find_program(GRCONV_CLANG_FORMAT clang-format)
@@ -126,3 +146,13 @@ if(GRCONV_SYSTEM_PYTHON3)
   set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences rosidl_sensor_msgs
     rosidl_viz_msgs ros2_cpp_generation PROPERTIES TIMEOUT 300)
 endif()
+
+# The layer table (cmake/LayerTable.cmake): README.md's table says what it says, and the configure step refuses a
+# link it does not allow, naming both targets (a fresh configure of this tree with one wrong link added).
+add_test(NAME layer_table_matches_readme COMMAND ${GRCONV_SYSTEM_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layer_table.py
+  ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_BINARY_DIR}/layers.txt)
+add_test(NAME layer_check_refuses_a_wrong_link COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
+  -B ${PROJECT_BINARY_DIR}/layer_check_wrong_link -G Ninja -DGRCONV_BUILD_BENCH=OFF
+  -DGRCONV_EXTRA_LINK=grconv_kernels,grconv::calib)
+set_tests_properties(layer_check_refuses_a_wrong_link PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "grconv_kernels \\(row kernels\\) links grconv_calib \\(row calib\\)")

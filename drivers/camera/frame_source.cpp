@@ -2,15 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "drivers/camera/file_replay.hpp"
 #include "drivers/camera/v4l2_source.hpp"
-#ifdef GRCONV_CAMERA_ROS2
-#include "drivers/camera/ros2_image_source.hpp"
-#endif
-#ifdef GRCONV_CAMERA_ROS1
-#include "drivers/camera/ros1_image_source.hpp"
-#endif
 #include "drivers/clock/clock.hpp"
 #include "model/base/error.hpp"
 
@@ -142,6 +137,27 @@ CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int 
   return centre_crop(height, width, crop_size);
 }
 
+namespace {
+
+std::mutex added_kinds_mutex;
+std::map<std::string, SourceFactory>& added_kinds() {
+  static std::map<std::string, SourceFactory> kinds;
+  return kinds;
+}
+
+SourceFactory added_kind(const std::string& kind) {
+  std::lock_guard lock(added_kinds_mutex);
+  const auto it = added_kinds().find(kind);
+  return it == added_kinds().end() ? nullptr : it->second;
+}
+
+}  // namespace
+
+void add_source_kind(const std::string& kind, SourceFactory factory) {
+  std::lock_guard lock(added_kinds_mutex);
+  added_kinds()[kind] = factory;
+}
+
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options) {
   const auto colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);
@@ -157,17 +173,12 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOp
     throw Error("source '" + spec +
                 "': synthetic scenes are not a live source of the edge node; render them with "
                 "`grconv synth --seed S --count N --out DIR` and replay them with --source cornell:DIR");
-#ifdef GRCONV_CAMERA_ROS2
-  if (kind == "ros2") return std::make_unique<Ros2ImageSource>(arg, options);
-#endif
-#ifdef GRCONV_CAMERA_ROS1
-  if (kind == "ros1") return std::make_unique<Ros1ImageSource>(arg, options);
-#endif
+  if (const SourceFactory factory = added_kind(kind)) return factory(arg, options);
   if (kind == "v4l2") return std::make_unique<V4l2Source>(arg, options);  // "" is /dev/video0
   throw Error("source '" + spec +
               "': expected cornell:DIR, jacquard:DIR, replay:DIR, v4l2[:DEVICE[+DEPTH_DEVICE]], ros2:NAMESPACE or "
               "ros1:NAMESPACE "
-              "(ros2/ros1 when built with DDS / roscpp)");
+              "(ros2/ros1 in programs built with DDS / roscpp)");
 }
 
 }  // namespace grconv::camera

@@ -111,9 +111,15 @@ CropWindow choose_crop(CropMode mode, bool jacquard, int height, int width, int 
                        const std::optional<CropWindow>& dataset_window);
 
 // "cornell:DIR", "jacquard:DIR", "replay:DIR", "v4l2[:/dev/videoN[@WxH][+/dev/videoM[@WxH]]]" (colour, and a
-// Z16 depth node aligned to it), "ros2:NAMESPACE" (built with DDS),
-// "ros1:NAMESPACE" (built with roscpp). (The synthetic scene generator is drivers/camera/synthetic, for tests
-// and benchmarks: make_synthetic_source.)
+// Z16 depth node aligned to it), and the kinds added with add_source_kind: "ros2:NAMESPACE"
+// (drivers/camera/ros2), "ros1:NAMESPACE" (drivers/camera/ros1). (The synthetic scene generator is
+// drivers/camera/synthetic, for tests and benchmarks: make_synthetic_source.)
 std::unique_ptr<FrameSource> open_source(const std::string& spec, const SourceOptions& options);
+
+// A source kind that lives in a target above this one (a transport's topics): open_source("KIND:ARG") calls
+// the factory with ARG. The sources a program links add themselves at start-up
+// (firmware-host/common/camera_sources.hpp), so a program built without a transport does not link it.
+using SourceFactory = std::unique_ptr<FrameSource> (*)(const std::string& arg, const SourceOptions& options);
+void add_source_kind(const std::string& kind, SourceFactory factory);
 
 }  // namespace grconv::camera

@@ -13,7 +13,7 @@
 #include "calib/camera.hpp"
 #include "drivers/camera/frame.hpp"
 #include "drivers/camera/frame_source.hpp"
-#include "drivers/camera/image_views.hpp"
+#include "drivers/camera/views/image_views.hpp"
 
 namespace grconv::camera {
 

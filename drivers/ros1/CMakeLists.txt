@@ -57,15 +57,11 @@ set_target_properties(grconv_ros1 PROPERTIES CXX_STANDARD 17)
 target_include_directories(grconv_ros1 PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 # roscpp's and the generated headers are not ours to keep warning-free.
 target_include_directories(grconv_ros1 SYSTEM PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
-target_link_libraries(grconv_ros1 PUBLIC grconv::robot grconv::calib PkgConfig::ROS1 Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+# The image subscriber (ros1_image_topics.*) hands the ros1:NS camera source (drivers/camera/ros1) plain views.
+target_link_libraries(grconv_ros1 PUBLIC grconv::robot grconv::calib grconv::camera_views PkgConfig::ROS1 Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(grconv_ros1 PUBLIC GRCONV_WITH_ROS1=1)
 grconv_warnings(grconv_ros1)
-
-# The ros1:NS camera source (drivers/camera/ros1_image_source.cpp, C++20, no ROS type) reads the topics through
-# this library's Ros1ImageSubscriber.
-target_sources(grconv_camera PRIVATE ${PROJECT_SOURCE_DIR}/drivers/camera/ros1_image_source.cpp)
-target_link_libraries(grconv_camera PUBLIC grconv::ros1)
-target_compile_definitions(grconv_camera PRIVATE GRCONV_CAMERA_ROS1)
 
 # What RViz reads over ROS 1 (grconv-edge and grconv-controller --ros1-publish): needs the DDS IDL's C structs too.
 if(TARGET grconv_msgs)

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/camera/image_views.hpp"
+#include "drivers/camera/views/image_views.hpp"
 
 namespace grconv::ros1 {
 

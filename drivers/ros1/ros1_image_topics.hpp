@@ -1,12 +1,12 @@
 #pragma once
 // A ROS 1 camera driver's image topics through roscpp (sensor_msgs/Image colour and aligned depth,
 // sensor_msgs/CameraInfo), with no ROS type in this header: the subscriber hands each message to the caller as
-// a view (drivers/camera/image_views.hpp), on the caller's thread, from spin_once(); the publisher sends views.
+// a view (drivers/camera/views/image_views.hpp), on the caller's thread, from spin_once(); the publisher sends views.
 #include <functional>
 #include <memory>
 #include <string>
 
-#include "drivers/camera/image_views.hpp"
+#include "drivers/camera/views/image_views.hpp"
 
 namespace grconv::ros1 {
 

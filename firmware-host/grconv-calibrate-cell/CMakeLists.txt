@@ -4,4 +4,4 @@
 # no camera; both share the arm construction and the safety rules (calib/cell follows calib/task's).
 grconv_program(grconv-calibrate-cell SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/station_camera.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cell_run.cpp
-  LIBS grconv::controller grconv::camera grconv::program_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+  LIBS grconv::controller grconv::camera grconv::camera_ros2 grconv::program_common CLI11::CLI11 nlohmann_json::nlohmann_json)

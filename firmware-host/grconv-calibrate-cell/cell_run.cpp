@@ -13,6 +13,7 @@
 #include "calib/kinematics/baxter.hpp"
 #include "calib/kinematics/forward.hpp"
 #include "calib/task/demo_scene.hpp"
+#include "common/camera_sources.hpp"
 #include "common/stop_signal.hpp"
 #include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
@@ -66,6 +67,7 @@ class CellRun {
     camera::SourceOptions so;
     so.rate_hz = 30;
     so.dds_domain = o_.domain;
+    add_linked_camera_sources();
     camera_ = std::make_unique<StationCamera>(camera::open_source(o_.source, so), o_.cell.board);
     std::fprintf(stderr, "[calibrate] camera: %s\n", camera_->describe().c_str());
     if (!camera_->wait_first_frame(o_.first_frame_timeout_s, intrinsics_))

@@ -2,7 +2,7 @@
 
 #include <limits>
 
-#include "drivers/camera/image_views.hpp"
+#include "drivers/camera/views/image_views.hpp"
 #include "model/base/error.hpp"
 
 namespace grconv::replay {

@@ -16,7 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/stop_signal.hpp"
-#include "drivers/camera/camera_topic_types.hpp"
+#include "drivers/camera/ros2/camera_topic_types.hpp"
 #include "drivers/camera/frame_source.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/clock/clock.hpp"

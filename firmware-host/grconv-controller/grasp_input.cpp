@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <utility>
 
-#include "drivers/dds/camera_grasps.hpp"
+#include "grconv-controller/camera_grasps.hpp"
 #include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
 

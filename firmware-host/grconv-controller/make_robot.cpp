@@ -1,7 +1,7 @@
 #include "grconv-controller/make_robot.hpp"
 
 #include "drivers/can/can_robot.hpp"
-#include "drivers/dds/dds_robot.hpp"
+#include "drivers/robot/dds/dds_robot.hpp"
 #include "model/base/error.hpp"
 #ifdef GRCONV_WITH_ROS1
 #include "drivers/ros1/ros1_baxter.hpp"

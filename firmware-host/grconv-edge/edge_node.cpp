@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/camera_sources.hpp"
 #include "drivers/dds/topics.hpp"
 #include "kernels/cpu/cpu_features.hpp"
 #include "kernels/threading/realtime.hpp"
@@ -46,6 +47,7 @@ EdgeNode::EdgeNode(const EdgeOptions& options, const dds::Participant& participa
   }
   options_.pipeline.decode = decode_options_for_model(options_.pipeline.decode, model_path_);
   pipeline_ = std::make_unique<GraspPipeline>(*network_, options_.pipeline);
+  add_linked_camera_sources();
   source_ = camera::open_source(options_.source, options_.source_options);
   visuals_ = std::make_unique<VisualPublisher>(participant, options_.visuals);
   if (options_.realtime_priority > 0) {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "drivers/camera/image_views.hpp"
+#include "drivers/camera/views/image_views.hpp"
 #include "drivers/dds/dds.hpp"
 #include "model/base/error.hpp"
 

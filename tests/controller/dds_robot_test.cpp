@@ -8,8 +8,8 @@
 #include <thread>
 
 #include "common/loopback_dds.hpp"
-#include "drivers/dds/camera_grasps.hpp"
-#include "drivers/dds/dds_robot.hpp"
+#include "grconv-controller/camera_grasps.hpp"
+#include "drivers/robot/dds/dds_robot.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/limb_joints.hpp"
 #include "grconv-controller/make_robot.hpp"

@@ -8,10 +8,11 @@
 #include <thread>
 #include <vector>
 
+#include "common/camera_sources.hpp"
 #include "common/loopback_dds.hpp"
-#include "drivers/camera/camera_topic_types.hpp"
+#include "drivers/camera/ros2/camera_topic_types.hpp"
 #include "drivers/camera/frame_source.hpp"
-#include "drivers/camera/image_views.hpp"
+#include "drivers/camera/views/image_views.hpp"
 #include "drivers/dds/dds.hpp"
 
 namespace grconv::testing {
@@ -70,6 +71,7 @@ TEST(Ros2ImageSource, OversizeImagesAndLongFrameIdsAreRefusedWithTheReasonThenTh
   o.dds_domain = int(dds_env().domain());
   std::vector<std::string> log;
   o.log = [&](const std::string& line) { log.push_back(line); };
+  add_linked_camera_sources();
   auto source = camera::open_source("ros2:inproc", o);
   Peer peer;
   ASSERT_TRUE(peer.colour.wait_for_readers(1, 30s) && peer.depth.wait_for_readers(1, 30s) &&

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "drivers/camera/camera_topic_types.hpp"
+#include "drivers/camera/ros2/camera_topic_types.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/camera/pairing_source.hpp"
 #include "drivers/dds/dds.hpp"
@@ -39,5 +39,8 @@ class Ros2ImageSource final : public PairingSource {
   CameraInfoSample info_msg_{};
   std::atomic<bool> stopping_{false};
 };
+
+// Adds "ros2:NAMESPACE" to open_source() (frame_source.hpp).
+void add_ros2_source_kind();
 
 }  // namespace grconv::camera

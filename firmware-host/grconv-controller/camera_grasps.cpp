@@ -1,4 +1,4 @@
-#include "drivers/dds/camera_grasps.hpp"
+#include "grconv-controller/camera_grasps.hpp"
 
 namespace grconv::msg {
 

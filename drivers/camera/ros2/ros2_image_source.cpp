@@ -1,4 +1,4 @@
-#include "drivers/camera/ros2_image_source.hpp"
+#include "drivers/camera/ros2/ros2_image_source.hpp"
 
 #include <algorithm>
 
@@ -131,6 +131,12 @@ bool Ros2ImageSource::next(Frame& frame) {
     }
     dds::check(dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(200)), "dds_waitset_wait", topics_.colour);
   }
+}
+
+void add_ros2_source_kind() {
+  add_source_kind("ros2", [](const std::string& arg, const SourceOptions& options) -> std::unique_ptr<FrameSource> {
+    return std::make_unique<Ros2ImageSource>(arg, options);
+  });
 }
 
 }  // namespace grconv::camera

@@ -30,4 +30,7 @@ class Ros1ImageSource final : public PairingSource {
   std::atomic<bool> stopping_{false};
 };
 
+// Adds "ros1:NAMESPACE" to open_source() (frame_source.hpp).
+void add_ros1_source_kind();
+
 }  // namespace grconv::camera

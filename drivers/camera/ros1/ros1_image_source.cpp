@@ -1,4 +1,4 @@
-#include "drivers/camera/ros1_image_source.hpp"
+#include "drivers/camera/ros1/ros1_image_source.hpp"
 
 #include "drivers/ros1/ros1_image_topics.hpp"
 
@@ -43,6 +43,12 @@ bool Ros1ImageSource::next(Frame& frame) {
     }
     subscriber_->spin_once(0.2);
   }
+}
+
+void add_ros1_source_kind() {
+  add_source_kind("ros1", [](const std::string& arg, const SourceOptions& options) -> std::unique_ptr<FrameSource> {
+    return std::make_unique<Ros1ImageSource>(arg, options);
+  });
 }
 
 }  // namespace grconv::camera

@@ -1,4 +1,4 @@
-#include "drivers/camera/camera_topic_types.hpp"
+#include "drivers/camera/ros2/camera_topic_types.hpp"
 
 #include <cstdint>
 

@@ -1,4 +1,4 @@
-#include "drivers/dds/dds_robot.hpp"
+#include "drivers/robot/dds/dds_robot.hpp"
 
 #include <cstdio>
 
