@@ -12,6 +12,7 @@
 #include "drivers/dds/camera_grasps.hpp"
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/sample_order.hpp"
+#include "calib/kinematics/baxter.hpp"
 #include "drivers/robot/limb_joints.hpp"
 #include "model/base/error.hpp"
 
@@ -54,10 +55,12 @@ void joint_state(FuzzedDataProvider& in, robot::LimbJoints& limb, dds::NewerOnly
   msg::Traits<msg::JointState>::decode(c, got);
   if (got.name != s.name || got.position.size() != s.position.size()) __builtin_trap();
   if (!order.newer(got.header.stamp.to_ns())) return;
-  kin::JointVector q = kin::JointVector::Constant(7.0);
+  const kin::JointVector sevens = kin::JointVector::Constant(7.0);
+  robot::JointValues q(sevens.data(), kin::kArmDof);
   std::string why;
   if (limb.extract(got.name, got.position, q, &why)) {
-    if (!q.allFinite()) __builtin_trap();  // only finite joints may reach the controller
+    if (!q.all_finite() || q.size() != size_t(kin::kArmDof))
+      __builtin_trap();  // only finite joints may reach the controller
     order.accept(got.header.stamp.to_ns());
   } else if (why.empty()) {
     __builtin_trap();  // a refusal always says why
@@ -101,7 +104,8 @@ void grasp_array(FuzzedDataProvider& in, const task::GraspPlanner& planner) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static robot::LimbJoints limb(kin::Limb::left);  // kept across inputs: exercises the name-index cache
+  static robot::LimbJoints limb(
+      kin::baxter_arm(kin::Limb::left).joint_names());  // kept across inputs: exercises the name-index cache
   static const task::PickPlaceConfig config;
   static const task::GraspPlanner planner(config);
   dds::NewerOnly order;

@@ -16,6 +16,7 @@
 #include "drivers/dds/camera_grasps.hpp"
 #include "drivers/dds/json.hpp"
 #include "drivers/dds/received.hpp"
+#include "calib/kinematics/baxter.hpp"
 #include "drivers/robot/limb_joints.hpp"
 #include "fuzz/dds_wire.hpp"
 
@@ -56,10 +57,12 @@ void accepted(const msg::GraspArray& m) {
 void accepted(const msg::JointState& m) {
   require(m.name.size() <= msg::kMaxStateJoints && m.position.size() == m.name.size());
   require(finite_all(m.position) && finite_all(m.velocity) && finite_all(m.effort));
-  static robot::LimbJoints limb(kin::Limb::left);  // kept across inputs: exercises its name-index cache
-  kin::JointVector q = kin::JointVector::Constant(7.0);
+  static robot::LimbJoints limb(
+      kin::baxter_arm(kin::Limb::left).joint_names());  // kept across inputs: exercises its name-index cache
+  const kin::JointVector sevens = kin::JointVector::Constant(7.0);
+  robot::JointValues q(sevens.data(), kin::kArmDof);
   std::string why;
-  if (limb.extract(m.name, m.position, q, &why)) require(q.allFinite());
+  if (limb.extract(m.name, m.position, q, &why)) require(q.all_finite() && q.size() == size_t(kin::kArmDof));
   else require(!why.empty());
 }
 

@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const kin::ArmModel arm = kin::baxter_arm(limb);
   for (int i = 0; i < kin::kArmDof; ++i) limb_names.push_back(arm.joint_name(i));
   ros1::Ros1Baxter robot;
-  robot.configure(limb);
+  robot.configure({std::string(kin::limb_name(limb)), limb_names, /*gripper=*/true});
   robot::ArmState state, before;
   bool faulted = false;
   std::vector<std::string> names;
@@ -71,14 +71,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       kin::JointVector q;
       // The measured joints change only to this message's (a refused
       // message: a joint named twice or missing, non-finite, from a second node, leaves them as they were).
-      if (state.q != before.q) require(expected_joints(limb_names, names, positions, q) && state.q == q);
+      if (!(state.q == before.q))
+        require(expected_joints(limb_names, names, positions, q) &&
+                Eigen::Map<const kin::JointVector>(state.q.data()) == q && state.q.size() == limb_names.size());
     }
     if (delivered && topic == Topic::gripper_state && n >= 24) {
       float position;
       std::memcpy(&position, body + 20, 4);  // after the stamp, the id and eight state bytes
       if (std::isfinite(position)) require(state.have_gripper && state.gripper_position == double(position));
     }
-    if (state.have_joints) require(state.q.allFinite());
+    if (state.have_joints) require(state.q.all_finite());
     if (state.have_gripper) require(std::isfinite(state.gripper_position));
     before = state;
   }

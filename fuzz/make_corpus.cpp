@@ -12,7 +12,7 @@
 
 #include "calib/calib_file.hpp"
 #include "drivers/can/canopen.hpp"
-#include "drivers/robot/limb_joints.hpp"
+#include "calib/kinematics/baxter.hpp"
 #include "fuzz/dds_wire.hpp"
 #include "import/torch_writer.hpp"
 #include "model/runtime/format/model_file.hpp"
@@ -249,7 +249,7 @@ void dds_wire_seeds() {
   wire_seed(types, 1, "status", st);
 
   msg::JointCommand jc;
-  jc.names = robot::limb_joint_names(kin::Limb::left);
+  jc.names = kin::baxter_arm(kin::Limb::left).joint_names();
   jc.command.assign(jc.names.size(), 0.25);
   wire_seed(types, 2, "joint_command", jc);
   jc.command[3] = NAN;
@@ -258,7 +258,7 @@ void dds_wire_seeds() {
   msg::JointState js;
   js.header.stamp = {1700000000, 6};
   for (kin::Limb l : {kin::Limb::left, kin::Limb::right})
-    for (const std::string& n : robot::limb_joint_names(l)) js.name.push_back(n);
+    for (const std::string& n : kin::baxter_arm(l).joint_names()) js.name.push_back(n);
   js.name.push_back("head_pan");
   js.position.assign(js.name.size(), 0.1);
   js.velocity.assign(js.name.size(), 0.0);

@@ -28,6 +28,12 @@ std::string ArmModel::joint_name(int i) const {
   return std::string(limb_name(limb)) + "_" + std::string(joints.at(static_cast<size_t>(i)).short_name);
 }
 
+std::vector<std::string> ArmModel::joint_names() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < kArmDof; ++i) names.push_back(joint_name(i));
+  return names;
+}
+
 JointVector ArmModel::lower() const {
   JointVector v;
   for (int i = 0; i < kArmDof; ++i) v[i] = joints[i].lower;

@@ -6,6 +6,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace grconv::kin {
 
@@ -35,7 +36,8 @@ struct ArmModel {
   // Derived at construction: each joint's fixed origin as a transform.
   std::array<Eigen::Isometry3d, kArmDof> origins;
 
-  std::string joint_name(int i) const;  // "left_s0" …
+  std::string joint_name(int i) const;           // "left_s0" …
+  std::vector<std::string> joint_names() const;  // all seven, s0 … w2
   JointVector lower() const;
   JointVector upper() const;
   JointVector max_speed() const;

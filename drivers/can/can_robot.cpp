@@ -6,7 +6,6 @@
 #include "drivers/can/seqpacket_transport.hpp"
 #include "drivers/clock/clock.hpp"
 #include "drivers/can/socketcan_transport.hpp"
-#include "drivers/robot/limb_joints.hpp"
 
 namespace grconv::can {
 
@@ -32,20 +31,38 @@ CanRobot::~CanRobot() {
   sim_.reset();
 }
 
-void CanRobot::configure(kin::Limb limb) {
+std::vector<std::string> CanRobot::hardware_joints() const {
+  std::vector<std::string> joints;
+  for (std::size_t i = 0; i < master_->config().nodes.size(); ++i)
+    if (static_cast<int>(i) != gripper_index_) joints.push_back(master_->config().nodes[i].name);
+  return joints;
+}
+
+void CanRobot::configure(const robot::JointLayout& layout) {
   if (active_) throw CanError(CanErrorKind::bad_argument, "can arm: configure while active");
+  try {
+    robot::check_layout(layout, name());
+  } catch (const Error& e) {
+    throw CanError(CanErrorKind::config, e.what());
+  }
   const BusConfig& cfg = master_->config();
+  const auto nodes = [&] {
+    std::string list;
+    for (const NodeConfig& n : cfg.nodes) list += (list.empty() ? "" : ", ") + n.name;
+    return list;
+  };
   std::vector<int> mapping;
-  for (const std::string& joint : robot::limb_joint_names(limb)) {
+  for (const std::string& joint : layout.joints) {
     const int idx = cfg.find(joint);
-    if (idx < 0) {
-      std::string nodes;
-      for (const NodeConfig& n : cfg.nodes) nodes += (nodes.empty() ? "" : ", ") + n.name;
-      throw CanError(CanErrorKind::config, "can arm: joint '" + joint + "' is not a node of the bus (" + nodes + ")");
-    }
+    if (idx < 0 || idx == gripper_index_)
+      throw CanError(CanErrorKind::config, "can arm: joint '" + joint + "' is not a node of the bus (" + nodes() + ")");
     mapping.push_back(idx);
   }
+  if (layout.gripper && gripper_index_ < 0)
+    throw CanError(CanErrorKind::config,
+                   "can arm: the layout claims a gripper, but the bus has no *_gripper node (" + nodes() + ")");
   master_->configure();
+  layout_ = layout;
   node_of_joint_ = std::move(mapping);
   configured_ = true;
 }
@@ -59,7 +76,7 @@ void CanRobot::activate() {
   const BusConfig& cfg = master_->config();
   for (std::size_t i = 0; i < targets_.size(); ++i)
     targets_[i] = std::clamp(targets_[i], cfg.nodes[i].min, cfg.nodes[i].max);
-  if (gripper_index_ >= 0) gripper_goal_ = gripper_percent(targets_[static_cast<std::size_t>(gripper_index_)]);
+  if (layout_.gripper) gripper_goal_ = gripper_percent(targets_[static_cast<std::size_t>(gripper_index_)]);
   fault_.clear();
   active_ = true;
 }
@@ -78,13 +95,14 @@ bool CanRobot::read(int64_t /*now_ns*/, robot::ArmState& state) {
     }
     return false;
   }
+  state.q.resize(node_of_joint_.size());
   if (master_->read_positions(positions_)) {  // every drive has reported at least once
-    for (int j = 0; j < kin::kArmDof; ++j)
-      state.q[j] = positions_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])];
+    for (std::size_t j = 0; j < node_of_joint_.size(); ++j)
+      state.q[j] = positions_[static_cast<std::size_t>(node_of_joint_[j])];
     state.joints_ns = clock::monotonic_ns();
     state.have_joints = true;
   }
-  if (gripper_index_ >= 0) {
+  if (layout_.gripper) {
     state.gripper_position = gripper_percent(positions_[static_cast<std::size_t>(gripper_index_)]);
     state.gripper_moving = std::abs(state.gripper_position - gripper_goal_) > 1.0;
     state.gripper_ns = clock::monotonic_ns();
@@ -95,29 +113,27 @@ bool CanRobot::read(int64_t /*now_ns*/, robot::ArmState& state) {
 
 void CanRobot::write(const robot::ArmCommand& command, int64_t /*now_ns*/) {
   if (!active_) throw CanError(CanErrorKind::bad_argument, "can arm: write while not active");
-  robot::check_command(command, name());
-  if (command.send_gripper && gripper_index_ < 0)
-    throw CanError(CanErrorKind::config, "can arm: the bus has no *_gripper node");
+  robot::check_command(command, layout_, name());
   if (!command.send_joints && !command.send_gripper) return;
   const std::size_t gripper = static_cast<std::size_t>(gripper_index_);
   // The targets as they stand, so that a refusal leaves them as last accepted.
-  double kept[kin::kArmDof + 1];
-  for (int j = 0; j < kin::kArmDof; ++j) {
-    const std::size_t n = static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)]);
+  const std::size_t joints = node_of_joint_.size();
+  double kept[robot::kMaxJoints + 1];
+  for (std::size_t j = 0; j < joints; ++j) {
+    const std::size_t n = static_cast<std::size_t>(node_of_joint_[j]);
     kept[j] = targets_[n];
     if (command.send_joints) targets_[n] = command.q[j];
   }
   if (command.send_gripper) {
     const NodeConfig& g = master_->config().nodes[gripper];
-    kept[kin::kArmDof] = targets_[gripper];
+    kept[joints] = targets_[gripper];
     targets_[gripper] = g.min + (g.max - g.min) * command.gripper_position / 100.0;
   }
   try {
     master_->set_targets(targets_);  // checks limits and the master's state; throws in safe stop
   } catch (const CanError&) {
-    for (int j = 0; j < kin::kArmDof; ++j)
-      targets_[static_cast<std::size_t>(node_of_joint_[static_cast<std::size_t>(j)])] = kept[j];
-    if (command.send_gripper) targets_[gripper] = kept[kin::kArmDof];
+    for (std::size_t j = 0; j < joints; ++j) targets_[static_cast<std::size_t>(node_of_joint_[j])] = kept[j];
+    if (command.send_gripper) targets_[gripper] = kept[joints];
     throw;
   }
   if (command.send_gripper) gripper_goal_ = command.gripper_position;
@@ -130,9 +146,9 @@ void CanRobot::deactivate() {
   master_->deactivate();
 }
 
-std::unique_ptr<CanRobot> make_can_robot(const std::string& where, const std::string& config_path, kin::Limb limb) {
-  const std::string path = config_path.empty() ? default_bus_config_path(std::string(kin::limb_name(limb)))
-                                               : config_path;
+std::unique_ptr<CanRobot> make_can_robot(const std::string& where, const std::string& config_path,
+                                         const std::string& baxter_limb) {
+  const std::string path = config_path.empty() ? default_bus_config_path(baxter_limb) : config_path;
   BusConfig config = load_bus_config(path);
   if (where.empty())
     throw CanError(CanErrorKind::bad_argument, "--joint-sink can:WHERE needs an interface, 'sim' or 'unix:ADDR'");

@@ -1,10 +1,12 @@
 #pragma once
 // The arm on CiA 402 drives over CAN, behind RobotInterface: each joint of the limb is a drive on the bus (node
 // ids and unit conversion from the bus configuration), driven by Cia402Master. configure() brings the bus up
-// (NMT, SDO) and resolves the limb's joint names to nodes once; activate() enables every drive; read() reports
+// (NMT, SDO) and resolves the layout's joint names to nodes once; activate() enables every drive; read() reports
 // the drives' actual positions (TPDO each SYNC) and the gripper node; write() hands targets to the master's
-// SYNC cycle; deactivate() disables the drives. A lost heartbeat, a drive fault or a dead bus puts the master
-// in safe stop (every drive quick-stopped): read() then returns false, fault() says why, and write() throws.
+// SYNC cycle; deactivate() disables the drives. Any number of joints fits (up to robot::kMaxJoints): the bus
+// configuration says which drives there are, the layout which of them the controller commands. A lost heartbeat, a
+// drive fault or a dead bus puts the master in safe stop (every drive quick-stopped): read() then returns false,
+// fault() says why, and write() throws.
 //
 // Where the bus is (make_can_robot's `where`, the part after "can:" in --joint-sink):
 //   IFACE         a SocketCAN interface: can0, vcan0 …
@@ -28,9 +30,10 @@ class CanRobot final : public robot::RobotInterface {
   CanRobot(std::unique_ptr<CanTransport> transport, BusConfig config, std::unique_ptr<DriveSimProcess> sim = nullptr);
   ~CanRobot() override;
 
-  // Every joint of `limb` must be a node of the bus; nodes not named (e.g. the gripper) are held where they
-  // are, or moved by the command's gripper part. Throws grconv::Error (CanError) naming the problem.
-  void configure(kin::Limb limb) override;
+  // Every joint of the layout must be a node of the bus, and a claimed gripper its "*_gripper" node; nodes not
+  // named are held where they are (the gripper, when not claimed). The layout's `arm` is not used. Throws
+  // grconv::Error (CanError) naming the problem.
+  void configure(const robot::JointLayout& layout) override;
   void activate() override;
   // Joints once every drive has reported, stamped with this read's CLOCK_MONOTONIC (CAN frames carry no time; the
   // master's heartbeat supervision bounds how old a drive's report can be, a silent drive is a safe stop, and
@@ -39,14 +42,16 @@ class CanRobot final : public robot::RobotInterface {
   // [min, max], moving while more than 1 away from its goal. False in safe stop.
   bool read(int64_t now_ns, robot::ArmState& state) override;
   // Refused (throws, nothing sent) when not active, in safe stop, on a non-finite value, a joint limit, or a
-  // gripper command on a bus without a gripper node. `now_ns` is not used.
+  // gripper command the layout did not claim. `now_ns` is not used.
   void write(const robot::ArmCommand& command, int64_t now_ns) override;
   void deactivate() override;
   const char* name() const override { return "can arm"; }
   const std::string& fault() const override { return fault_; }
   std::vector<std::string> drain_events() override { return master_->drain_events(); }
 
-  bool has_gripper() const { return gripper_index_ >= 0; }
+  // The bus's nodes but the gripper, in the configuration's order.
+  std::vector<std::string> hardware_joints() const override;
+  bool has_gripper() const override { return gripper_index_ >= 0; }
   Cia402Master& master() { return *master_; }
   DriveSimProcess* simulator() { return sim_.get(); }  // for "sim": fault injection and statistics
   const BusConfig& bus_config() const { return master_->config(); }
@@ -57,7 +62,8 @@ class CanRobot final : public robot::RobotInterface {
   std::unique_ptr<DriveSimProcess> sim_;  // destroyed last
   std::unique_ptr<CanTransport> transport_;
   std::unique_ptr<Cia402Master> master_;
-  std::vector<int> node_of_joint_;  // joint (s0 … w2) → bus node index
+  robot::JointLayout layout_;
+  std::vector<int> node_of_joint_;  // joint of the layout → bus node index
   std::vector<double> targets_;     // one per bus node, SI
   std::vector<double> positions_;   // one per bus node, SI: read()'s scratch
   int gripper_index_ = -1;
@@ -67,8 +73,9 @@ class CanRobot final : public robot::RobotInterface {
 };
 
 // Builds the arm for `where` (see above) with the bus configuration at `config_path` (empty: the bundled Baxter
-// configuration of `limb`). Throws CanError naming what is wrong (unsupported kernel, no interface, …).
+// configuration of the limb `baxter_limb`, "left" or "right"). Throws CanError naming what is wrong (unsupported
+// kernel, no interface, …).
 std::unique_ptr<CanRobot> make_can_robot(const std::string& where, const std::string& config_path = {},
-                                         kin::Limb limb = kin::Limb::left);
+                                         const std::string& baxter_limb = "left");
 
 }  // namespace grconv::can

@@ -11,27 +11,37 @@ namespace grconv::robot {
 DdsRobot::DdsRobot(const dds::Participant& participant, std::string_view robot_namespace)
     : participant_(participant), namespace_(topics::normalize_namespace(robot_namespace)) {}
 
-void DdsRobot::configure(kin::Limb limb) {
+void DdsRobot::configure(const JointLayout& layout) {
   if (active_) throw Error("dds arm: configure while active");
-  const bool left = limb == kin::Limb::left;
-  limb_ = std::make_unique<LimbJoints>(limb);
+  check_layout(layout, name());
+  if (layout.arm != "left" && layout.arm != "right")
+    throw Error("dds arm: limb '" + layout.arm + "': Baxter's topics are those of the limbs 'left' and 'right'");
+  const bool left = layout.arm == "left";
+  layout_ = layout;
+  limb_ = std::make_unique<LimbJoints>(layout.joints);
   const auto topic = [&](const char* name) { return topics::in_namespace(namespace_, name); };
   joint_reader_ = std::make_unique<dds::Reader<msg::JointState>>(participant_, topic(topics::kJointStates),
                                                                  topics::kStateQos);
-  gripper_reader_ = std::make_unique<dds::Reader<msg::GripperState>>(
-      participant_, topic(left ? topics::kLeftGripperState : topics::kRightGripperState), topics::kStateQos);
   joint_writer_ = std::make_unique<dds::Writer<msg::JointCommand>>(
       participant_, topic(left ? topics::kLeftJointCommand : topics::kRightJointCommand), topics::kCommandQos);
-  gripper_writer_ = std::make_unique<dds::Writer<msg::GripperCommand>>(
-      participant_, topic(left ? topics::kLeftGripperCommand : topics::kRightGripperCommand), topics::kCommandQos);
   joint_source_ = std::make_unique<dds::WriterLock>(joint_reader_->entity());
-  gripper_source_ = std::make_unique<dds::WriterLock>(gripper_reader_->entity());
+  gripper_source_.reset();  // before the reader it watches
+  gripper_reader_.reset();
+  gripper_writer_.reset();
+  if (layout.gripper) {
+    gripper_reader_ = std::make_unique<dds::Reader<msg::GripperState>>(
+        participant_, topic(left ? topics::kLeftGripperState : topics::kRightGripperState), topics::kStateQos);
+    gripper_writer_ = std::make_unique<dds::Writer<msg::GripperCommand>>(
+        participant_, topic(left ? topics::kLeftGripperCommand : topics::kRightGripperCommand), topics::kCommandQos);
+    gripper_source_ = std::make_unique<dds::WriterLock>(gripper_reader_->entity());
+  }
   joint_command_.mode = msg::JointCommand::position;
   joint_command_.names = limb_->names();
   joint_command_.command.assign(joint_command_.names.size(), 0.0);
-  gripper_command_.gripper = std::string(kin::limb_name(limb)) + "_gripper";
+  gripper_command_.gripper = layout.arm + "_gripper";
   gripper_command_.command = msg::GripperCommand::go;
   state_ = ArmState{};
+  state_.q.resize(layout.joints.size());
   joint_order_ = dds::NewerOnly{};
   fault_.clear();
 }
@@ -119,7 +129,7 @@ void DdsRobot::take_gripper_states() {
 bool DdsRobot::read(int64_t /*now_ns*/, ArmState& state) {
   if (!limb_) throw Error("dds arm: read before configure");
   take_joint_states();
-  take_gripper_states();
+  if (gripper_reader_) take_gripper_states();
   state = state_;
   return fault_.empty();
 }
@@ -127,9 +137,9 @@ bool DdsRobot::read(int64_t /*now_ns*/, ArmState& state) {
 void DdsRobot::write(const ArmCommand& command, int64_t now_ns) {
   if (!active_) throw Error("dds arm: write while not active");
   if (!fault_.empty()) throw Error("dds arm: " + fault_);
-  check_command(command, name());
+  check_command(command, layout_, name());
   if (command.send_joints) {
-    for (int j = 0; j < kin::kArmDof; ++j) joint_command_.command[static_cast<size_t>(j)] = command.q[j];
+    for (size_t j = 0; j < joint_command_.command.size(); ++j) joint_command_.command[j] = command.q[j];
     joint_writer_->write(joint_command_, now_ns);
   }
   if (command.send_gripper) {

@@ -1,9 +1,11 @@
 #pragma once
 // The arm on Baxter's DDS topics (the simulated arm, grconv-sim-baxter, or a bridge to a real one), behind
-// RobotInterface. configure(limb) creates the endpoints of that limb:
-//   reads   rt/robot/joint_states (JointState: every joint of the robot; the limb's seven picked by name, the
-//           indices resolved once) and rt/robot/end_effector/<limb>_gripper/state (GripperState);
-//   writes  rt/robot/limb/<limb>/joint_command (JointCommand, position mode) and …/<limb>_gripper/command.
+// RobotInterface. configure(layout) creates the endpoints of the layout's limb (its `arm`, "left" or "right"):
+//   reads   rt/robot/joint_states (JointState: every joint of the robot; the layout's joints picked by name, the
+//           indices resolved once) and, where the layout claims the gripper,
+//           rt/robot/end_effector/<limb>_gripper/state (GripperState);
+//   writes  rt/robot/limb/<limb>/joint_command (JointCommand, position mode, the layout's joint names) and, with
+//           the gripper, …/<limb>_gripper/command.
 // One source per state topic (dds::WriterLock): the writer of the first joint state (gripper state) is held; a
 // sample from a second live writer is never used and is a fault (read() false, fault() naming both writers): two
 // sources of the arm's position mean the operator must look. A held writer that is gone (unmatched, liveliness
@@ -32,13 +34,15 @@ class DdsRobot final : public RobotInterface {
   // Keeps a reference to `participant`; it must outlive the robot. Throws grconv::Error for an invalid namespace.
   explicit DdsRobot(const dds::Participant& participant, std::string_view robot_namespace = {});
 
-  void configure(kin::Limb limb) override;
+  // Throws grconv::Error for a layout check_layout() refuses or a limb other than "left" and "right".
+  void configure(const JointLayout& layout) override;
   void activate() override;
   bool read(int64_t now_ns, ArmState& state) override;
   void write(const ArmCommand& command, int64_t now_ns) override;
   void deactivate() override;
   const char* name() const override { return "dds arm"; }
   const std::string& fault() const override { return fault_; }
+  bool has_gripper() const override { return true; }  // the topics exist for each limb's gripper
   std::vector<std::string> drain_events() override;
   // Not newer than the newest used, stamped in the future, or from a second writer.
   uint64_t joint_states_ignored() const override { return joint_order_.ignored(); }
@@ -54,6 +58,7 @@ class DdsRobot final : public RobotInterface {
 
   const dds::Participant& participant_;
   std::string namespace_;
+  JointLayout layout_;
   std::unique_ptr<LimbJoints> limb_;
   std::unique_ptr<dds::Reader<msg::JointState>> joint_reader_;
   std::unique_ptr<dds::Reader<msg::GripperState>> gripper_reader_;

@@ -2,18 +2,17 @@
 
 #include <cmath>
 
+#include "model/base/error.hpp"
+
 namespace grconv::robot {
 
-std::vector<std::string> limb_joint_names(kin::Limb limb) {
-  static constexpr const char* kShort[kin::kArmDof] = {"s0", "s1", "e0", "e1", "w0", "w1", "w2"};
-  std::vector<std::string> names;
-  for (const char* s : kShort) names.push_back(std::string(kin::limb_name(limb)) + "_" + s);
-  return names;
+LimbJoints::LimbJoints(std::vector<std::string> names) : names_(std::move(names)) {
+  if (names_.empty() || names_.size() > kMaxJoints)
+    throw Error("joint state: " + std::to_string(names_.size()) + " joints to pick, not 1 … " +
+                std::to_string(kMaxJoints));
 }
 
-LimbJoints::LimbJoints(kin::Limb limb) : names_(limb_joint_names(limb)) {}
-
-bool LimbJoints::extract(const std::vector<std::string>& names, std::span<const double> positions, kin::JointVector& q,
+bool LimbJoints::extract(const std::vector<std::string>& names, std::span<const double> positions, JointValues& q,
                          std::string* why) {
   if (positions.size() != names.size()) {
     if (why)
@@ -21,29 +20,29 @@ bool LimbJoints::extract(const std::vector<std::string>& names, std::span<const 
              " positions";
     return false;
   }
+  const size_t n = names_.size();
   if (!resolved_ || names != resolved_for_) {
     resolved_ = false;
-    for (int i = 0; i < kin::kArmDof; ++i) {
+    for (size_t i = 0; i < n; ++i) {
       size_t k = 0;
-      while (k < names.size() && names[k] != names_[static_cast<size_t>(i)]) ++k;
+      while (k < names.size() && names[k] != names_[i]) ++k;
       if (k == names.size()) {
-        if (why) *why = "joint state lacks " + names_[static_cast<size_t>(i)];
+        if (why) *why = "joint state lacks " + names_[i];
         return false;
       }
-      index_[static_cast<size_t>(i)] = k;
+      index_[i] = k;
     }
     resolved_for_ = names;
     resolved_ = true;
   }
-  kin::JointVector out;
-  for (int i = 0; i < kin::kArmDof; ++i) {
-    out[i] = positions[index_[static_cast<size_t>(i)]];
-    if (!std::isfinite(out[i])) {
-      if (why) *why = "joint state has a non-finite " + names_[static_cast<size_t>(i)];
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(positions[index_[i]])) {
+      if (why) *why = "joint state has a non-finite " + names_[i];
       return false;
     }
   }
-  q = out;
+  q.resize(n);
+  for (size_t i = 0; i < n; ++i) q[i] = positions[index_[i]];
   return true;
 }
 

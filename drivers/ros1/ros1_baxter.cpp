@@ -198,7 +198,7 @@ struct Ros1Baxter::Impl {
       }
     }
     std::lock_guard lock(mutex);
-    snapshot.q = q;
+    for (size_t i = 0; i < names.size(); ++i) snapshot.q[i] = q[static_cast<Eigen::Index>(i)];
     snapshot.joints_ns = arrival;
     // The controller commands from the joints it reads: they count only once the robot takes commands, so
     // the first command is the pose measured after enabling, however long enabling took.
@@ -260,10 +260,25 @@ Ros1Baxter::~Ros1Baxter() {
   }
 }
 
-void Ros1Baxter::configure(kin::Limb limb) {
+void Ros1Baxter::configure(const robot::JointLayout& layout) {
   if (active_) throw Error("ros1: configure() while active");
-  limb_ = limb;
+  robot::check_layout(layout, name());
+  if (layout.arm != "left" && layout.arm != "right")
+    throw Error("ros1: limb '" + layout.arm + "': Baxter's limbs are 'left' and 'right'");
+  const kin::Limb limb = kin::parse_limb(layout.arm);
   const kin::ArmModel arm = kin::baxter_arm(limb);
+  bool baxter = layout.joints.size() == static_cast<size_t>(kin::kArmDof);
+  for (int i = 0; baxter && i < kin::kArmDof; ++i) baxter = layout.joints[static_cast<size_t>(i)] == arm.joint_name(i);
+  if (!baxter) {
+    std::string asked;
+    for (const std::string& j : layout.joints) asked += (asked.empty() ? "" : ", ") + j;
+    throw Error("ros1: Baxter's " + layout.arm + " limb has the joints " + arm.joint_name(0) + " … " +
+                arm.joint_name(kin::kArmDof - 1) + " (7, in order); the layout names " +
+                std::to_string(layout.joints.size()) + ": " + asked);
+  }
+  limb_ = limb;
+  layout_ = layout;
+  impl_->snapshot.q.resize(layout.joints.size());
   lower_ = arm.lower();
   upper_ = arm.upper();
   for (int i = 0; i < kin::kArmDof; ++i) impl_->names[static_cast<size_t>(i)] = arm.joint_name(i);
@@ -327,16 +342,17 @@ bool Ros1Baxter::read(int64_t, robot::ArmState& state) {
     m.set_fault(why);
   }
   state = m.snapshot;
+  if (!layout_.gripper) state.have_gripper = false;             // the gripper interface was not claimed
   if (m.faulted && fault_seen_.empty()) fault_seen_ = m.fault;  // once, at the fault
   return !m.faulted;
 }
 
 void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
   if (!active_) throw Error("ros1: write() while not active");
-  robot::check_command(command, "ros1");
+  robot::check_command(command, layout_, "ros1");
   if (command.send_joints) {
     for (int i = 0; i < kin::kArmDof; ++i) {
-      const double v = command.q[i];
+      const double v = command.q[static_cast<size_t>(i)];
       if (v < lower_[i] - 1e-9 || v > upper_[i] + 1e-9)
         throw Error("ros1: set-point " + std::to_string(v) + " rad for " + impl_->names[static_cast<size_t>(i)] +
                     " is outside its limits");
@@ -346,7 +362,7 @@ void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
   std::lock_guard lock(m.mutex);
   if (m.faulted) throw Error("ros1: " + m.fault);
   if (command.send_joints) {
-    m.joint_command = command.q;
+    m.joint_command = Eigen::Map<const kin::JointVector>(command.q.data());
     m.joint_pending = true;
   }
   // The gripper gets one `go` per new goal, not one per period.

@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "calib/kinematics/arm_model.hpp"
 #include "drivers/robot/robot_interface.hpp"
 
 namespace grconv::ros1 {
@@ -50,7 +51,9 @@ class Ros1Baxter final : public robot::RobotInterface {
   Ros1Baxter(const Ros1Baxter&) = delete;
   Ros1Baxter& operator=(const Ros1Baxter&) = delete;
 
-  void configure(kin::Limb limb) override;
+  // The layout must be one of Baxter's limbs: `arm` "left" or "right" and its seven joints in order, s0 … w2
+  // (its position limits are the ones checked in write()). Throws grconv::Error naming what differs.
+  void configure(const robot::JointLayout& layout) override;
   // Throws grconv::Error when no master answers at ROS_MASTER_URI.
   void activate() override;
   bool read(int64_t now_ns, robot::ArmState& state) override;
@@ -58,6 +61,7 @@ class Ros1Baxter final : public robot::RobotInterface {
   void deactivate() override;
   const char* name() const override { return "ros1"; }
   const std::string& fault() const override { return fault_seen_; }
+  bool has_gripper() const override { return true; }  // Baxter's electric gripper, on either limb
   std::vector<std::string> drain_events() override;
   // Another node's joint states, and states refused (a joint named twice or missing, non-finite, …).
   uint64_t joint_states_ignored() const override;
@@ -80,6 +84,7 @@ class Ros1Baxter final : public robot::RobotInterface {
   Ros1BaxterOptions options_;
   std::unique_ptr<Impl> impl_;
   kin::Limb limb_ = kin::Limb::left;
+  robot::JointLayout layout_;
   bool configured_ = false, active_ = false;
   int64_t activated_ns_ = 0;
   std::string fault_seen_;  // the control thread's copy of the fault, taken by read()

@@ -17,6 +17,7 @@
 #include "drivers/clock/clock.hpp"
 #include "drivers/dds/dds.hpp"
 #include "grconv-calibrate-cell/station_camera.hpp"
+#include "grconv-controller/arm_joints.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "model/base/error.hpp"
 #include "model/base/scene_camera.hpp"
@@ -79,7 +80,8 @@ class CellRun {
                  o_.intrinsics.empty() ? "from the camera" : o_.intrinsics.c_str());
 
     robot_ = controller::make_robot(o_.joint_sink, participant_, {o_.limb, o_.can_config, o_.robot_namespace});
-    robot_->configure(o_.limb);
+    // The limb's joints only: the tour moves the arm and leaves the gripper alone.
+    controller::configure_arm(*robot_, arm_, /*gripper=*/false);
     robot_->activate();
     std::fprintf(stderr, "[calibrate] arm: %s (%s)\n", robot_->name(), o_.joint_sink.c_str());
     const int code = tour(guess);
@@ -106,7 +108,7 @@ class CellRun {
     }
     StationPlan plan;
     try {
-      plan = plan_stations(arm_, guess, intrinsics_, o_.cell, state_.q);
+      plan = plan_stations(arm_, guess, intrinsics_, o_.cell, controller::joint_vector(state_.q));
     } catch (const Error& e) {
       log(now_s(), std::string("REFUSED before moving: ") + e.what());
       refusal_ = e.what();
@@ -141,7 +143,7 @@ class CellRun {
       if (!robot_->read(arm_clock_ns(), state_)) return arm_fault(robot_->fault());
       in.now_s = now_s();
       in.have_joints = state_.have_joints;
-      in.q = state_.q;
+      in.q = state_.have_joints ? controller::joint_vector(state_.q) : kin::JointVector::Zero();
       in.joints_age_s = static_cast<double>(arm_clock_ns() - state_.joints_ns) * 1e-9;
       in.capture_done = false;
       if (requested_at >= 0) {
@@ -178,7 +180,7 @@ class CellRun {
       }
       if (out.send_joints) {
         command_.send_joints = true;
-        command_.q = out.q_command;
+        controller::set_joints(command_.q, out.q_command);
         try {
           robot_->write(command_, arm_clock_ns());
         } catch (const Error& e) {

@@ -23,6 +23,7 @@
 #include "drivers/dds/viz_topics.hpp"
 #include "grconv-controller/frame_publisher.hpp"
 #include "grconv-controller/grasp_input.hpp"
+#include "grconv-controller/arm_joints.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "grconv-controller/trajectory_plot.hpp"
 #include "model/base/error.hpp"
@@ -123,7 +124,9 @@ class Controller {
         frames_(participant_, config.base_T_camera, frame_options(o)),
         robot_(controller::make_robot(o.joint_sink, participant_, {config.limb, o.can_config, o.robot_namespace})),
         plot_(kin::baxter_arm(config.limb, config.hand_to_tip_m)) {
-    robot_->configure(config.limb);
+    // The limb's seven joints and the gripper (the task opens and closes it): refused here, before anything
+    // moves, by an arm with other joints or none.
+    controller::configure_arm(*robot_, kin::baxter_arm(config.limb, config.hand_to_tip_m), /*gripper=*/true);
     robot_->activate();
     std::fprintf(stderr, "[controller] grasps from %s; joint sink: %s (%s%s%s)\n", grasps_topic_.c_str(),
                  robot_->name(), o.joint_sink.c_str(), o.robot_namespace.empty() ? "" : ", robot namespace ",
@@ -166,7 +169,7 @@ class Controller {
     const int64_t wall = dds::wall_time_ns();
     const task::ControlOutputs& out = machine_.step(inputs(now_s, dds::monotonic_ns()));
     command_.send_joints = out.send_joints;
-    command_.q = out.q_command;
+    controller::set_joints(command_.q, out.q_command);
     command_.send_gripper = out.send_gripper;
     command_.gripper_position = out.gripper_position;
     command_.gripper_force = out.gripper_force;
@@ -187,7 +190,7 @@ class Controller {
     task::ControlInputs in;
     in.now_s = now_s;
     in.have_joints = state_.have_joints;
-    in.q = state_.q;
+    if (state_.have_joints) in.q = controller::joint_vector(state_.q);
     in.joints_age_s = age_s(state_.joints_ns, mono);
     in.have_grasps = grasps_.have();
     in.grasps_age_s = age_s(grasps_.received_ns(), mono);
@@ -216,7 +219,7 @@ class Controller {
 
   void record(double now_s, const task::ControlOutputs& out) {
     if (o_.plot.empty() || !out.send_joints || !state_.have_joints) return;
-    plot_.add(now_s, out.q_command, state_.q);
+    plot_.add(now_s, out.q_command, controller::joint_vector(state_.q));
     if (out.stage != plotted_stage_) plot_.mark(now_s, task::stage_name(out.stage));
     plotted_stage_ = out.stage;
   }

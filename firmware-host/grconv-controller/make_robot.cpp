@@ -21,7 +21,8 @@ std::unique_ptr<robot::RobotInterface> make_robot(const std::string& spec, const
     throw Error("--joint-sink ros1: this build has no ROS 1 support (GRCONV_WITH_ROS1=OFF)");
 #endif
   }
-  if (spec.starts_with("can:")) return can::make_can_robot(spec.substr(4), options.can_config, options.limb);
+  if (spec.starts_with("can:"))
+    return can::make_can_robot(spec.substr(4), options.can_config, std::string(kin::limb_name(options.limb)));
   throw Error("--joint-sink '" + spec + "': expected dds, can:IFACE, can:sim, can:unix:ADDR or ros1");
 }
 

@@ -18,7 +18,6 @@
 #include "drivers/dds/messages.hpp"
 #include "drivers/dds/received.hpp"
 #include "drivers/dds/topics.hpp"
-#include "drivers/robot/limb_joints.hpp"
 #include "grconv-sim-baxter/sim_options.hpp"
 #include "model/base/error.hpp"
 
@@ -52,7 +51,7 @@ struct SimLimb {
         arm(kin::baxter_arm(l, o.hand_to_tip_m)),
         joints(arm, o.tau_s, kin::baxter_neutral()),
         gripper(o.gripper_rate, 100.0),
-        names(robot::limb_joint_names(l)) {
+        names(arm.joint_names()) {
     const bool left = l == kin::Limb::left;
     const auto topic = [&](const char* name) { return topics::in_namespace(o.robot_namespace, name); };
     command_reader = std::make_unique<dds::Reader<msg::JointCommand>>(

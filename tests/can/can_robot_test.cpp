@@ -6,10 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
+#include "calib/kinematics/baxter.hpp"
 #include "can_test_support.hpp"
 #include "drivers/can/can_robot.hpp"
 #include "drivers/can/socketcan_transport.hpp"
@@ -22,11 +26,23 @@ namespace {
 
 using namespace std::chrono_literals;
 
-robot::ArmCommand joints(const kin::JointVector& q) {
+// A Baxter limb's joints (the bundled bus's), as the controller claims them from its kinematic model.
+robot::JointLayout baxter_limb(kin::Limb limb, bool gripper = true) {
+  return {std::string(kin::limb_name(limb)), kin::baxter_arm(limb).joint_names(), gripper};
+}
+
+robot::ArmCommand joints(const double* q, size_t n) {
   robot::ArmCommand c;
   c.send_joints = true;
-  c.q = q;
+  c.q = robot::JointValues(q, n);
   return c;
+}
+robot::ArmCommand joints(const kin::JointVector& q) { return joints(q.data(), kin::kArmDof); }
+
+// The state's joints as the model's vector (the bundled bus: seven).
+kin::JointVector vec(const robot::JointValues& q) {
+  EXPECT_EQ(q.size(), size_t(kin::kArmDof));
+  return Eigen::Map<const kin::JointVector>(q.data());
 }
 
 robot::ArmCommand gripper(double percent_open) {
@@ -36,15 +52,24 @@ robot::ArmCommand gripper(double percent_open) {
   return c;
 }
 
-// Reads until every joint is within `tol` of `goal`; the last state read is left in `state`.
-bool reaches(robot::RobotInterface& arm, const kin::JointVector& goal, double tol, std::chrono::milliseconds timeout,
+// Reads until every joint is within `tol` of `goal` (as many values as the layout has joints); the last state
+// read is left in `state`.
+bool reaches(robot::RobotInterface& arm, const double* goal, size_t n, double tol, std::chrono::milliseconds timeout,
              robot::ArmState& state) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < deadline) {
-    if (arm.read(0, state) && state.have_joints && (state.q - goal).cwiseAbs().maxCoeff() <= tol) return true;
+    if (arm.read(0, state) && state.have_joints && state.q.size() == n) {
+      double worst = 0;
+      for (size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(state.q[i] - goal[i]));
+      if (worst <= tol) return true;
+    }
     std::this_thread::sleep_for(5ms);
   }
   return false;
+}
+bool reaches(robot::RobotInterface& arm, const kin::JointVector& goal, double tol, std::chrono::milliseconds timeout,
+             robot::ArmState& state) {
+  return reaches(arm, goal.data(), kin::kArmDof, tol, timeout, state);
 }
 
 class CanRobotOnSim : public ::testing::Test {
@@ -61,7 +86,7 @@ TEST_F(CanRobotOnSim, DrivesTheArmAndTheGripperThroughTheRobotInterface) {
   robot::RobotInterface& arm = *arm_;  // used only through the controller's interface
   EXPECT_STREQ(arm.name(), "can arm");
   EXPECT_THROW(arm.activate(), grconv::Error) << "activate before configure";
-  arm.configure(kin::Limb::left);
+  arm.configure(baxter_limb(kin::Limb::left));
   arm.activate();
   const kin::JointVector goal = (kin::JointVector() << 0.2, -0.4, 0.6, 0.8, -1.0, 1.2, -1.4).finished();
   arm.write(joints(goal), 0);
@@ -87,16 +112,16 @@ TEST_F(CanRobotOnSim, DrivesTheArmAndTheGripperThroughTheRobotInterface) {
 
 TEST_F(CanRobotOnSim, RefusesBadInput) {
   try {
-    arm_->configure(kin::Limb::right);  // the bundled bus is the left arm's
+    arm_->configure(baxter_limb(kin::Limb::right));  // the bundled bus is the left arm's
     FAIL();
   } catch (const CanError& e) {
     EXPECT_EQ(e.kind(), CanErrorKind::config);
     EXPECT_NE(std::string(e.what()).find("'right_s0' is not a node"), std::string::npos) << e.what();
   }
-  arm_->configure(kin::Limb::left);
+  arm_->configure(baxter_limb(kin::Limb::left));
   arm_->activate();
   ASSERT_TRUE(reaches(*arm_, kin::JointVector::Zero(), 10.0, 1s, state_));
-  const kin::JointVector held = state_.q;
+  const kin::JointVector held = vec(state_.q);
   kin::JointVector q = kin::JointVector::Zero();
   q[2] = NAN;
   EXPECT_THROW(arm_->write(joints(q), 0), grconv::Error);
@@ -112,7 +137,7 @@ TEST_F(CanRobotOnSim, RefusesBadInput) {
 }
 
 TEST_F(CanRobotOnSim, SilentDriveMakesReadReportTheFaultSoTheControllerStops) {
-  arm_->configure(kin::Limb::left);
+  arm_->configure(baxter_limb(kin::Limb::left));
   arm_->activate();
   arm_->write(joints(kin::JointVector::Constant(0.1)), 0);
   ASSERT_NE(arm_->simulator(), nullptr);
@@ -136,6 +161,101 @@ TEST_F(CanRobotOnSim, SilentDriveMakesReadReportTheFaultSoTheControllerStops) {
   EXPECT_NO_THROW(arm_->deactivate()) << "after a safe stop the drives are already halted";
 }
 
+// A bus of three drives and no gripper (a small gantry, say): not Baxter-shaped. Written to a temporary file.
+std::string three_joint_bus() {
+  const std::string path = ::testing::TempDir() + "grconv_three_joint_bus_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << R"(bus:
+  sync_period_ms: 10
+  heartbeat_period_ms: 20
+  heartbeat_timeout_ms: 150
+  boot_timeout_ms: 3000
+  sdo_timeout_ms: 200
+  enable_timeout_ms: 2000
+nodes:
+  - {name: x, node_id: 1, unit: m, counts_per_unit: 1000000, min: 0.0, max: 0.5, max_velocity: 0.2, following_error_window: 0.02}
+  - {name: y, node_id: 2, unit: m, counts_per_unit: 1000000, min: 0.0, max: 0.4, max_velocity: 0.2, following_error_window: 0.02}
+  - {name: yaw, node_id: 3, encoder_counts_per_rev: 131072, gear_ratio: 50, min: -3.0, max: 3.0, max_velocity: 2.0, following_error_window: 0.2}
+)";
+  return path;
+}
+
+// Three joints claimed in an order of the controller's own (the bus's is x, y, yaw): set-points and positions
+// follow the layout, by name; the arm has no gripper, so claiming one is refused at configure() and a gripper
+// command at write().
+TEST(CanRobotLayout, DrivesAThreeJointArmWithoutAGripper) {
+  ::setenv("GRCONV_CAN_DRIVE_SIM", testing::drive_sim_program().c_str(), 1);
+  const std::string config = three_joint_bus();
+  std::unique_ptr<CanRobot> can = make_can_robot("sim", config);
+  robot::RobotInterface& arm = *can;
+  EXPECT_EQ(arm.hardware_joints(), (std::vector<std::string>{"x", "y", "yaw"}));
+  EXPECT_FALSE(arm.has_gripper());
+  try {
+    arm.configure({"", {"yaw", "x", "y"}, /*gripper=*/true});
+    FAIL() << "a gripper claimed on a bus without one";
+  } catch (const CanError& e) {
+    EXPECT_NE(std::string(e.what()).find("claims a gripper, but the bus has no *_gripper node"), std::string::npos)
+        << e.what();
+  }
+  arm.configure({"", {"yaw", "x", "y"}, /*gripper=*/false});
+  arm.activate();
+  const double goal[3] = {0.5, 0.3, 0.2};  // yaw, x, y
+  arm.write(joints(goal, 3), 0);
+  robot::ArmState state;
+  ASSERT_TRUE(reaches(arm, goal, 3, 1e-5, 5s, state)) << "the three drives did not reach their targets";
+  EXPECT_FALSE(state.have_gripper);
+  // Each value went to the drive of its name: the simulator's positions by node, in counts (1 µm for x and y).
+  const nlohmann::json drives = testing::sim_query(*can->simulator(), "stats")["nodes"];
+  ASSERT_EQ(drives.size(), 3u) << drives.dump();
+  EXPECT_EQ(drives[0]["node"], 1);
+  EXPECT_NEAR(drives[0]["position"].get<double>(), 300000, 20) << "x: " << drives.dump();
+  EXPECT_NEAR(drives[1]["position"].get<double>(), 200000, 20) << "y: " << drives.dump();
+  robot::ArmCommand open;
+  open.send_gripper = true;
+  open.gripper_position = 100;
+  try {
+    arm.write(open, 0);
+    FAIL() << "a gripper command on an arm configured without one";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("claimed no gripper"), std::string::npos) << e.what();
+  }
+  const kin::JointVector seven = kin::JointVector::Zero();
+  try {
+    arm.write(joints(seven), 0);
+    FAIL() << "seven set-points for three joints";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("7 set-points for 3 joints"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(reaches(arm, goal, 3, 1e-5, 100ms, state)) << "a refused command moved the arm";
+  EXPECT_TRUE(arm.fault().empty()) << arm.fault();
+  arm.deactivate();
+  std::filesystem::remove(config);
+}
+
+TEST(CanRobotLayout, RefusesLayoutsThatDoNotFitTheBus) {
+  ::setenv("GRCONV_CAN_DRIVE_SIM", testing::drive_sim_program().c_str(), 1);
+  std::unique_ptr<CanRobot> arm = make_can_robot("sim", testing::bundled_config());
+  EXPECT_TRUE(arm->has_gripper());
+  EXPECT_EQ(arm->hardware_joints(), kin::baxter_arm(kin::Limb::left).joint_names()) << "every node but the gripper";
+  const auto refusal = [&](const robot::JointLayout& layout) {
+    try {
+      arm->configure(layout);
+    } catch (const CanError& e) {
+      EXPECT_EQ(e.kind(), CanErrorKind::config) << e.what();
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal({"", {}, false}).find("names no joint"), std::string::npos);
+  EXPECT_NE(refusal({"", {"left_s0", "left_s1", "left_s0"}, false}).find("'left_s0' twice"), std::string::npos);
+  EXPECT_NE(refusal({"", {"left_s0", ""}, false}).find("joint 1 has no name"), std::string::npos);
+  EXPECT_NE(refusal({"", std::vector<std::string>(robot::kMaxJoints + 1, "j"), false}).find("more than 16"),
+            std::string::npos);
+  EXPECT_NE(refusal({"", {"left_s0", "left_gripper"}, false}).find("'left_gripper' is not a node"), std::string::npos)
+      << "the gripper node is the gripper interface, not a joint";
+  // A subset of the bus's joints is a layout too: the rest are held where they are.
+  EXPECT_EQ(refusal({"", {"left_w2", "left_s0"}, false}), "accepted");
+}
+
 // A simulator started on its own (`--listen @name`, as a demo would), found by `can:unix:@name`; SIGTERM ends it.
 TEST(CanRobotFactory, ConnectsToAListeningSimulator) {
   const std::string address = "@grconv-can-robot-test-" + std::to_string(::getpid());
@@ -156,7 +276,7 @@ TEST(CanRobotFactory, ConnectsToAListeningSimulator) {
     }
   }
   ASSERT_TRUE(arm) << "the simulator never listened at " << address;
-  arm->configure(kin::Limb::left);
+  arm->configure(baxter_limb(kin::Limb::left));
   arm->activate();
   const kin::JointVector goal = (kin::JointVector() << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished();
   arm->write(joints(goal), 0);

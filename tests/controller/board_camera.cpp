@@ -25,6 +25,7 @@
 #include "drivers/camera/intrinsics_lookup.hpp"
 #include "drivers/camera/image_topics.hpp"
 #include "drivers/dds/dds.hpp"
+#include "grconv-controller/arm_joints.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "model/base/error.hpp"
 #include "model/base/scene_camera.hpp"
@@ -103,14 +104,15 @@ int run_camera(const char* path) {
       ros1::Ros1BaxterOptions options;
       options.node_name = "grconv_test_board_camera";  // a node name of its own: ROS 1 drops a duplicate's first
       robot = std::make_unique<ros1::Ros1Baxter>(options);
-      robot->configure(limb);
+      controller::configure_arm(*robot, arm, /*gripper=*/false);
       robot->activate();
 #else
       throw Error("this build has no ROS 1");
 #endif
     } else {
       robot = controller::make_robot("dds", participant, {limb, "", j.value("robot_namespace", "")});
-      robot->configure(limb);  // measurements only: this camera never activates or commands the arm
+      controller::configure_arm(
+          *robot, arm, /*gripper=*/false);  // measurements only: this camera never activates or commands the arm
     }
     const dds::QosSpec qos{dds::Reliability::best_effort, dds::Durability::volatile_, 5};
     dds::RawWriter colour_writer(participant, &sensor_msgs_msg_dds__Image__desc, dds_topic(topics.colour), qos);
@@ -146,7 +148,8 @@ int run_camera(const char* path) {
         if (hide_board) {
           grey = cv::Mat(k.height, k.width, CV_8U, cv::Scalar(120));
         } else {
-          const Eigen::Isometry3d camera_T_board = base_T_camera.inverse() * kin::forward_kinematics(arm, state.q) *
+          const Eigen::Isometry3d camera_T_board = base_T_camera.inverse() *
+                                                   kin::forward_kinematics(arm, controller::joint_vector(state.q)) *
                                                    tool_T_board;
           const Eigen::AngleAxisd aa(camera_T_board.linear());
           const Eigen::Vector3d rv = aa.axis() * aa.angle(), tv = camera_T_board.translation();

@@ -7,11 +7,13 @@
 #include <memory>
 #include <thread>
 
+#include "calib/kinematics/baxter.hpp"
 #include "common/loopback_dds.hpp"
 #include "drivers/dds/camera_grasps.hpp"
 #include "drivers/dds/dds_robot.hpp"
 #include "drivers/dds/topics.hpp"
 #include "drivers/robot/limb_joints.hpp"
+#include "grconv-controller/arm_joints.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "model/base/error.hpp"
 
@@ -25,8 +27,13 @@ const kin::JointVector kQ = (kin::JointVector() << 0.1, -0.5, 0.0, 0.7, 0.0, 1.2
 ArmCommand joints(const kin::JointVector& q) {
   ArmCommand c;
   c.send_joints = true;
-  c.q = q;
+  controller::set_joints(c.q, q);
   return c;
+}
+
+// A Baxter limb with its gripper, as the controller claims it.
+JointLayout baxter_limb(kin::Limb limb, bool gripper = true) {
+  return controller::arm_layout(kin::baxter_arm(limb), gripper);
 }
 
 // Reads until `done(state)` or the timeout.
@@ -48,7 +55,7 @@ TEST(DdsRobot, PublishesJointAndGripperCommandsWithTheCallersStamp) {
   dds::Reader<msg::GripperCommand> gripper_reader(participant, topics::kLeftGripperCommand, topics::kCommandQos);
   DdsRobot arm(participant);
   EXPECT_THROW(arm.activate(), Error) << "before configure";
-  arm.configure(kin::Limb::left);
+  arm.configure(baxter_limb(kin::Limb::left));
   EXPECT_THROW(arm.write(joints(kQ), 1), Error) << "not active";
   arm.activate();
   ASSERT_TRUE(joint_reader.wait_for_writers(1, 5000ms));
@@ -65,7 +72,7 @@ TEST(DdsRobot, PublishesJointAndGripperCommandsWithTheCallersStamp) {
   dds::SampleInfo info;
   ASSERT_TRUE(joint_reader.take(got, 5s, &info));
   EXPECT_EQ(got.mode, msg::JointCommand::position);
-  EXPECT_EQ(got.names, limb_joint_names(kin::Limb::left));
+  EXPECT_EQ(got.names, kin::baxter_arm(kin::Limb::left).joint_names());
   EXPECT_EQ(got.command, std::vector<double>(kQ.data(), kQ.data() + kin::kArmDof));
   EXPECT_EQ(info.source_timestamp_ns, stamp);
   msg::GripperCommand g;
@@ -85,7 +92,7 @@ TEST(DdsRobot, PublishesJointAndGripperCommandsWithTheCallersStamp) {
   EXPECT_THROW(arm.write(wide, stamp), Error);
   EXPECT_FALSE(joint_reader.take(got, 200ms));
   EXPECT_FALSE(gripper_reader.take(g, 10ms));
-  EXPECT_THROW(arm.configure(kin::Limb::left), Error) << "while active";
+  EXPECT_THROW(arm.configure(baxter_limb(kin::Limb::left)), Error) << "while active";
   arm.deactivate();
   EXPECT_THROW(arm.write(both, stamp), Error);
   EXPECT_TRUE(arm.fault().empty());
@@ -97,7 +104,7 @@ TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
   dds::Writer<msg::JointState> joint_writer(participant, topics::kJointStates, topics::kStateQos);
   dds::Writer<msg::GripperState> gripper_writer(participant, topics::kRightGripperState, topics::kStateQos);
   DdsRobot arm(participant);
-  arm.configure(kin::Limb::right);
+  arm.configure(baxter_limb(kin::Limb::right));
   arm.activate();
   ASSERT_TRUE(joint_writer.wait_for_readers(1, 5000ms));
   ASSERT_TRUE(gripper_writer.wait_for_readers(1, 5000ms));
@@ -115,7 +122,7 @@ TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
   const int64_t before = dds::monotonic_ns();
   joint_writer.write(s, t0 - 3'000'000'000);  // a sender's clock 3 s behind ours: it does not age the state
   ASSERT_TRUE(read_until(arm, state, [](const ArmState& a) { return a.have_joints; }));
-  EXPECT_EQ(state.q, (kin::JointVector() << 1, 2, 3, 4, 5, 6, 7).finished());
+  EXPECT_EQ(controller::joint_vector(state.q), (kin::JointVector() << 1, 2, 3, 4, 5, 6, 7).finished());
   EXPECT_GE(state.joints_ns, before) << "the reception, on our CLOCK_MONOTONIC";
   EXPECT_LE(state.joints_ns, dds::monotonic_ns());
 
@@ -171,7 +178,7 @@ TEST(DdsRobot, HoldsOneJointStateWriterAndFaultsOnASecondLiveOne) {
   grconv::testing::dds_env();
   const dds::Participant participant;
   DdsRobot arm(participant);
-  arm.configure(kin::Limb::right);
+  arm.configure(baxter_limb(kin::Limb::right));
   arm.activate();
   ArmState state;
   auto first = std::make_unique<dds::Writer<msg::JointState>>(participant, topics::kJointStates, topics::kStateQos);
@@ -217,6 +224,69 @@ TEST(DdsRobot, HoldsOneJointStateWriterAndFaultsOnASecondLiveOne) {
   EXPECT_THROW(arm.write(joints(kQ), dds::wall_time_ns()), Error) << "nothing is sent after the fault";
 }
 
+// Not Baxter-shaped: three joints named by the caller, in its order, and no gripper claimed. The command
+// carries the layout's names, the state is picked by them, and nothing of the gripper is created or sent.
+TEST(DdsRobot, CarriesAnyJointLayoutAndNoGripperUnlessClaimed) {
+  grconv::testing::dds_env();
+  const dds::Participant participant;
+  dds::Reader<msg::JointCommand> joint_reader(participant, topics::kLeftJointCommand, topics::kCommandQos);
+  dds::Reader<msg::GripperCommand> gripper_reader(participant, topics::kLeftGripperCommand, topics::kCommandQos);
+  dds::Writer<msg::JointState> joint_writer(participant, topics::kJointStates, topics::kStateQos);
+  DdsRobot arm(participant);
+  try {
+    arm.configure({"middle", {"a"}, false});
+    FAIL() << "a limb Baxter's topics do not have";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("limb 'middle'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(arm.configure({"left", {"a", "a"}, false}), Error) << "a joint named twice";
+  const JointLayout layout{"left", {"left_e1", "head_pan", "left_s0"}, /*gripper=*/false};
+  arm.configure(layout);
+  arm.activate();
+  ASSERT_TRUE(joint_reader.wait_for_writers(1, 5000ms));
+  ASSERT_TRUE(joint_writer.wait_for_readers(1, 5000ms));
+  EXPECT_FALSE(gripper_reader.wait_for_writers(1, 200ms)) << "a gripper writer without the gripper claimed";
+
+  const double q[3] = {0.5, -0.25, 0.125};
+  ArmCommand c;
+  c.send_joints = true;
+  c.q = JointValues(q, 3);
+  arm.write(c, dds::wall_time_ns());
+  msg::JointCommand got;
+  ASSERT_TRUE(joint_reader.take(got, 5s));
+  EXPECT_EQ(got.names, layout.joints);
+  EXPECT_EQ(got.command, std::vector<double>(q, q + 3));
+
+  msg::JointState s;
+  s.name = {"left_s0", "left_s1", "head_pan", "left_e1"};
+  s.position = {1, 2, 3, 4};
+  s.header.stamp = msg::Time::from_ns(dds::wall_time_ns());
+  joint_writer.write(s);
+  ArmState state;
+  ASSERT_TRUE(read_until(arm, state, [](const ArmState& a) { return a.have_joints; }));
+  ASSERT_EQ(state.q.size(), 3u);
+  EXPECT_EQ(state.q[0], 4);  // left_e1
+  EXPECT_EQ(state.q[1], 3);  // head_pan
+  EXPECT_EQ(state.q[2], 1);  // left_s0
+  EXPECT_FALSE(state.have_gripper);
+
+  ArmCommand gripper;
+  gripper.send_gripper = true;
+  try {
+    arm.write(gripper, dds::wall_time_ns());
+    FAIL() << "a gripper command without the gripper claimed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("claimed no gripper"), std::string::npos) << e.what();
+  }
+  try {
+    arm.write(joints(kQ), dds::wall_time_ns());
+    FAIL() << "seven set-points for three joints";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("7 set-points for 3 joints"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(joint_reader.take(got, 200ms)) << "a refused command was sent";
+}
+
 TEST(MakeRobot, PicksTheArmBySpecAndNamesTheAcceptedForms) {
   grconv::testing::dds_env();
   const dds::Participant participant;
@@ -234,13 +304,13 @@ TEST(MakeRobot, PicksTheArmBySpecAndNamesTheAcceptedForms) {
 }
 
 TEST(LimbJoints, ExtractsOneLimbInAnyOrderAndRejectsBadStates) {
-  LimbJoints left(kin::Limb::left);
+  LimbJoints left(kin::baxter_arm(kin::Limb::left).joint_names());
   std::vector<std::string> names{"head_pan", "right_s0", "left_w2", "left_s0", "left_s1",
                                  "left_e0",  "left_e1",  "left_w0", "left_w1"};
   std::vector<double> positions{0.5, 0.9, 7, 1, 2, 3, 4, 5, 6};
-  kin::JointVector q;
+  JointValues q;
   ASSERT_TRUE(left.extract(names, positions, q));
-  EXPECT_EQ(q, (kin::JointVector() << 1, 2, 3, 4, 5, 6, 7).finished());
+  EXPECT_EQ(controller::joint_vector(q), (kin::JointVector() << 1, 2, 3, 4, 5, 6, 7).finished());
   positions[3] = 1.5;  // same names: the resolved indices are reused
   ASSERT_TRUE(left.extract(names, positions, q));
   EXPECT_EQ(q[0], 1.5);

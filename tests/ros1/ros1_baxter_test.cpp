@@ -40,6 +40,13 @@ using E = baxter_core_msgs::EndEffectorState;
 
 using grconv::clock::wall_ns;
 
+// Baxter's limb as the controller claims it: its seven joints and the gripper.
+robot::JointLayout baxter_limb(kin::Limb limb) {
+  return {std::string(kin::limb_name(limb)), kin::baxter_arm(limb).joint_names(), /*gripper=*/true};
+}
+
+robot::JointValues values(const kin::JointVector& q) { return robot::JointValues(q.data(), kin::kArmDof); }
+
 // The robot, as the test plays it: 100 Hz joint states (17 names, alphabetical), robot and gripper states;
 // it records what it receives. It enables when asked (unless stopped).
 class FakeRobot {
@@ -153,7 +160,7 @@ class Ros1BaxterTest : public ::testing::Test {
   // Configures `arm` for the left limb and activates it; true once a read finds the robot enabled, with the
   // limb's joints in `s`.
   static bool activate_left(ros1::Ros1Baxter& arm, robot::ArmState& s) {
-    arm.configure(kin::Limb::left);
+    arm.configure(baxter_limb(kin::Limb::left));
     arm.activate();
     return eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled() && s.have_joints; }, 10s);
   }
@@ -165,7 +172,8 @@ TEST_F(Ros1BaxterTest, ReadsTheLimbByNameEnablesAndSendsPositionCommands) {
   robot::ArmState s;
   ASSERT_TRUE(activate_left(arm, s));
   const kin::ArmModel model = kin::baxter_arm(kin::Limb::left);
-  for (int i = 0; i < kin::kArmDof; ++i) EXPECT_DOUBLE_EQ(s.q[i], robot.position_of(model.joint_name(i))) << i;
+  for (int i = 0; i < kin::kArmDof; ++i)
+    EXPECT_DOUBLE_EQ(s.q[static_cast<size_t>(i)], robot.position_of(model.joint_name(i))) << i;
   // Stamped at arrival on this process's monotonic clock.
   EXPECT_LT(std::abs(clock::monotonic_ns() - s.joints_ns), 200'000'000);
   EXPECT_TRUE(s.have_gripper);
@@ -173,7 +181,7 @@ TEST_F(Ros1BaxterTest, ReadsTheLimbByNameEnablesAndSendsPositionCommands) {
 
   robot::ArmCommand c;
   c.send_joints = true;
-  c.q = kin::baxter_neutral();
+  c.q = values(kin::baxter_neutral());
   for (int k = 0; k < 20; ++k) {
     c.q[0] = 0.01 * k;
     arm.write(c, wall_ns());
@@ -190,7 +198,8 @@ TEST_F(Ros1BaxterTest, ReadsTheLimbByNameEnablesAndSendsPositionCommands) {
   EXPECT_EQ(last.mode, baxter_core_msgs::JointCommand::POSITION_MODE);
   ASSERT_EQ(last.names.size(), 7u);
   for (int i = 0; i < kin::kArmDof; ++i) EXPECT_EQ(last.names[static_cast<size_t>(i)], model.joint_name(i));
-  for (int i = 1; i < kin::kArmDof; ++i) EXPECT_DOUBLE_EQ(last.command[static_cast<size_t>(i)], c.q[i]);
+  for (int i = 1; i < kin::kArmDof; ++i)
+    EXPECT_DOUBLE_EQ(last.command[static_cast<size_t>(i)], c.q[static_cast<size_t>(i)]);
   EXPECT_GE(robot.enables, 1);
 }
 
@@ -199,13 +208,13 @@ TEST_F(Ros1BaxterTest, RefusesBadSetPointsWithNothingSent) {
   ros1::Ros1Baxter arm(options());
   robot::ArmCommand c;
   c.send_joints = true;
-  c.q = kin::baxter_neutral();
+  c.q = values(kin::baxter_neutral());
   EXPECT_THROW(arm.write(c, wall_ns()), Error);  // not active
   robot::ArmState s;
   ASSERT_TRUE(activate_left(arm, s));
   c.q[3] = std::nan("");
   EXPECT_THROW(arm.write(c, wall_ns()), Error);
-  c.q = kin::baxter_neutral();
+  c.q = values(kin::baxter_neutral());
   c.q[1] = 10.0;  // far outside s1's range
   EXPECT_THROW(arm.write(c, wall_ns()), Error);
   std::this_thread::sleep_for(300ms);
@@ -250,7 +259,7 @@ TEST_F(Ros1BaxterTest, EstopStopsEverythingAndNeverReEnables) {
   ASSERT_TRUE(activate_left(arm, s));
   robot::ArmCommand c;
   c.send_joints = true;
-  c.q = kin::baxter_neutral();
+  c.q = values(kin::baxter_neutral());
   int64_t estop_ns = 0;
   bool refused = false;
   // The controller's loop: read, write, 100 Hz; the button is pressed after 0.3 s.
@@ -289,7 +298,7 @@ TEST_F(Ros1BaxterTest, NoRobotStateIsAFaultNamingTheSoftwareVersion) {
   ros1::Ros1BaxterOptions o = options();
   o.robot_state_timeout_s = 1.0;
   ros1::Ros1Baxter arm(o);
-  arm.configure(kin::Limb::left);
+  arm.configure(baxter_limb(kin::Limb::left));
   arm.activate();
   robot::ArmState s;
   ASSERT_TRUE(eventually([&] { return !arm.read(wall_ns(), s); }, 5s));
@@ -304,7 +313,7 @@ TEST_F(Ros1BaxterTest, JointStatesNamingAJointTwiceOrLackingOneAreRefusedAndCoun
   ros1::Ros1Baxter arm(options());
   robot::ArmState s;
   ASSERT_TRUE(activate_left(arm, s));
-  const kin::JointVector good = s.q;
+  const robot::JointValues good = s.q;
   arm.drain_events();
   const uint64_t before = arm.joint_states_ignored();
   {
@@ -330,7 +339,7 @@ TEST_F(Ros1BaxterTest, JointStatesNamingAJointTwiceOrLackingOneAreRefusedAndCoun
   }
   ASSERT_TRUE(saw("joint state lacks left_w2"));
   ASSERT_TRUE(arm.read(wall_ns(), s));  // refused, not a fault: the robot is the only publisher
-  for (int i = 0; i < kin::kArmDof; ++i) EXPECT_EQ(s.q[i], good[i]) << i;
+  for (int i = 0; i < kin::kArmDof; ++i) EXPECT_EQ(s.q[static_cast<size_t>(i)], good[static_cast<size_t>(i)]) << i;
   EXPECT_GE(arm.joint_states_ignored() - before, 2u);
   {
     std::lock_guard lock(robot.mutex);  // the robot's own again: used again
@@ -351,7 +360,7 @@ TEST_F(Ros1BaxterTest, JointStatesCountOnlyOnceTheRobotIsEnabled) {
     robot.refuse_enable = true;
   }
   ros1::Ros1Baxter arm(options());
-  arm.configure(kin::Limb::left);
+  arm.configure(baxter_limb(kin::Limb::left));
   arm.activate();
   robot::ArmState s;
   // Joint states arrive, but the robot is not enabled yet: nothing for the controller to command from.
@@ -392,7 +401,7 @@ TEST_F(Ros1BaxterTest, ASecondLiveJointStatePublisherIsAFaultNamingBothNodes) {
   ros1::Ros1Baxter arm(options());
   robot::ArmState s;
   ASSERT_TRUE(activate_left(arm, s));
-  const kin::JointVector own = s.q;
+  const robot::JointValues own = s.q;
   TempDir dir;
   auto other = joint_state_node(dir, 0.9, "other");
   ASSERT_TRUE(eventually([&] { return !arm.read(wall_ns(), s); }, 30s)) << ChildProcess::slurp(dir / "other.err");
@@ -401,7 +410,7 @@ TEST_F(Ros1BaxterTest, ASecondLiveJointStatePublisherIsAFaultNamingBothNodes) {
                        ", the one in use, and /rostopic_"),
             std::string::npos)
       << fault;
-  EXPECT_EQ(s.q, own);  // the other node's pose was never used
+  EXPECT_TRUE(s.q == own);  // the other node's pose was never used
   EXPECT_GE(arm.joint_states_ignored(), 1u);
   other->signal(SIGINT);
   other->wait(10s);
@@ -413,7 +422,7 @@ TEST_F(Ros1BaxterTest, AnotherNodeWhileTheRobotsJointStatesPauseIsStillAFault) {
   ros1::Ros1Baxter arm(options());
   robot::ArmState s;
   ASSERT_TRUE(activate_left(arm, s));
-  const kin::JointVector own = s.q;
+  const robot::JointValues own = s.q;
   {
     std::lock_guard lock(robot.mutex);
     robot.joints_on = false;  // silent, but still connected: not a restart
@@ -422,7 +431,7 @@ TEST_F(Ros1BaxterTest, AnotherNodeWhileTheRobotsJointStatesPauseIsStillAFault) {
   auto other = joint_state_node(dir, 0.9, "other");
   ASSERT_TRUE(eventually([&] { return !arm.read(wall_ns(), s); }, 30s)) << ChildProcess::slurp(dir / "other.err");
   EXPECT_NE(arm.fault().find("2 publishers connected"), std::string::npos) << arm.fault();
-  EXPECT_EQ(s.q, own);
+  EXPECT_TRUE(s.q == own);
   other->signal(SIGINT);
   other->wait(10s);
 }
@@ -462,7 +471,7 @@ TEST_F(Ros1BaxterTest, ReadAndWriteAllocateNothingInTheSteadyState) {
   ASSERT_TRUE(activate_left(arm, s));
   robot::ArmCommand c;
   c.send_joints = c.send_gripper = true;
-  c.q = kin::baxter_neutral();
+  c.q = values(kin::baxter_neutral());
   c.gripper_position = 100;
   c.gripper_command_id = 1;
   for (int k = 0; k < 20; ++k) {  // warm up: the first gripper goal, the first events
@@ -490,6 +499,35 @@ TEST_F(Ros1BaxterTest, ReadAndWriteAllocateNothingInTheSteadyState) {
   EXPECT_EQ(t_allocations - before, 0);
   std::lock_guard lock(robot.mutex);
   EXPECT_GT(robot.commands.size(), 100u);
+}
+
+// The ROS 1 arm is Baxter's: a layout that is not one of its limbs, s0 … w2 in order, is refused at configure()
+// naming what it asked for (no master needed); one without the gripper refuses gripper commands.
+TEST(Ros1BaxterLayout, TakesOnlyABaxterLimbAndTheGripperOnlyWhenClaimed) {
+  ros1::Ros1Baxter arm;
+  EXPECT_TRUE(arm.has_gripper());
+  const auto refusal = [&](const robot::JointLayout& layout) {
+    try {
+      arm.configure(layout);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  robot::JointLayout six = baxter_limb(kin::Limb::left);
+  six.joints.pop_back();
+  EXPECT_NE(refusal(six).find("Baxter's left limb has the joints left_s0 … left_w2 (7, in order); the layout names 6"),
+            std::string::npos)
+      << refusal(six);
+  robot::JointLayout swapped = baxter_limb(kin::Limb::right);
+  std::swap(swapped.joints[0], swapped.joints[1]);
+  EXPECT_NE(refusal(swapped).find("right_s1, right_s0"), std::string::npos) << refusal(swapped);
+  robot::JointLayout middle = baxter_limb(kin::Limb::left);
+  middle.arm = "middle";
+  EXPECT_NE(refusal(middle).find("limb 'middle'"), std::string::npos) << refusal(middle);
+  robot::JointLayout bare = baxter_limb(kin::Limb::left);
+  bare.gripper = false;
+  EXPECT_EQ(refusal(bare), "accepted");
 }
 
 }  // namespace
