@@ -310,9 +310,11 @@ void Ros1Baxter::activate() {
   const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();  // small messages at 100 Hz
   m.joints_sub = m.node->subscribe(kJointStates, 4, &Impl::on_joints, &m, no_delay);
   m.state_sub = m.node->subscribe(kRobotState, 4, &Impl::on_state, &m, no_delay);
-  m.gripper_sub = m.node->subscribe(gripper_state_topic(limb_), 4, &Impl::on_gripper, &m, no_delay);
   m.command_pub = m.node->advertise<baxter_core_msgs::JointCommand>(joint_command_topic(limb_), 4);
-  m.gripper_pub = m.node->advertise<baxter_core_msgs::EndEffectorCommand>(gripper_command_topic(limb_), 4);
+  if (layout_.gripper) {  // unclaimed, the gripper is left alone: not heard, never calibrated or commanded
+    m.gripper_sub = m.node->subscribe(gripper_state_topic(limb_), 4, &Impl::on_gripper, &m, no_delay);
+    m.gripper_pub = m.node->advertise<baxter_core_msgs::EndEffectorCommand>(gripper_command_topic(limb_), 4);
+  }
   m.enable_pub = m.node->advertise<std_msgs::Bool>(kSuperEnable, 1, /*latch=*/true);
   m.spinner = std::make_unique<ros::AsyncSpinner>(1, &m.queue);
   m.spinner->start();
@@ -342,7 +344,6 @@ bool Ros1Baxter::read(int64_t, robot::ArmState& state) {
     m.set_fault(why);
   }
   state = m.snapshot;
-  if (!layout_.gripper) state.have_gripper = false;             // the gripper interface was not claimed
   if (m.faulted && fault_seen_.empty()) fault_seen_ = m.fault;  // once, at the fault
   return !m.faulted;
 }

@@ -52,7 +52,8 @@ class Ros1Baxter final : public robot::RobotInterface {
   Ros1Baxter& operator=(const Ros1Baxter&) = delete;
 
   // The layout must be one of Baxter's limbs: `arm` "left" or "right" and its seven joints in order, s0 … w2
-  // (its position limits are the ones checked in write()). Throws grconv::Error naming what differs.
+  // (its position limits are the ones checked in write()). Throws grconv::Error naming what differs. Without
+  // the gripper claimed its topics are neither subscribed nor advertised.
   void configure(const robot::JointLayout& layout) override;
   // Throws grconv::Error when no master answers at ROS_MASTER_URI.
   void activate() override;

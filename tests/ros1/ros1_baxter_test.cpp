@@ -252,6 +252,32 @@ TEST_F(Ros1BaxterTest, GripperUsesTheIdFromItsStateCalibratesOnceAndSendsOneGoPe
   EXPECT_EQ(arm.gripper_id(), 4242u);
 }
 
+// The calibration tour claims no gripper: the arm then neither hears nor calibrates nor commands it.
+TEST_F(Ros1BaxterTest, WithoutTheGripperClaimedTheGripperIsLeftAlone) {
+  FakeRobot robot;
+  ros1::Ros1Baxter arm(options());
+  robot::JointLayout layout = baxter_limb(kin::Limb::left);
+  layout.gripper = false;
+  arm.configure(layout);
+  arm.activate();
+  robot::ArmState s;
+  ASSERT_TRUE(eventually([&] { return arm.read(wall_ns(), s) && arm.robot_enabled() && s.have_joints; }, 10s));
+  robot::ArmCommand c;
+  c.send_gripper = true;
+  c.gripper_position = 0;
+  try {
+    arm.write(c, wall_ns());
+    FAIL() << "a gripper command without the gripper claimed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("claimed no gripper"), std::string::npos) << e.what();
+  }
+  std::this_thread::sleep_for(300ms);  // long enough for a calibrate the arm would send on the gripper's state
+  ASSERT_TRUE(arm.read(wall_ns(), s));
+  EXPECT_FALSE(s.have_gripper);
+  std::lock_guard lock(robot.mutex);
+  EXPECT_TRUE(robot.gripper_commands.empty()) << robot.gripper_commands.size() << " gripper commands sent";
+}
+
 TEST_F(Ros1BaxterTest, EstopStopsEverythingAndNeverReEnables) {
   FakeRobot robot;
   ros1::Ros1Baxter arm(options());
