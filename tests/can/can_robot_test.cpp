@@ -9,12 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include "calib/kinematics/baxter.hpp"
 #include "can_test_support.hpp"
+#include "common/can_bus_files.hpp"
+#include "common/shared_data.hpp"
 #include "drivers/can/can_robot.hpp"
 #include "drivers/can/socketcan_transport.hpp"
 #include "drivers/clock/clock.hpp"
@@ -161,30 +161,14 @@ TEST_F(CanRobotOnSim, SilentDriveMakesReadReportTheFaultSoTheControllerStops) {
   EXPECT_NO_THROW(arm_->deactivate()) << "after a safe stop the drives are already halted";
 }
 
-// A bus of three drives and no gripper (a small gantry, say): not Baxter-shaped. Written to a temporary file.
-std::string three_joint_bus() {
-  const std::string path = ::testing::TempDir() + "grconv_three_joint_bus_" + std::to_string(::getpid()) + ".yaml";
-  std::ofstream(path) << R"(bus:
-  sync_period_ms: 10
-  heartbeat_period_ms: 20
-  heartbeat_timeout_ms: 150
-  boot_timeout_ms: 3000
-  sdo_timeout_ms: 200
-  enable_timeout_ms: 2000
-nodes:
-  - {name: x, node_id: 1, unit: m, counts_per_unit: 1000000, min: 0.0, max: 0.5, max_velocity: 0.2, following_error_window: 0.02}
-  - {name: y, node_id: 2, unit: m, counts_per_unit: 1000000, min: 0.0, max: 0.4, max_velocity: 0.2, following_error_window: 0.02}
-  - {name: yaw, node_id: 3, encoder_counts_per_rev: 131072, gear_ratio: 50, min: -3.0, max: 3.0, max_velocity: 2.0, following_error_window: 0.2}
-)";
-  return path;
-}
-
 // Three joints claimed in an order of the controller's own (the bus's is x, y, yaw): set-points and positions
 // follow the layout, by name; the arm has no gripper, so claiming one is refused at configure() and a gripper
 // command at write().
 TEST(CanRobotLayout, DrivesAThreeJointArmWithoutAGripper) {
   ::setenv("GRCONV_CAN_DRIVE_SIM", testing::drive_sim_program().c_str(), 1);
-  const std::string config = three_joint_bus();
+  const grconv::testing::TempDir dir;
+  const std::string config = grconv::testing::write_file(dir / "three_joint_bus.yaml",
+                                                         grconv::testing::three_joint_bus_yaml());
   std::unique_ptr<CanRobot> can = make_can_robot("sim", config);
   robot::RobotInterface& arm = *can;
   EXPECT_EQ(arm.hardware_joints(), (std::vector<std::string>{"x", "y", "yaw"}));
@@ -228,7 +212,6 @@ TEST(CanRobotLayout, DrivesAThreeJointArmWithoutAGripper) {
   EXPECT_TRUE(reaches(arm, goal, 3, 1e-5, 100ms, state)) << "a refused command moved the arm";
   EXPECT_TRUE(arm.fault().empty()) << arm.fault();
   arm.deactivate();
-  std::filesystem::remove(config);
 }
 
 TEST(CanRobotLayout, RefusesLayoutsThatDoNotFitTheBus) {

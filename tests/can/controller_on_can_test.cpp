@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "can_test_support.hpp"
+#include "common/can_bus_files.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/shared_data.hpp"
 #include "drivers/can/bus_config.hpp"
@@ -200,6 +201,23 @@ TEST(ControllerOnCanSink, RejectsAnUnknownSink) {
                    dir / "out", dir / "err");
   EXPECT_EQ(controller.wait(10s), 1);
   EXPECT_NE(read_all(dir / "err").find("--joint-sink 'serial:/dev/ttyS0'"), std::string::npos) << read_all(dir / "err");
+}
+
+// The controller's kinematic model is Baxter's seven-joint limb: a bus of three drives is refused at start-up,
+// before the bus is brought up, naming both joint lists.
+TEST(ControllerOnCanSink, RefusesABusWhoseJointsAreNotTheLimbs) {
+  grconv::testing::use_loopback_dds();
+  const dds::DomainLease lease;
+  const grconv::testing::TempDir dir;
+  const std::string bus = grconv::testing::write_file(dir / "three.yaml", grconv::testing::three_joint_bus_yaml());
+  Child controller({std::string(GRCONV_BIN_DIR) + "/grconv-controller", "--joint-sink", "can:sim", "--can-config", bus},
+                   false, dir / "out", dir / "err");
+  EXPECT_EQ(controller.wait(20s), 1);
+  const std::string err = read_all(dir / "err");
+  EXPECT_NE(err.find("can arm has 3 joints (x, y, yaw), but the controller's kinematic model, Baxter's left limb, "
+                     "has 7 (left_s0 … left_w2)"),
+            std::string::npos)
+      << err;
 }
 
 }  // namespace

@@ -2,15 +2,13 @@
 // configure(), and the conversions between the model's joint vector and the interface's values.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "calib/kinematics/baxter.hpp"
+#include "common/can_bus_files.hpp"
 #include "common/loopback_dds.hpp"
+#include "common/shared_data.hpp"
 #include "grconv-controller/arm_joints.hpp"
 #include "grconv-controller/make_robot.hpp"
 #include "model/base/error.hpp"
@@ -42,38 +40,6 @@ TEST(ArmJoints, TheLayoutIsTheModelsLimbAndTheValuesRoundTrip) {
   }
 }
 
-// A bus configuration file beside the test's temporary files; removed at the end of the test.
-class BusFile {
- public:
-  BusFile(const std::string& name, const std::string& text)
-      : path_(::testing::TempDir() + "grconv_" + name + "_" + std::to_string(::getpid()) + ".yaml") {
-    std::ofstream(path_) << text;
-  }
-  ~BusFile() { std::filesystem::remove(path_); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
-const char* const kBus = R"(bus:
-  sync_period_ms: 10
-  heartbeat_period_ms: 20
-  heartbeat_timeout_ms: 150
-  boot_timeout_ms: 3000
-  sdo_timeout_ms: 200
-  enable_timeout_ms: 2000
-nodes:
-)";
-
-std::string bundled_bus_without_gripper() {
-  std::ifstream in(std::string(GRCONV_SOURCE_DIR) + "/drivers/can/config/baxter_left.yaml");
-  std::string text, line;
-  while (std::getline(in, line))
-    if (line.find("_gripper") == std::string::npos) text += line + "\n";
-  return text;
-}
-
 // A CAN arm of three drives under the controller's seven-joint model is refused before the bus is configured,
 // naming both counts; a Baxter bus without its gripper node is refused where the task claims the gripper, and
 // taken where it does not (the calibration tour).
@@ -83,12 +49,10 @@ TEST(ArmJoints, ConfigureRefusesAnArmThatIsNotTheModels) {
   const dds::Participant participant;
   const kin::ArmModel model = kin::baxter_arm(kin::Limb::left);
 
-  const BusFile three("three_joint_bus", std::string(kBus) + R"(
-  - {name: x, node_id: 1, unit: m, counts_per_unit: 1000000, min: 0.0, max: 0.5, max_velocity: 0.2, following_error_window: 0.02}
-  - {name: y, node_id: 2, unit: m, counts_per_unit: 1000000, min: 0.0, max: 0.4, max_velocity: 0.2, following_error_window: 0.02}
-  - {name: yaw, node_id: 3, encoder_counts_per_rev: 131072, gear_ratio: 50, min: -3.0, max: 3.0, max_velocity: 2.0, following_error_window: 0.2}
-)");
-  const auto small = make_robot("can:sim", participant, {kin::Limb::left, three.path()});
+  const grconv::testing::TempDir dir;
+  const auto small = make_robot(
+      "can:sim", participant,
+      {kin::Limb::left, grconv::testing::write_file(dir / "three.yaml", grconv::testing::three_joint_bus_yaml())});
   try {
     configure_arm(*small, model, /*gripper=*/true);
     FAIL() << "a three-joint arm configured for a seven-joint model";
@@ -99,8 +63,10 @@ TEST(ArmJoints, ConfigureRefusesAnArmThatIsNotTheModels) {
   }
   EXPECT_THROW(small->activate(), Error) << "the refused arm was configured after all";
 
-  const BusFile no_gripper("baxter_bus_without_gripper", bundled_bus_without_gripper());
-  const auto bare = make_robot("can:sim", participant, {kin::Limb::left, no_gripper.path()});
+  const auto bare =
+      make_robot("can:sim", participant,
+                 {kin::Limb::left,
+                  grconv::testing::write_file(dir / "bare.yaml", grconv::testing::baxter_bus_without_gripper_yaml())});
   EXPECT_FALSE(bare->has_gripper());
   try {
     configure_arm(*bare, model, /*gripper=*/true);
