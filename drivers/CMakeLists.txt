@@ -1,5 +1,6 @@
 # One target per subsystem, each linking only what it uses (headers from the repository root, as everywhere):
-#   grconv::robot   the arm's hardware interface (RobotInterface) and a limb's joint names; no transport
+#   grconv::robot   the arm's hardware interface (RobotInterface, its joint layout given at configure time) and an
+#                   arm's joints by name in a joint state; no transport, no kinematics
 #   grconv::camera  camera sources (files, synthetic scenes, V4L2)
 #   grconv::can     SocketCAN/CANopen, CiA 402 drives, and the arm on CAN drives (a RobotInterface)
 #   grconv::dds     the Cyclone DDS wrapper, the IDL-generated messages, and the arm on Baxter's DDS topics
