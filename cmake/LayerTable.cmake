@@ -12,7 +12,7 @@ grconv_layer(tools             FOLDER model/tools/      TARGETS grconv::quantize
 grconv_layer(bench_peak        FOLDER bench/peak/       TARGETS grconv::bench_peak                 MAY_LINK kernels)
 grconv_layer(calib             FOLDER calib/            TARGETS grconv::calib                      MAY_LINK base)
 grconv_layer(dds               FOLDER drivers/dds/      TARGETS grconv::dds grconv_msgs            MAY_LINK base)
-grconv_layer(robot             FOLDER drivers/robot/    TARGETS grconv::robot                      MAY_LINK calib base)
+grconv_layer(robot             FOLDER drivers/robot/    TARGETS grconv::robot                      MAY_LINK base)
 grconv_layer(robot_dds         FOLDER drivers/robot/dds/ TARGETS grconv::robot_dds                 MAY_LINK robot dds base)
 grconv_layer(can               FOLDER drivers/can/      TARGETS grconv::can                        MAY_LINK robot base)
 grconv_layer(camera_views      FOLDER drivers/camera/views/ TARGETS grconv::camera_views)

@@ -1,6 +1,7 @@
 # One target per subsystem, each linking only what it uses (headers from the repository root, as everywhere):
 #   grconv::dds     the Cyclone DDS wrapper, the IDL-generated messages, topics and QoS (a transport only)
-#   grconv::robot   the arm's hardware interface (RobotInterface) and a limb's joint names; robot/dds: the arm on
+#   grconv::robot   the arm's hardware interface (RobotInterface, its joint layout given at configure time) and an
+#                   arm's joints by name in a joint state; no transport, no kinematics. robot/dds: the arm on
 #                   Baxter's DDS topics (grconv::robot_dds)
 #   grconv::camera  camera sources (files, V4L2); camera/ros2, camera/ros1: the sources on a transport, camera/synthetic
 #   grconv::can     SocketCAN/CANopen, CiA 402 drives, and the arm on CAN drives (a RobotInterface)

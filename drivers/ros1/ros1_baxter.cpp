@@ -198,7 +198,7 @@ struct Ros1Baxter::Impl {
       }
     }
     std::lock_guard lock(mutex);
-    snapshot.q = q;
+    for (size_t i = 0; i < names.size(); ++i) snapshot.q[i] = q[static_cast<Eigen::Index>(i)];
     snapshot.joints_ns = arrival;
     // The controller commands from the joints it reads: they count only once the robot takes commands, so
     // the first command is the pose measured after enabling, however long enabling took.
@@ -260,10 +260,25 @@ Ros1Baxter::~Ros1Baxter() {
   }
 }
 
-void Ros1Baxter::configure(kin::Limb limb) {
+void Ros1Baxter::configure(const robot::JointLayout& layout) {
   if (active_) throw Error("ros1: configure() while active");
-  limb_ = limb;
+  robot::check_layout(layout, name());
+  if (layout.arm != "left" && layout.arm != "right")
+    throw Error("ros1: limb '" + layout.arm + "': Baxter's limbs are 'left' and 'right'");
+  const kin::Limb limb = kin::parse_limb(layout.arm);
   const kin::ArmModel arm = kin::baxter_arm(limb);
+  bool baxter = layout.joints.size() == static_cast<size_t>(kin::kArmDof);
+  for (int i = 0; baxter && i < kin::kArmDof; ++i) baxter = layout.joints[static_cast<size_t>(i)] == arm.joint_name(i);
+  if (!baxter) {
+    std::string asked;
+    for (const std::string& j : layout.joints) asked += (asked.empty() ? "" : ", ") + j;
+    throw Error("ros1: Baxter's " + layout.arm + " limb has the joints " + arm.joint_name(0) + " … " +
+                arm.joint_name(kin::kArmDof - 1) + " (7, in order); the layout names " +
+                std::to_string(layout.joints.size()) + ": " + asked);
+  }
+  limb_ = limb;
+  layout_ = layout;
+  impl_->snapshot.q.resize(layout.joints.size());
   lower_ = arm.lower();
   upper_ = arm.upper();
   for (int i = 0; i < kin::kArmDof; ++i) impl_->names[static_cast<size_t>(i)] = arm.joint_name(i);
@@ -295,9 +310,11 @@ void Ros1Baxter::activate() {
   const ros::TransportHints no_delay = ros::TransportHints().tcpNoDelay();  // small messages at 100 Hz
   m.joints_sub = m.node->subscribe(kJointStates, 4, &Impl::on_joints, &m, no_delay);
   m.state_sub = m.node->subscribe(kRobotState, 4, &Impl::on_state, &m, no_delay);
-  m.gripper_sub = m.node->subscribe(gripper_state_topic(limb_), 4, &Impl::on_gripper, &m, no_delay);
   m.command_pub = m.node->advertise<baxter_core_msgs::JointCommand>(joint_command_topic(limb_), 4);
-  m.gripper_pub = m.node->advertise<baxter_core_msgs::EndEffectorCommand>(gripper_command_topic(limb_), 4);
+  if (layout_.gripper) {  // unclaimed, the gripper is left alone: not heard, never calibrated or commanded
+    m.gripper_sub = m.node->subscribe(gripper_state_topic(limb_), 4, &Impl::on_gripper, &m, no_delay);
+    m.gripper_pub = m.node->advertise<baxter_core_msgs::EndEffectorCommand>(gripper_command_topic(limb_), 4);
+  }
   m.enable_pub = m.node->advertise<std_msgs::Bool>(kSuperEnable, 1, /*latch=*/true);
   m.spinner = std::make_unique<ros::AsyncSpinner>(1, &m.queue);
   m.spinner->start();
@@ -333,10 +350,10 @@ bool Ros1Baxter::read(int64_t, robot::ArmState& state) {
 
 void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
   if (!active_) throw Error("ros1: write() while not active");
-  robot::check_command(command, "ros1");
+  robot::check_command(command, layout_, "ros1");
   if (command.send_joints) {
     for (int i = 0; i < kin::kArmDof; ++i) {
-      const double v = command.q[i];
+      const double v = command.q[static_cast<size_t>(i)];
       if (v < lower_[i] - 1e-9 || v > upper_[i] + 1e-9)
         throw Error("ros1: set-point " + std::to_string(v) + " rad for " + impl_->names[static_cast<size_t>(i)] +
                     " is outside its limits");
@@ -346,7 +363,7 @@ void Ros1Baxter::write(const robot::ArmCommand& command, int64_t) {
   std::lock_guard lock(m.mutex);
   if (m.faulted) throw Error("ros1: " + m.fault);
   if (command.send_joints) {
-    m.joint_command = command.q;
+    m.joint_command = Eigen::Map<const kin::JointVector>(command.q.data());
     m.joint_pending = true;
   }
   // The gripper gets one `go` per new goal, not one per period.
