@@ -8,6 +8,9 @@
 namespace grconv::msg {
 namespace {
 
+// Each conversion below states how many fields it converts (static_assert over field_count): a field added
+// to the IDL struct fails to build here until the conversion handles it and the count says so.
+
 // C views borrow the C++ number buffers (Cyclone only reads a sample while writing it); strings are copied
 // into the structs' bounded char arrays. Longer data than the IDL allows is refused here, with the field's
 // name, rather than by dds_write's bare "bad parameter".
@@ -74,18 +77,26 @@ void copy_names(const Seq& seq, std::vector<std::string>& out) {
 }
 
 void encode_header(const Header& h, std_msgs_msg_dds__Header_& c, const char* field) {
+  static_assert(field_count<std_msgs_msg_dds__Header_>() == 2, "encode_header: convert every field, then count it");
+  static_assert(field_count<builtin_interfaces_msg_dds__Time_>() == 2,
+                "encode_header: convert every stamp field, then count it");
   c.stamp.sec = h.stamp.sec;
   c.stamp.nanosec = h.stamp.nanosec;
   copy_bounded(c.frame_id, h.frame_id, field);
 }
 
 void decode_header(const std_msgs_msg_dds__Header_& c, Header& h) {
+  static_assert(field_count<std_msgs_msg_dds__Header_>() == 2, "decode_header: convert every field, then count it");
+  static_assert(field_count<builtin_interfaces_msg_dds__Time_>() == 2,
+                "decode_header: convert every stamp field, then count it");
   h.stamp.sec = c.stamp.sec;
   h.stamp.nanosec = c.stamp.nanosec;
   assign(h.frame_id, c.frame_id);
 }
 
 void encode_latency(const StageLatency& l, grconv_msgs_msg_dds__StageLatency_& c) {
+  static_assert(field_count<grconv_msgs_msg_dds__StageLatency_>() == 6,
+                "encode_latency: convert every field, then count it");
   c.queue_ms = l.queue_ms;
   c.preprocess_ms = l.preprocess_ms;
   c.network_ms = l.network_ms;
@@ -95,7 +106,19 @@ void encode_latency(const StageLatency& l, grconv_msgs_msg_dds__StageLatency_& c
 }
 
 StageLatency decode_latency(const grconv_msgs_msg_dds__StageLatency_& c) {
+  static_assert(field_count<grconv_msgs_msg_dds__StageLatency_>() == 6,
+                "decode_latency: convert every field, then count it");
   return {c.queue_ms, c.preprocess_ms, c.network_ms, c.decode_ms, c.deproject_ms, c.total_ms};
+}
+
+grconv_msgs_msg_dds__Grasp_ encode_grasp(const Grasp& g) {
+  static_assert(field_count<grconv_msgs_msg_dds__Grasp_>() == 11, "encode_grasp: convert every field, then count it");
+  return {g.u, g.v, g.angle, g.width_px, g.jaw_px, g.quality, g.x, g.y, g.z, g.width_m, g.depth_valid};
+}
+
+Grasp decode_grasp(const grconv_msgs_msg_dds__Grasp_& g) {
+  static_assert(field_count<grconv_msgs_msg_dds__Grasp_>() == 11, "decode_grasp: convert every field, then count it");
+  return {g.u, g.v, g.angle, g.width_px, g.jaw_px, g.quality, g.x, g.y, g.z, g.width_m, g.depth_valid};
 }
 
 }  // namespace
@@ -111,6 +134,7 @@ Time Time::from_ns(int64_t ns) {
 }
 
 void Traits<GraspArray>::encode(const GraspArray& m, CType& c, Scratch& s) {
+  static_assert(field_count<CType>() == 12, "GraspArray encode: convert every field, then count it");
   encode_header(m.header, c.header, "GraspArray.header.frame_id");
   c.frame_number = m.frame_number;
   copy_bounded(c.camera_id, m.camera_id, "GraspArray.camera_id");
@@ -124,14 +148,12 @@ void Traits<GraspArray>::encode(const GraspArray& m, CType& c, Scratch& s) {
   encode_latency(m.latency, c.latency);
   if (m.grasps.size() > kMaxGrasps) too_long("GraspArray.grasps", m.grasps.size(), kMaxGrasps, "grasps");
   s.grasps.resize(m.grasps.size());
-  for (size_t i = 0; i < m.grasps.size(); ++i) {
-    const Grasp& g = m.grasps[i];
-    s.grasps[i] = {g.u, g.v, g.angle, g.width_px, g.jaw_px, g.quality, g.x, g.y, g.z, g.width_m, g.depth_valid};
-  }
+  for (size_t i = 0; i < m.grasps.size(); ++i) s.grasps[i] = encode_grasp(m.grasps[i]);
   borrow(c.grasps, s.grasps, kMaxGrasps, "GraspArray.grasps");
 }
 
 void Traits<GraspArray>::decode(const CType& c, GraspArray& m) {
+  static_assert(field_count<CType>() == 12, "GraspArray decode: convert every field, then count it");
   decode_header(c.header, m.header);
   m.frame_number = c.frame_number;
   assign(m.camera_id, c.camera_id);
@@ -144,13 +166,11 @@ void Traits<GraspArray>::decode(const CType& c, GraspArray& m) {
   m.roi_height = c.roi_height;
   m.latency = decode_latency(c.latency);
   m.grasps.resize(c.grasps._length);
-  for (uint32_t i = 0; i < c.grasps._length; ++i) {
-    const auto& g = c.grasps._buffer[i];
-    m.grasps[i] = {g.u, g.v, g.angle, g.width_px, g.jaw_px, g.quality, g.x, g.y, g.z, g.width_m, g.depth_valid};
-  }
+  for (uint32_t i = 0; i < c.grasps._length; ++i) m.grasps[i] = decode_grasp(c.grasps._buffer[i]);
 }
 
 void Traits<EdgeStatus>::encode(const EdgeStatus& m, CType& c, Scratch&) {
+  static_assert(field_count<CType>() == 22, "EdgeStatus encode: convert every field, then count it");
   encode_header(m.header, c.header, "EdgeStatus.header.frame_id");
   copy_bounded(c.camera_id, m.camera_id, "EdgeStatus.camera_id");
   copy_bounded(c.source, m.source, "EdgeStatus.source");
@@ -176,6 +196,7 @@ void Traits<EdgeStatus>::encode(const EdgeStatus& m, CType& c, Scratch&) {
 }
 
 void Traits<EdgeStatus>::decode(const CType& c, EdgeStatus& m) {
+  static_assert(field_count<CType>() == 22, "EdgeStatus decode: convert every field, then count it");
   decode_header(c.header, m.header);
   assign(m.camera_id, c.camera_id);
   assign(m.source, c.source);
@@ -201,18 +222,21 @@ void Traits<EdgeStatus>::decode(const CType& c, EdgeStatus& m) {
 }
 
 void Traits<JointCommand>::encode(const JointCommand& m, CType& c, Scratch& s) {
+  static_assert(field_count<CType>() == 3, "JointCommand encode: convert every field, then count it");
   c.mode = m.mode;
   borrow(c.command, m.command, kMaxCommandJoints, "JointCommand.command");
   copy_names(c.names, m.names, s.names, kMaxCommandJoints, "JointCommand.names");
 }
 
 void Traits<JointCommand>::decode(const CType& c, JointCommand& m) {
+  static_assert(field_count<CType>() == 3, "JointCommand decode: convert every field, then count it");
   m.mode = c.mode;
   copy_sequence(c.command, m.command);
   copy_names(c.names, m.names);
 }
 
 void Traits<JointState>::encode(const JointState& m, CType& c, Scratch& s) {
+  static_assert(field_count<CType>() == 5, "JointState encode: convert every field, then count it");
   encode_header(m.header, c.header, "JointState.header.frame_id");
   copy_names(c.name, m.name, s.names, kMaxStateJoints, "JointState.name");
   borrow(c.position, m.position, kMaxStateJoints, "JointState.position");
@@ -221,6 +245,7 @@ void Traits<JointState>::encode(const JointState& m, CType& c, Scratch& s) {
 }
 
 void Traits<JointState>::decode(const CType& c, JointState& m) {
+  static_assert(field_count<CType>() == 5, "JointState decode: convert every field, then count it");
   decode_header(c.header, m.header);
   copy_names(c.name, m.name);
   copy_sequence(c.position, m.position);
@@ -229,6 +254,7 @@ void Traits<JointState>::decode(const CType& c, JointState& m) {
 }
 
 void Traits<GripperCommand>::encode(const GripperCommand& m, CType& c, Scratch&) {
+  static_assert(field_count<CType>() == 6, "GripperCommand encode: convert every field, then count it");
   encode_header(m.header, c.header, "GripperCommand.header.frame_id");
   copy_bounded(c.gripper, m.gripper, "GripperCommand.gripper");
   c.command = m.command;
@@ -238,6 +264,7 @@ void Traits<GripperCommand>::encode(const GripperCommand& m, CType& c, Scratch&)
 }
 
 void Traits<GripperCommand>::decode(const CType& c, GripperCommand& m) {
+  static_assert(field_count<CType>() == 6, "GripperCommand decode: convert every field, then count it");
   decode_header(c.header, m.header);
   assign(m.gripper, c.gripper);
   m.command = c.command;
@@ -247,6 +274,7 @@ void Traits<GripperCommand>::decode(const CType& c, GripperCommand& m) {
 }
 
 void Traits<GripperState>::encode(const GripperState& m, CType& c, Scratch&) {
+  static_assert(field_count<CType>() == 12, "GripperState encode: convert every field, then count it");
   encode_header(m.header, c.header, "GripperState.header.frame_id");
   copy_bounded(c.gripper, m.gripper, "GripperState.gripper");
   c.enabled = m.enabled;
@@ -262,6 +290,7 @@ void Traits<GripperState>::encode(const GripperState& m, CType& c, Scratch&) {
 }
 
 void Traits<GripperState>::decode(const CType& c, GripperState& m) {
+  static_assert(field_count<CType>() == 12, "GripperState decode: convert every field, then count it");
   decode_header(c.header, m.header);
   assign(m.gripper, c.gripper);
   m.enabled = c.enabled;

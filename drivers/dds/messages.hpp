@@ -1,8 +1,9 @@
 #pragma once
 // C++ value types for every message in drivers/dds/idl, and typed writers/readers that convert to and
-// from the idlc-generated C structs. Writing borrows the C++ number buffers and copies strings into the
-// structs' bounded char arrays (the scratch arrays are reused, so a steady stream of same-sized messages
-// allocates nothing); a string or sequence longer than its IDL bound (kMax* below) is refused with a
+// from the idlc-generated C structs. Each value type has the fields of its C struct, in the same order
+// (checked below with field_count; docs/guide.md "Adding a message field"). Writing borrows the C++ number buffers and
+// copies strings into the structs' bounded char arrays (the scratch arrays are reused, so a steady stream of same-sized
+// messages allocates nothing); a string or sequence longer than its IDL bound (kMax* below) is refused with a
 // grconv::Error naming the field. Reading decodes into the caller's message, reusing its capacity.
 #include <chrono>
 #include <cstddef>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "drivers/dds/dds.hpp"
+#include "drivers/dds/field_count.hpp"
 #include "grconv_grasps.h"
 #include "grconv_robot.h"
 
@@ -109,6 +111,22 @@ struct GripperState {
   double position = 0, force = 0;
   uint32_t command_id = 0;
 };
+
+// A field added to an IDL struct and not to its value type above (or the reverse) fails here.
+#define GRCONV_MIRRORS(MSG, CTYPE)                          \
+  static_assert(field_count<MSG>() == field_count<CTYPE>(), \
+                "msg::" #MSG " and " #CTYPE " (drivers/dds/idl) differ in fields: add the field to both")
+GRCONV_MIRRORS(Time, builtin_interfaces_msg_dds__Time_);
+GRCONV_MIRRORS(Header, std_msgs_msg_dds__Header_);
+GRCONV_MIRRORS(StageLatency, grconv_msgs_msg_dds__StageLatency_);
+GRCONV_MIRRORS(Grasp, grconv_msgs_msg_dds__Grasp_);
+GRCONV_MIRRORS(GraspArray, grconv_msgs_msg_dds__GraspArray_);
+GRCONV_MIRRORS(EdgeStatus, grconv_msgs_msg_dds__EdgeStatus_);
+GRCONV_MIRRORS(JointCommand, grconv_msgs_msg_dds__JointCommand_);
+GRCONV_MIRRORS(JointState, grconv_msgs_msg_dds__JointState_);
+GRCONV_MIRRORS(GripperCommand, grconv_msgs_msg_dds__GripperCommand_);
+GRCONV_MIRRORS(GripperState, grconv_msgs_msg_dds__GripperState_);
+#undef GRCONV_MIRRORS
 
 // Per message: the generated C type, its descriptor, and the conversions. Scratch holds the pointer
 // arrays a C view needs (strings of a sequence, nested structs) so encoding can reuse them.

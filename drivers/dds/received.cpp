@@ -7,6 +7,9 @@
 namespace grconv::msg {
 namespace {
 
+// Each check below counts the fields it has judged, those that need no check included (field_count): a field
+// added to the IDL fails to build here until someone decides what a peer may send in it.
+
 // The reason is only formatted on refusal: the accepting path allocates nothing.
 bool refuse(std::string* why, const char* field, const char* problem, double value) {
   if (why) {
@@ -37,6 +40,7 @@ bool in_range(double v, double lo, double hi, const char* field, std::string* wh
 }
 
 bool valid_latency(const StageLatency& l, const char* field, std::string* why) {
+  static_assert(field_count<StageLatency>() == 6, "valid(StageLatency): judge every field, then count it");
   const float values[] = {l.queue_ms, l.preprocess_ms, l.network_ms, l.decode_ms, l.deproject_ms, l.total_ms};
   for (float v : values)
     if (!std::isfinite(v)) return refuse(why, field, "has a non-finite stage time", v);
@@ -62,10 +66,14 @@ bool all_finite(const std::vector<double>& v, const char* field, std::string* wh
 }  // namespace
 
 bool valid(const Header& h, std::string* why) {
+  static_assert(field_count<Header>() == 2, "valid(Header): judge every field, then count it");  // frame_id: any
   return h.stamp.nanosec < 1'000'000'000u || refuse(why, "header.stamp.nanosec", "is not below 1e9", h.stamp.nanosec);
 }
 
 bool valid(const GraspArray& m, std::string* why) {
+  // frame_number, camera_id, source_frame, the image size and the roi: any value is safe to read.
+  static_assert(field_count<GraspArray>() == 12, "valid(GraspArray): judge every field, then count it");
+  static_assert(field_count<Grasp>() == 11, "valid(Grasp): judge every field, then count it");
   if (!valid(m.header, why)) return false;
   if (m.grasps.size() > kMaxGrasps)
     return refuse(why, "grasps", "has more grasps than its bound", double(m.grasps.size()));
@@ -86,6 +94,7 @@ bool valid(const GraspArray& m, std::string* why) {
 }
 
 bool valid(const JointState& m, std::string* why) {
+  static_assert(field_count<JointState>() == 5, "valid(JointState): judge every field, then count it");
   if (!valid(m.header, why) || !valid_names(m.name, kMaxStateJoints, "name", why)) return false;
   const size_t n = m.name.size();
   if (m.position.size() != n)
@@ -99,11 +108,14 @@ bool valid(const JointState& m, std::string* why) {
 }
 
 bool valid(const GripperState& m, std::string* why) {
+  // gripper, the flags and command_id: any value is safe to read.
+  static_assert(field_count<GripperState>() == 12, "valid(GripperState): judge every field, then count it");
   return valid(m.header, why) && in_range(m.position, 0, 100, "position", why) &&
          in_range(m.force, 0, 100, "force", why);
 }
 
 bool valid(const JointCommand& m, std::string* why) {
+  static_assert(field_count<JointCommand>() == 3, "valid(JointCommand): judge every field, then count it");
   switch (m.mode) {
     case JointCommand::position:
     case JointCommand::velocity:
@@ -118,6 +130,8 @@ bool valid(const JointCommand& m, std::string* why) {
 }
 
 bool valid(const GripperCommand& m, std::string* why) {
+  // gripper and command_id: any value is safe to read.
+  static_assert(field_count<GripperCommand>() == 6, "valid(GripperCommand): judge every field, then count it");
   if (!valid(m.header, why)) return false;
   switch (m.command) {
     case GripperCommand::go:
@@ -129,6 +143,8 @@ bool valid(const GripperCommand& m, std::string* why) {
 }
 
 bool valid(const EdgeStatus& m, std::string* why) {
+  // camera_id, source, message, model_hash, model, isa, threads and the frame counts: any value is safe to read.
+  static_assert(field_count<EdgeStatus>() == 22, "valid(EdgeStatus): judge every field, then count it");
   if (!valid(m.header, why)) return false;
   static constexpr const char* kStates[] = {"starting", "running", "waiting-for-source", "finished", "error"};
   bool known = false;

@@ -6,6 +6,7 @@
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "drivers/dds/field_count.hpp"
 #include "drivers/ros1/baxter_topics.hpp"
 #include "grconv_msgs/GraspArray.h"
 #include "model/base/error.hpp"
@@ -22,6 +23,7 @@ void require_master(const char* who) {
 ros::Time to_ros(const builtin_interfaces_msg_dds__Time_& t) { return ros::Time(uint32_t(t.sec), t.nanosec); }
 
 void header(std_msgs::Header& out, const std_msgs_msg_dds__Header_& in) {
+  static_assert(msg::field_count<std_msgs_msg_dds__Header_>() == 2, "ROS 1 header: copy every field, then count it");
   out.stamp = to_ros(in.stamp);
   out.frame_id = in.frame_id;
 }
@@ -87,6 +89,13 @@ uint32_t EdgeVisuals::subscribers() const {
 }
 
 void EdgeVisuals::publish_grasps(const grconv_msgs_msg_dds__GraspArray_& in) {
+  // ros1/grconv_msgs has the IDL's fields (ros1_grconv_msgs_match_ros2, rosidl_check_grconv_msgs); these count
+  // what is copied, so a field added to the IDL fails to build here until it is copied too.
+  static_assert(msg::field_count<grconv_msgs_msg_dds__GraspArray_>() == 12,
+                "ROS 1 GraspArray: copy every field, then count it");
+  static_assert(msg::field_count<grconv_msgs_msg_dds__StageLatency_>() == 6,
+                "ROS 1 StageLatency: copy every field, then count it");
+  static_assert(msg::field_count<grconv_msgs_msg_dds__Grasp_>() == 11, "ROS 1 Grasp: copy every field, then count it");
   grconv_msgs::GraspArray& out = impl_->grasps_msg;
   header(out.header, in.header);
   out.frame_number = in.frame_number;
