@@ -126,3 +126,23 @@ if(GRCONV_SYSTEM_PYTHON3)
   set_tests_properties(rosidl_check_grconv_msgs rosidl_check_catches_differences rosidl_sensor_msgs
     rosidl_viz_msgs ros2_cpp_generation PROPERTIES TIMEOUT 300)
 endif()
+
+# A field added to a DDS message and not to every conversion fails to build (drivers/dds/field_count.hpp): idlc
+# on copies of the IDL in the build tree, then messages.cpp, json.cpp and received.cpp compiled against them.
+if(GRCONV_WITH_DDS AND GRCONV_SYSTEM_PYTHON3)
+  find_program(GRCONV_IDLC idlc REQUIRED)
+  set(field_includes)
+  foreach(lib CycloneDDS::ddsc nlohmann_json::nlohmann_json)
+    get_target_property(dirs ${lib} INTERFACE_INCLUDE_DIRECTORIES)
+    if(dirs)
+      list(APPEND field_includes ${dirs})
+    endif()
+  endforeach()
+  list(REMOVE_ITEM field_includes ${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES})  # -isystem /usr/include breaks libstdc++
+  list(REMOVE_DUPLICATES field_includes)
+  string(REPLACE ";" "\\;" field_includes "${field_includes}")
+  add_test(NAME dds_message_fields_break_the_build COMMAND ${GRCONV_SYSTEM_PYTHON3}
+    ${CMAKE_CURRENT_SOURCE_DIR}/edge/message_fields_test.py --cxx ${CMAKE_CXX_COMPILER} --idlc ${GRCONV_IDLC}
+    --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/message_fields "--include=${field_includes}")
+  set_tests_properties(dds_message_fields_break_the_build PROPERTIES TIMEOUT 300)
+endif()
