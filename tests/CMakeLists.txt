@@ -142,7 +142,7 @@ if(GRCONV_WITH_DDS AND GRCONV_SYSTEM_PYTHON3)
   list(REMOVE_DUPLICATES field_includes)
   string(REPLACE ";" "\\;" field_includes "${field_includes}")
   add_test(NAME dds_message_fields_break_the_build COMMAND ${GRCONV_SYSTEM_PYTHON3}
-    ${CMAKE_CURRENT_SOURCE_DIR}/edge/message_fields_test.py --cxx ${CMAKE_CXX_COMPILER} --idlc ${GRCONV_IDLC}
+    ${CMAKE_CURRENT_SOURCE_DIR}/edge/message_fields_build_test.py --cxx ${CMAKE_CXX_COMPILER} --idlc ${GRCONV_IDLC}
     --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/message_fields "--include=${field_includes}")
   set_tests_properties(dds_message_fields_break_the_build PROPERTIES TIMEOUT 300)
 endif()

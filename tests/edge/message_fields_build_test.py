@@ -5,7 +5,7 @@ Copies of drivers/dds/idl (and of messages.hpp, where the case adds the field to
 folder in the build tree; idlc compiles the copies there, and the real messages.cpp, json.cpp and received.cpp
 are compiled (-fsyntax-only) against the copies' headers. Unchanged copies must compile (the harness is sound);
 with a field added, each translation unit must fail with the static_assert that names what to do.
-Usage: message_fields_test.py --cxx C++ --idlc IDLC --source SOURCE_DIR --work BUILD_SUBDIR [--include DIRS]
+Usage: message_fields_build_test.py --cxx C++ --idlc IDLC --source SOURCE_DIR --work BUILD_SUBDIR [--include DIRS]
 """
 import argparse
 import concurrent.futures
