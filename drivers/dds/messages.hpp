@@ -1,10 +1,11 @@
 #pragma once
 // C++ value types for every message in drivers/dds/idl, and typed writers/readers that convert to and
 // from the idlc-generated C structs. Each value type has the fields of its C struct, in the same order
-// (checked below with field_count; docs/guide.md "Adding a message field"). Writing borrows the C++ number buffers and
-// copies strings into the structs' bounded char arrays (the scratch arrays are reused, so a steady stream of same-sized
-// messages allocates nothing); a string or sequence longer than its IDL bound (kMax* below) is refused with a
-// grconv::Error naming the field. Reading decodes into the caller's message, reusing its capacity.
+// (GRCONV_MIRRORS below checks the count at compile time; docs/guide.md "Adding a message field").
+// Writing borrows the C++ number buffers and copies strings into the structs' bounded char arrays (the
+// scratch arrays are reused, so a steady stream of same-sized messages allocates nothing); a string or
+// sequence longer than its IDL bound (kMax* below) is refused with a grconv::Error naming the field.
+// Reading decodes into the caller's message, reusing its capacity.
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
