@@ -316,6 +316,15 @@ TEST(Fleet, TwoEdgeNodesOnOneTopicOnlyTheCalibratedCamerasGraspsArePlannedFrom) 
   for (size_t k = 0; k < 2; ++k)
     edges[k] = start("grconv-edge", {"--source", "replay:" + (dir / kCameras[k]), "--loop", "--rate", "4", "--threads",
                                      "1", "--grasps", "3", "--camera-id", kCameras[k]});
+  // The recorder takes both cameras' arrays before the controller starts, so that every array the controller can
+  // plan from was recorded too (both readers are reliable; the recorder's was matched first).
+  ASSERT_TRUE(eventually(
+      [&] {
+        record();
+        return !arrays["camA"].empty() && !arrays["camB"].empty();
+      },
+      60s))
+      << edges[0]->err() << edges[1]->err();
   auto controller = start("grconv-controller",
                           {"--camera-id", "camA", "--cycles", "1", "--timeout", "150", "--grasp-timeout", "10"});
   ASSERT_TRUE(eventually(
