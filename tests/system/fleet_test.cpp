@@ -294,7 +294,11 @@ TEST(Fleet, TwoEdgeNodesOnOneTopicOnlyTheCalibratedCamerasGraspsArePlannedFrom) 
   const task::PickPlaceConfig config;
 
   const dds::Participant participant;
-  dds::Reader<msg::GraspArray> topic(participant, topics::kGrasps, topics::kGraspsQos);
+  // Deeper than the topic's keep-last 1: two writers share the topic's one instance, and the recorder keeps every
+  // array of both between its takes.
+  dds::QosSpec record_qos = topics::kGraspsQos;
+  record_qos.depth = 256;
+  dds::Reader<msg::GraspArray> topic(participant, topics::kGrasps, record_qos);
   std::map<std::string, std::vector<CellRecorder::Array>> arrays;  // by camera id, as published
   auto record = [&] {
     msg::GraspArray a;
