@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "can_test_support.hpp"
+#include "common/eventually.hpp"
 #include "drivers/can/can_robot.hpp"
 #include "drivers/can/socketcan_transport.hpp"
 #include "drivers/clock/clock.hpp"
@@ -75,7 +76,8 @@ TEST_F(CanRobotOnSim, DrivesTheArmAndTheGripperThroughTheRobotInterface) {
   arm.write(gripper(25.0), 0);
   ASSERT_TRUE(arm.read(0, state_));
   EXPECT_TRUE(state_.gripper_moving) << "the gripper is far from its new goal";
-  std::this_thread::sleep_for(500ms);  // 25 mm at 0.1 m/s
+  // 25 mm at 0.1 m/s: about 0.25 s, however long a loaded machine takes to show it.
+  EXPECT_TRUE(grconv::testing::eventually([&] { return arm.read(0, state_) && !state_.gripper_moving; }, 10s));
   ASSERT_TRUE(arm.read(0, state_));
   EXPECT_NEAR(state_.gripper_position, 25.0, 0.01);
   EXPECT_FALSE(state_.gripper_moving);

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "can_test_support.hpp"
+#include "common/eventually.hpp"
 #include "drivers/can/bus_config.hpp"
 #include "drivers/can/cia402_master.hpp"
 #include "drivers/can/emcy.hpp"
@@ -126,11 +127,14 @@ TEST_F(MasterWithSimulatedDrives, RefusesTargetsOutsideLimitsAndRateLimitsSteps)
   }
   goal[3] = 0.0;
   goal[0] = 1.5;  // 1.5 rad at 2 rad/s takes 0.75 s
+  const auto set_at = Clock::now();
   master_->set_targets(goal);
-  std::this_thread::sleep_for(200ms);
+  std::this_thread::sleep_for(200ms);  // part of the way
   const MasterSnapshot s = master_->snapshot();
+  // Against the time that passed here (a loaded machine oversleeps), not the time asked for.
+  const double elapsed_s = std::chrono::duration<double>(Clock::now() - set_at).count();
   EXPECT_GT(s.nodes[0].position, 0.2);
-  EXPECT_LT(s.nodes[0].position, 0.2 * 2.0 * 1.3) << "no faster than max_velocity";
+  EXPECT_LT(s.nodes[0].position, elapsed_s * 2.0 * 1.3) << "no faster than max_velocity";
   EXPECT_EQ(s.mode, MasterMode::running) << "a big step is not a following error: the master ramps it";
 }
 
@@ -513,7 +517,14 @@ TEST_F(MasterWithSimulatedDrives, DeactivateAndShutdownLeaveDrivesDisabled) {
   EXPECT_EQ(master_->mode(), MasterMode::configured);
   EXPECT_THROW(master_->set_targets(std::vector<double>(8, 0.0)), CanError);
   master_->shutdown();
-  std::this_thread::sleep_for(50ms);
+  // The drives take the master's last frames in their own time: wait until every one reports disabled.
+  auto all_disabled = [&] {
+    const nlohmann::json now = sim_stats();
+    for (const auto& n : now["nodes"])
+      if (n["state"] != "ready to switch on" || n["nmt"] != "pre-operational") return false;
+    return true;
+  };
+  EXPECT_TRUE(grconv::testing::eventually(all_disabled, std::chrono::seconds(10)));
   const nlohmann::json stats = sim_stats();  // named: a range-for over a temporary's member would dangle
   for (const auto& n : stats["nodes"]) {
     EXPECT_EQ(n["state"], "ready to switch on") << n.dump();

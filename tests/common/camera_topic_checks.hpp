@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/dds_subscribers.hpp"
 #include "common/eventually.hpp"
 #include "common/json_lines.hpp"
 #include "common/program_test.hpp"
@@ -72,13 +73,21 @@ inline void expect_waiting_for_source_until_the_driver_returns(const TempDir& di
   status->wait(10s);
 }
 
+// The bound on the camera stamp → GraspArray received latency (docs/edge.md, "Camera stamp → GraspArray
+// received"): the controller's grasp_timeout_s. Grasps of a scene older than that are stale to the controller
+// (it holds), so a node whose grasps come later half the time is of no use to it. Measured p50s on the loaded
+// 2-vCPU machine are 10-45 ms: the bound fails on a fault (frames queueing, a stalled hop), not on load.
+inline constexpr double kStampToGraspsP50BoundMs = 500;
+
 // The camera stamp → GraspArray reception latency over 60 frames of `frames` at 10 Hz through camera topics
 // `source`, with `model`. Prints "<transport> camera stamp -> GraspArray received: p50 …, p99 …" (docs/edge.md
-// quotes it) and records p50_ms and p99_ms; at least 30 frames, the first positive, p50 under 2 s.
+// quotes it) and records p50_ms and p99_ms; at least 30 frames, the first positive, the p50 within
+// kStampToGraspsP50BoundMs.
 inline void measure_stamp_latency(const TempDir& dir, const std::string& transport, const std::string& source,
                                   const std::string& frames, const std::string& model) {
   using namespace std::chrono_literals;
   auto echo = start_program(dir, "grconv-echo", {"rt/grconv/grasps", "--count", "60", "--timeout", "120", "--info"});
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();
   auto edge = start_program(dir, "grconv-edge", {"--source", source, "--model", model, "--frames", "60"});
   auto replay = start_program(dir, "grconv-camera-replay",
                               {"--to", source, frames, "--rate", "10", "--loop", "--wait-for-subscriber", "30"});
@@ -95,7 +104,7 @@ inline void measure_stamp_latency(const TempDir& dir, const std::string& transpo
   ::testing::Test::RecordProperty("p50_ms", std::to_string(latency.p50));
   ::testing::Test::RecordProperty("p99_ms", std::to_string(latency.p99));
   EXPECT_GT(ms.front(), 0) << "the stamp is the camera's, before the grasps";
-  EXPECT_LT(latency.p50, 2000) << "a frame's grasps come within seconds";
+  EXPECT_LT(latency.p50, kStampToGraspsP50BoundMs) << "half the frames' grasps are stale to the controller";
 }
 
 // The stamps `grconv-camera-replay -v` published, in the order it published them.

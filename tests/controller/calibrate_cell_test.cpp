@@ -22,6 +22,7 @@
 #include "calib/kinematics/forward.hpp"
 #include "calib/task/demo_scene.hpp"
 #include "calib/task/pick_place_config.hpp"
+#include "common/eventually.hpp"
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
@@ -282,9 +283,11 @@ TEST_F(CalibrateCellRos1, WritesTheCameraPoseWithinToleranceAndHoldsWhileJointSt
   while (calibration->err().find("to station 2") == std::string::npos && calibration->running() &&
          std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(20ms);
-  std::this_thread::sleep_for(300ms);
-  sim->signal(SIGUSR2);  // joint states pause …
-  std::this_thread::sleep_for(600ms);
+  std::this_thread::sleep_for(300ms);  // mid-motion
+  sim->signal(SIGUSR2);                // joint states pause until the watchdog holds the arm …
+  EXPECT_TRUE(
+      eventually([&] { return calibration->err().find("joint states stale; holding") != std::string::npos; }, 30s))
+      << calibration->err();
   sim->signal(SIGUSR2);  // … and come back
   const int code = calibration->wait(90s);
   camera->signal(SIGTERM);
@@ -317,7 +320,7 @@ TEST_F(CalibrateCellRos1, EstopMidCalibrationStopsTheArmAndWritesNoFile) {
   std::this_thread::sleep_for(200ms);  // mid-motion
   sim->signal(SIGUSR1);                // the red button
   const int code = calibration->wait(10s);
-  std::this_thread::sleep_for(500ms);
+  std::this_thread::sleep_for(500ms);  // the arm after the stop: it must not move
   camera->signal(SIGTERM);
   sim->signal(SIGTERM);
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();

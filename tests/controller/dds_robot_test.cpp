@@ -136,7 +136,7 @@ TEST(DdsRobot, ReadsTheLimbByNameInStampOrderAndTheGripper) {
   for (int i = 2; i <= 3; ++i) {
     partial.header.stamp = msg::Time::from_ns(t0 + i * 1'000'000);
     joint_writer.write(partial);
-    std::this_thread::sleep_for(100ms);
+    ASSERT_TRUE(joint_writer.wait_for_acks(5000ms));  // acknowledged: in the arm's reader, for this read to take
     ASSERT_TRUE(arm.read(dds::wall_time_ns(), state));
   }
   const std::vector<std::string> events = arm.drain_events();
@@ -187,7 +187,7 @@ TEST(DdsRobot, HoldsOneJointStateWriterAndFaultsOnASecondLiveOne) {
   msg::JointState twice = right_limb_state(0.3, dds::wall_time_ns());
   twice.name[6] = "right_s0";
   first->write(twice);
-  std::this_thread::sleep_for(200ms);
+  ASSERT_TRUE(first->wait_for_acks(5000ms));  // acknowledged: in the arm's reader, for this read to take
   ASSERT_TRUE(arm.read(dds::wall_time_ns(), state));
   EXPECT_EQ(state.q[0], 0.1) << "neither was used";
   const std::vector<std::string> refused = arm.drain_events();

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "common/dds_subscribers.hpp"
 #include "edge_test_support.hpp"
 
 namespace grconv::testing {
@@ -34,7 +35,7 @@ class Arm64Edge : public ::testing::Test {
     const std::string base = dir / tag;
     Process echo({program("grconv-echo"), "rt/grconv/grasps", "--count", "2", "--timeout", "600"}, base + "_echo.out",
                  base + "_echo.err");
-    std::this_thread::sleep_for(1s);  // subscribed before the publisher starts
+    EXPECT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo.err();  // before the publisher
     // A slow camera (0.05 Hz) so that even an emulated core finishes each frame before the next: no drops.
     command.push_back("--source");
     command.push_back(std::string("cornell:") + GRCONV_SOURCE_DIR + "/scenes");

@@ -106,7 +106,7 @@ TEST(PreparedHandoff, FillerWaitsUntilTheNetworkReleasesASlot) {
     got_third = c != nullptr;
     if (c) handoff.release(c);
   });
-  std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(50ms);  // time for the filler to get a slot it must not get
   EXPECT_FALSE(got_third) << "a third frame would queue behind the network";
   EXPECT_EQ(handoff.take(), b) << "the ready frame is next";
   handoff.release(busy);  // the network finished the first frame: its slot is free again
@@ -481,7 +481,7 @@ TEST_F(EdgeNodeFixture, StopEndsAnEndlessSourceQuickly) {
   o.source_options.loop = true;
   edge::EdgeNode node(o, p);
   node.start();
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(300ms);  // the endless source under way
   const auto t0 = std::chrono::steady_clock::now();
   node.request_stop();
   ASSERT_TRUE(node.wait_for(10s));

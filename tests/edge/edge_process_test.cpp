@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/dds_subscribers.hpp"
 #include "edge_test_support.hpp"
 #include "model/runtime/format/model_file.hpp"
 #include "model/tools/io/reference_weights.hpp"
@@ -114,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(Models, EdgeProcessOnModel, ::testing::Values(ModelKind
 TEST_P(EdgeProcessOnModel, GraspsMatchGrconvInferAndAnEarlySubscriberMissesNothing) {
   add_frames(4);
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
-  std::this_thread::sleep_for(1s);  // the subscriber is up before the publisher
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();  // up before the publisher
   auto edge = start("grconv-edge",
                     {"--source", "replay:" + frames, "--model", model, "--rate", "2", "--once", "--grasps", "3"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err();
@@ -148,12 +149,13 @@ TEST_F(EdgeProcess, ReferenceCheckpointOnCornellSamplesMatchesGrconvInfer) {
                              read_weights_npz(shared_path("models/grconvnet3_cornell_rgbd_ch16/weights.npz"))));
   const std::string cornell = shared_path("data/cornell/yoon-dongmin_Cornell-Dataset");
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();
   // The dataset crop (centred on the ground truth) is what `grconv infer` picks when a cpos file is beside the image.
   auto edge = start("grconv-edge", {"--source", "cornell:" + cornell, "--model", ch16, "--rate", "1", "--frames", "2",
                                     "--once", "--crop", "dataset", "--grasps", "1"});
   ASSERT_EQ(edge->wait(300s), 0) << edge->err();
-  std::this_thread::sleep_for(500ms);
+  const uint64_t published = final_counts(*edge).published;
+  EXPECT_TRUE(eventually([&] { return line_count(*echo) >= published; }, 30s)) << echo->out();
   echo->signal(SIGTERM);
   ASSERT_EQ(echo->wait(10s), 0) << echo->err();
   const auto arrays = json_lines(echo->out());
@@ -168,7 +170,7 @@ TEST_F(EdgeProcess, BundledInt8ModelOnTheSampleScenesMatchesGrconvInfer) {
   const std::string bundled = std::string(GRCONV_SOURCE_DIR) + "/models/default_int8.grcv";
   const std::string scenes = std::string(GRCONV_SOURCE_DIR) + "/scenes";
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "2", "--timeout", "120"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();
   // The dataset crop (around the ground truth in the cpos files) is what `grconv infer` picks beside them.
   auto edge = start("grconv-edge", {"--source", "cornell:" + scenes, "--model", bundled, "--rate", "2", "--frames", "2",
                                     "--once", "--crop", "dataset", "--grasps", "2"});
@@ -192,16 +194,26 @@ TEST_F(EdgeProcess, RestartedSubscriberLosesOnlyTheFramesInBetween) {
   add_frames(3);
   auto reference = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
   auto first = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 2)) << reference->err() << first->err();
   auto edge = start("grconv-edge",
                     {"--source", "replay:" + frames, "--model", model, "--rate", "10", "--frames", "80"});
   ASSERT_TRUE(eventually([&] { return line_count(*first) >= 4; }, 120s)) << edge->err();
   first->signal(SIGKILL);
   first->wait(5s);
-  std::this_thread::sleep_for(700ms);  // frames published now are lost to it: they are "in between"
+  // The frames the reference receives now are lost to the killed subscriber: they are "in between".
+  const size_t at_kill = line_count(*reference);
+  ASSERT_TRUE(eventually([&] { return line_count(*reference) >= at_kill + 3; }, 60s)) << edge->err();
   auto second = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err();
-  std::this_thread::sleep_for(500ms);
+  // Both subscribers have printed the last array.
+  auto last_frame = [](const Process& p) {
+    const auto arrays = json_lines(p.out());
+    return arrays.empty() ? uint64_t(0) : arrays.back()["frame_number"].get<uint64_t>() + 1;
+  };
+  const uint64_t published = final_counts(*edge).published;
+  EXPECT_TRUE(eventually(
+      [&] { return line_count(*reference) >= published && last_frame(*second) == last_frame(*reference); }, 30s))
+      << reference->out() << second->out();
   second->signal(SIGTERM);
   reference->signal(SIGTERM);
   ASSERT_EQ(second->wait(10s), 0);
@@ -254,7 +266,9 @@ TEST_P(EdgeProcessOnModel, CorruptFramesAreSkippedAndCountedInStatus) {
   }
   auto grasps = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
   auto status = start("grconv-echo", {"rt/grconv/status", "--timeout", "300"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1) &&
+              wait_for_subscribers<msg::EdgeStatus>("rt/grconv/status", 1))
+      << grasps->err() << status->err();
   auto edge = start("grconv-edge", {"--source", "replay:" + frames, "--model", model, "--rate", "5", "--once",
                                     "--status-period", "0.25"});
   ASSERT_EQ(edge->wait(120s), 0) << edge->err();
@@ -306,12 +320,12 @@ TEST_F(EdgeProcess, OptionsFromAConfigFile) {
   std::ofstream(config) << "# grconv-edge configuration\nsource = \"replay:" << frames << "\"\nmodel = \"" << model
                         << "\"\nrate = 4\nframes = 3\ngrasps = 2\nstatus-period = 0.5\n";
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "120"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();
   auto edge = start("grconv-edge", {"--config", config, "--grasps", "1"});  // the command line wins
   ASSERT_EQ(edge->wait(120s), 0) << edge->err();
   const Counts c = final_counts(*edge);
   EXPECT_EQ(c.captured, 3u) << "frames = 3 from the file; the two-frame folder loops";
-  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(eventually([&] { return line_count(*echo) >= c.published; }, 30s)) << echo->out();
   echo->signal(SIGTERM);
   ASSERT_EQ(echo->wait(20s), 0) << echo->err();
   const auto arrays = json_lines(echo->out());

@@ -12,6 +12,7 @@
 #include <map>
 
 #include "common/camera_topic_checks.hpp"
+#include "common/dds_subscribers.hpp"
 #include "drivers/dds/dds.hpp"
 #include "edge_test_support.hpp"
 #include "sensor_msgs.h"
@@ -46,7 +47,7 @@ TEST_F(Ros2Camera, GraspsEqualTheReplaySourceOnTheSameFrames) {
   add_frames(4);
   // The reference: the same folder through --source replay:.
   auto ref_echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << ref_echo->err();
   auto ref_edge = start("grconv-edge",
                         {"--source", "replay:" + frames, "--model", model, "--rate", "1", "--once", "--grasps", "3"});
   ASSERT_EQ(ref_edge->wait(120s), 0) << ref_edge->err();
@@ -58,6 +59,7 @@ TEST_F(Ros2Camera, GraspsEqualTheReplaySourceOnTheSameFrames) {
   for (const char* depth_encoding : {"32FC1", "16UC1"}) {
     SCOPED_TRACE(depth_encoding);
     auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "6", "--timeout", "120"});
+    ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();
     auto edge = start("grconv-edge", {"--source", "ros2:test_cam", "--model", model, "--grasps", "3", "--frames", "6",
                                       "--status-period", "0.5"});
     auto replay = start("grconv-camera-replay",
@@ -156,10 +158,12 @@ class CameraPeer {
 TEST_F(Ros2Camera, OutOfSyncPairsWrongEncodingsAndSizesAreCountedAndNeverUsed) {
   auto status = start("grconv-echo", {"rt/grconv/status", "--timeout", "300"});
   auto grasps = start("grconv-echo", {"rt/grconv/grasps", "--timeout", "300"});
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << grasps->err();
   auto edge = start("grconv-edge", {"--source", "ros2:peer_cam", "--model", model, "--status-period", "0.25", "-v"});
   CameraPeer peer;
   ASSERT_TRUE(peer.wait_matched());
-  std::this_thread::sleep_for(1500ms);  // the node's discovery settle and its grasps subscriber
+  // The node's threads run once it has settled discovery: its first status sample says so.
+  ASSERT_TRUE(eventually([&] { return !statuses(*status).empty(); }, 60s)) << edge->err();
   cv::Mat rgb, depth, small_rgb, small_depth;
   make_scene(7, rgb, depth, 320, 240);
   make_scene(8, small_rgb, small_depth, 256, 224);
@@ -170,7 +174,7 @@ TEST_F(Ros2Camera, OutOfSyncPairsWrongEncodingsAndSizesAreCountedAndNeverUsed) {
     std::this_thread::sleep_for(60ms);  // best effort: give the reader time to take each sample
   };
   peer.info(t, 320, 240);
-  std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(50ms);  // as a camera driver sends it: the camera_info a little before the images
   peer.colour(t, rgb);
   peer.depth(t, depth);  // good pair 1
   step();
@@ -206,7 +210,9 @@ TEST_F(Ros2Camera, OutOfSyncPairsWrongEncodingsAndSizesAreCountedAndNeverUsed) {
       },
       30s))
       << status->out() << edge->err();
-  std::this_thread::sleep_for(600ms);
+  // Two status samples later still only the two: nothing else reached the pipeline.
+  const size_t seen = statuses(*status).size();
+  ASSERT_TRUE(eventually([&] { return statuses(*status).size() >= seen + 2; }, 30s)) << edge->err();
   const json s = last();
   EXPECT_EQ(s["frames_captured"], 2) << "only the two good pairs reach the pipeline";
   EXPECT_GE(s["frames_corrupt"].get<uint64_t>(), 4u) << edge->err();

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/eventually.hpp"
 #include "common/loopback_dds.hpp"
 #include "drivers/camera/camera_topic_types.hpp"
 #include "drivers/camera/frame_source.hpp"
@@ -79,10 +80,12 @@ TEST(Ros2ImageSource, OversizeImagesAndLongFrameIdsAreRefusedWithTheReasonThenTh
   bool delivered = false;
   std::thread capture([&] { delivered = source->next(frame); });
   const int64_t t0 = dds::wall_time_ns();
+  // Each bad pair is taken and refused (counted) before the next one is written over it.
   peer.pair(t0, "cam_optical", camera::kMaxImageBytes + 1024);
-  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(eventually([&] { return source->corrupt() >= 1; }, 30s));
+  const uint64_t after_oversize = source->corrupt();
   peer.pair(t0 + 100'000'000, std::string(200, 'f'));
-  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(eventually([&] { return source->corrupt() > after_oversize; }, 30s));
   peer.pair(t0 + 200'000'000, "cam_optical");
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   while (source->delivered() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);

@@ -85,7 +85,7 @@ TEST_P(CameraFaults, StalledThenCorruptCameraKeepsTheNodeUpCountedAndNothingStal
                dir / "edge.out", dir / "edge.err");
   // Frame 10 is published; then the camera blocks on frame 11.
   ASSERT_TRUE(eventually([&] { return !snapshot().first.empty(); }, 60s)) << edge.err();
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(300ms);  // frame 11 is due 100 ms later: the stall window starts once it blocks
   const double stall_from = seconds_since(t0);
   std::this_thread::sleep_for(2000ms);
   const double stall_to = seconds_since(t0);
@@ -115,7 +115,13 @@ TEST_P(CameraFaults, StalledThenCorruptCameraKeepsTheNodeUpCountedAndNothingStal
     ::close(fd);
   }
   ASSERT_EQ(edge.wait(60s), 0) << edge.err();
-  std::this_thread::sleep_for(300ms);
+  // The node's last words: the final status (sent three times, best effort).
+  EXPECT_TRUE(eventually(
+      [&] {
+        const auto seen_now = snapshot().second;
+        return !seen_now.empty() && seen_now.back().status.state == "finished";
+      },
+      10s));
   stop = true;
   listener.join();
   const auto [arrays, status] = snapshot();

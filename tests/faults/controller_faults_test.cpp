@@ -62,7 +62,7 @@ TEST_F(ControllerFaults, ControllerKilledMidMotionArmHoldsAndANewControllerResum
   first->wait(5s);
   const double t_kill = bus.now();
 
-  // No controller: the simulator keeps the last command; after the joint lag the arm is still.
+  // No controller: the simulator keeps the last command; after the joint lag the arm is still (and stays so).
   std::this_thread::sleep_for(1500ms);
   const kin::JointVector settled = bus.measured();
   std::this_thread::sleep_for(500ms);
@@ -97,7 +97,7 @@ TEST_F(ControllerFaults, JointStatesStopMidMotionCommandsFreezeAndResumeFromTheM
   while (bus.now() < t_start + 0.4 * duration) std::this_thread::sleep_for(5ms);
   sim->signal(SIGSTOP);  // the simulator freezes: no joint states (and the arm does not move)
   const double t_stop = bus.now();
-  std::this_thread::sleep_for(1500ms);
+  std::this_thread::sleep_for(1500ms);  // frozen well past the joint-state watchdog (0.2 s)
   const double t_cont = bus.now();
   const size_t log_at_cont = c->err().size();
   sim->signal(SIGCONT);

@@ -46,7 +46,7 @@ TEST(EdgeRestart, ControllerHoldsWhileTheEdgeNodeIsDeadAndResumesWhenItIsBack) {
   edge->wait(5s);
   const double t_kill = bus.now();
   ASSERT_TRUE(eventually([&] { return log_has(*controller, "watchdog: grasps stale"); }, 3s)) << controller->err();
-  std::this_thread::sleep_for(1500ms);
+  std::this_thread::sleep_for(1500ms);  // without an edge node for a while: the arm must stay held all along
   const double t_restart = bus.now();
   const size_t log_at_restart = controller->err().size();
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/camera_topic_checks.hpp"
+#include "common/dds_subscribers.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
 #include "ros1/ros_master.hpp"
@@ -42,7 +43,7 @@ class Ros1Camera : public RosMasterTest {
 
 TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
   auto ref_echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
-  std::this_thread::sleep_for(1s);
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << ref_echo->err();
   auto ref_edge = start("grconv-edge", {"--source", scenes, "--model", model, "--rate", "1", "--once", "--crop",
                                         "centre", "--grasps", "3"});
   ASSERT_EQ(ref_edge->wait(120s), 0) << ref_edge->err();
@@ -52,6 +53,7 @@ TEST_F(Ros1Camera, GraspsEqualTheFileSourceOnTheSameFrames) {
   ASSERT_EQ(reference.size(), 4u);
 
   auto echo = start("grconv-echo", {"rt/grconv/grasps", "--count", "4", "--timeout", "120"});
+  ASSERT_TRUE(wait_for_subscribers<msg::GraspArray>("rt/grconv/grasps", 1)) << echo->err();
   auto edge = start("grconv-edge", {"--source", "ros1:cam1", "--model", model, "--grasps", "3", "--frames", "4"});
   auto replay = start("grconv-camera-replay",
                       {"--to", "ros1:cam1", scenes, "--rate", "2", "--frames", "40", "--depth-encoding", "32FC1",

@@ -208,7 +208,7 @@ TEST_F(Ros1BaxterTest, RefusesBadSetPointsWithNothingSent) {
   c.q = kin::baxter_neutral();
   c.q[1] = 10.0;  // far outside s1's range
   EXPECT_THROW(arm.write(c, wall_ns()), Error);
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(300ms);  // time for anything sent to arrive: nothing may
   std::lock_guard lock(robot.mutex);
   EXPECT_TRUE(robot.commands.empty());
 }
@@ -233,7 +233,7 @@ TEST_F(Ros1BaxterTest, GripperUsesTheIdFromItsStateCalibratesOnceAndSendsOneGoPe
                            [](const auto& g) { return g.command == "go"; });
       },
       10s));
-  std::this_thread::sleep_for(300ms);
+  std::this_thread::sleep_for(300ms);  // time for a repeated goal to arrive: none may
   std::lock_guard lock(robot.mutex);
   ASSERT_EQ(robot.gripper_commands.size(), 2u);
   EXPECT_EQ(robot.gripper_commands[0].command, "calibrate");
@@ -272,14 +272,14 @@ TEST_F(Ros1BaxterTest, EstopStopsEverythingAndNeverReEnables) {
   EXPECT_FALSE(arm.read(wall_ns(), s));
   EXPECT_NE(arm.fault().find("e-stopped (by the e-stop button)"), std::string::npos) << arm.fault();
   EXPECT_THROW(arm.write(c, wall_ns()), Error);
-  std::this_thread::sleep_for(700ms);
+  std::this_thread::sleep_for(700ms);  // time for late commands to arrive: none after 0.5 s
   std::lock_guard lock(robot.mutex);
   ASSERT_FALSE(robot.command_ns.empty());
   EXPECT_LE(static_cast<double>(robot.command_ns.back() - estop_ns) * 1e-9, 0.5);
   const int enables = robot.enables;
   robot.stopped = false;  // released: the controller still does not re-enable
   robot.mutex.unlock();
-  std::this_thread::sleep_for(1200ms);
+  std::this_thread::sleep_for(1200ms);  // long enough for a re-enable to be sent: none may
   robot.mutex.lock();
   EXPECT_EQ(robot.enables, enables);
 }
@@ -294,7 +294,7 @@ TEST_F(Ros1BaxterTest, NoRobotStateIsAFaultNamingTheSoftwareVersion) {
   robot::ArmState s;
   ASSERT_TRUE(eventually([&] { return !arm.read(wall_ns(), s); }, 5s));
   EXPECT_NE(arm.fault().find("RSDK 1.2"), std::string::npos) << arm.fault();
-  std::this_thread::sleep_for(200ms);
+  std::this_thread::sleep_for(200ms);  // time for anything sent to arrive
   std::lock_guard lock(robot.mutex);
   EXPECT_TRUE(robot.commands.empty());  // never enabled: nothing was sent
 }

@@ -24,6 +24,7 @@
 #include <regex>
 #include <sstream>
 
+#include "common/eventually.hpp"
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
@@ -110,8 +111,8 @@ class Ros1System : public RosMasterTest {
                  "edge");
   }
   std::unique_ptr<ChildProcess> rostopic(std::vector<std::string> args, const std::string& tag) {
-    args.insert(args.begin(), "/usr/bin/rostopic");
-    return start("/usr/bin/python3", args, tag);  // Debian's Python, with the ROS modules
+    args.insert(args.begin(), {"-u", "/usr/bin/rostopic"});  // unbuffered: the tests read its output live
+    return start("/usr/bin/python3", args, tag);             // Debian's Python, with the ROS modules
   }
   // Waits until `text` appears in the controller's log (or the controller exits).
   static bool wait_for_log(ChildProcess& p, const std::string& text, std::chrono::seconds timeout) {
@@ -183,7 +184,15 @@ TEST_F(Ros1System, PickAndPlaceCompletesWithTheGripperIdFromItsState) {
   auto type_js = rostopic({"type", "/robot/joint_states"}, "type_js");
   auto hz_cmd = rostopic({"hz", "/robot/limb/left/joint_command"}, "hz_cmd");
   auto hz_js = rostopic({"hz", "/robot/joint_states"}, "hz_js");
-  std::this_thread::sleep_for(8s);
+  // rostopic hz reports once a second, over everything since it subscribed: a few reports of each.
+  auto reports = [](const ChildProcess& p) {
+    const std::string out = p.out();
+    size_t n = 0;
+    for (size_t at = out.find("average rate:"); at != std::string::npos; at = out.find("average rate:", at + 1)) ++n;
+    return n;
+  };
+  EXPECT_TRUE(eventually([&] { return reports(*hz_cmd) >= 4 && reports(*hz_js) >= 4; }, 60s))
+      << hz_cmd->out() << hz_cmd->err() << hz_js->out() << hz_js->err();
   hz_cmd->signal(SIGINT);
   hz_js->signal(SIGINT);
   EXPECT_EQ(type_cmd->wait(30s), 0) << type_cmd->err();
@@ -268,10 +277,10 @@ TEST_F(Ros1System, JointStatesThatStopMakeTheArmHold) {
   auto controller = start_controller();
   auto edge = start_edge();
   ASSERT_TRUE(wait_for_log(*controller, "pregrasp", 120s)) << controller->err();
-  std::this_thread::sleep_for(300ms);
-  sim->signal(SIGUSR2);  // the robot's joint states stop
+  std::this_thread::sleep_for(300ms);  // mid-motion
+  sim->signal(SIGUSR2);                // the robot's joint states stop
   ASSERT_TRUE(wait_for_log(*controller, "joint states stale", 10s)) << controller->err();
-  std::this_thread::sleep_for(2500ms);
+  std::this_thread::sleep_for(2500ms);  // stopped for a while: the arm must hold all along (the last 1.5 s checked)
   sim->signal(SIGTERM);
   ASSERT_EQ(sim->wait(10s), 0) << sim->err();
   controller->signal(SIGTERM);

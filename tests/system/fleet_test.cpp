@@ -187,7 +187,6 @@ TEST(Fleet, ThreeCamerasTwoArmsEachArmActsOnlyOnItsOwnCamerasNewestGrasps) {
   edges[2]->signal(SIGKILL);
   ASSERT_EQ(edges[2]->wait(10s), 128 + SIGKILL);
   const size_t c_before = cell.arrays(2).size();
-  std::this_thread::sleep_for(1s);
   edges[2] = start_edge(2);
   ASSERT_TRUE(eventually(
       [&] {
