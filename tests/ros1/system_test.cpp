@@ -184,14 +184,15 @@ TEST_F(Ros1System, PickAndPlaceCompletesWithTheGripperIdFromItsState) {
   auto type_js = rostopic({"type", "/robot/joint_states"}, "type_js");
   auto hz_cmd = rostopic({"hz", "/robot/limb/left/joint_command"}, "hz_cmd");
   auto hz_js = rostopic({"hz", "/robot/joint_states"}, "hz_js");
-  // rostopic hz reports once a second, over everything since it subscribed: a few reports of each.
-  auto reports = [](const ChildProcess& p) {
+  // rostopic hz reports once a second, over everything since it subscribed: a few reports of each, or fewer
+  // when the task ends first (the commands stop: "no new messages").
+  auto reported = [](const ChildProcess& p) {
     const std::string out = p.out();
     size_t n = 0;
     for (size_t at = out.find("average rate:"); at != std::string::npos; at = out.find("average rate:", at + 1)) ++n;
-    return n;
+    return n >= 3 || (n >= 1 && out.find("no new messages") != std::string::npos);
   };
-  EXPECT_TRUE(eventually([&] { return reports(*hz_cmd) >= 4 && reports(*hz_js) >= 4; }, 60s))
+  EXPECT_TRUE(eventually([&] { return reported(*hz_cmd) && reported(*hz_js); }, 60s))
       << hz_cmd->out() << hz_cmd->err() << hz_js->out() << hz_js->err();
   hz_cmd->signal(SIGINT);
   hz_js->signal(SIGINT);
