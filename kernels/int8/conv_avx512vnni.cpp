@@ -26,7 +26,7 @@ struct Avx512Vnni {
   static constexpr int kMaxP2 = 12;
   static constexpr int kRegisters = 32;
   static constexpr bool kKernelWidthBlocking = true;
-  static constexpr bool kOutOfLineStage = true;  // conv_simd_impl.hpp: store_block
+  static constexpr bool kOutOfLineStage = true;  // conv_simd_output.hpp: store_block
   using V = __m512i;
 
   static V load_w(const uint8_t* p) { return _mm512_load_si512(p); }
@@ -69,7 +69,7 @@ struct Avx512Vnni {
   }
   static V shift_left(V x, int count) { return _mm512_sll_epi32(x, _mm_cvtsi32_si128(count)); }
 
-  // The fused ReLU output stage (conv_simd_impl.hpp, store_block_relu) on 64-bit products: even channels in the
+  // The fused ReLU output stage (conv_simd_output.hpp, store_block_relu) on 64-bit products: even channels in the
   // low dwords of the qwords, odd channels in the high dwords. The odd product is shifted by e − 1 only, which
   // leaves its result in the high dword (the low one is discarded by the blend): e ≥ 1 on every real channel.
   // Padded channels (multiplier 0, e = 0) compute values that are never stored.
