@@ -232,7 +232,7 @@ THREAD_EFFICIENCY = 0.95
 
 
 def layer_loop(layer, isa):
-    """The loop name that runs a layer under an ISA (the engine's tile choice, conv_simd_impl.hpp)."""
+    """The loop name that runs a layer under an ISA (the engine's tile choice, run_row in conv_simd_rows.hpp)."""
     heads = layer["name"] == "heads"
     if isa == "neon_dotprod":
         return "dotprod tap pairs 1x10 (heads)" if heads else "dotprod 2x7 (conv1-conv5)"
