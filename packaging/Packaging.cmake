@@ -64,11 +64,11 @@ set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${GRCONV_DEB_ARCH})
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 if(CMAKE_CROSSCOMPILING)
   # dpkg-shlibdeps needs the target's dpkg database, which the extracted arm64 sysroot does not have: name the
-  # Debian 12 packages of the libraries the programs link (scripts/arm64_sysroot.sh unpacks the same ones).
+  # Debian 12 packages of the libraries the programs need (packaging/check_depends.py checks the list against
+  # their ELF NEEDED entries; scripts/arm64_sysroot.sh unpacks these and more).
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS OFF)
   set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1, libopencv-core406, \
-libopencv-imgproc406, libopencv-imgcodecs406, libopencv-calib3d406, libopencv-photo406, libddsc0debian (>= 0.10), \
-libzip4, libyaml-cpp0.7")
+libopencv-imgproc406, libopencv-imgcodecs406, libopencv-calib3d406, libddsc0debian (>= 0.10), libzip4")
 else()
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # Depends: from the linked OpenCV / Cyclone DDS / ... libraries
 endif()

@@ -73,10 +73,10 @@ fi
 check "edge Depends: is what its programs need${forbid:+ (no ROS library)}" \
   packaging/check_depends.py "$deb" "$root" "${forbid[@]}"
 # The edge node is camera -> network -> DDS: no pick-and-place task, kinematics, cell calibration or controller.
-edge_symbols=$(nm -C "$root/usr/bin/grconv-edge" 2>/dev/null || true)
-check "grconv-edge has its symbols (for the next check)" grep -q ' grconv::camera::' <<<"$edge_symbols"
-check "no controller code in grconv-edge" bash -c \
-  "! grep -E ' grconv::(task|kin|cell|controller|robot)::' <<<\"\$0\" | head -3 | grep ." "$edge_symbols"
+edge_symbols="$root/grconv-edge.symbols"
+nm -C "$root/usr/bin/grconv-edge" >"$edge_symbols" 2>/dev/null || true
+check "grconv-edge has its symbols (for the next check)" grep -q ' grconv::camera::' "$edge_symbols"
+check "no controller code in grconv-edge" bash -c "! grep -E ' grconv::(task|kin|cell|controller|robot)::' '$edge_symbols'"
 tools_deb=$(ls -t "$build"/grconv-tools_*.deb 2>/dev/null | head -1 || true)
 if [[ "$(dpkg-deb --field "$deb" Architecture)" == amd64 ]]; then
   check "grconv-tools package built ($tools_deb)" test -n "$tools_deb"
