@@ -99,7 +99,8 @@ if(GRCONV_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
-# The layer table is checked once every target exists. GRCONV_EXTRA_LINK="<target>,<library>" adds one link
+# The layer table and the edge programs' links are checked once every target exists.
+# GRCONV_EXTRA_LINK="<target>,<library>" adds one link
 # first, to see the check refuse a link the table does not allow (tests/CMakeLists.txt, layer_check_*).
 include(LayerTable)
 if(GRCONV_EXTRA_LINK)
@@ -109,3 +110,9 @@ if(GRCONV_EXTRA_LINK)
   target_link_libraries(${extra_target} PUBLIC ${extra_library})
 endif()
 grconv_check_layers()
+get_property(edge_programs GLOBAL PROPERTY GRCONV_EDGE_PROGRAMS)  # firmware-host/CMakeLists.txt
+foreach(program IN LISTS edge_programs)
+  if(TARGET ${program})
+    grconv_assert_links_none(${program} grconv_tools grconv_scenes grconv_quantizer grconv_train)
+  endif()
+endforeach()

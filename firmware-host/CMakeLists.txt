@@ -8,7 +8,7 @@ list(REMOVE_ITEM program_dirs ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 # Two packages (packaging/Packaging.cmake): grconv-edge, what runs on the board next to the camera, and
 # grconv-tools, the offline CLI, the host controller and the simulators. The edge programs link the runtime
-# only: the check at the end of this file fails the configure step when one of them reaches an offline tool.
+# only: a check at the end of the configure step fails when one of them reaches an offline tool.
 set(GRCONV_EDGE_PROGRAMS grconv-edge grconv-bench grconv-echo)
 
 # grconv_program(<name> SOURCES ... [LIBS ...]): the executable, its warnings and its install rule (into the
@@ -47,8 +47,5 @@ foreach(dir IN LISTS program_dirs)
 endforeach()
 list(JOIN packaged_programs "\n" packaged_programs)
 file(WRITE ${PROJECT_BINARY_DIR}/packaging/programs.txt "${packaged_programs}\n")
-foreach(program IN LISTS GRCONV_EDGE_PROGRAMS)
-  if(TARGET ${program})
-    grconv_assert_links_none(${program} grconv_tools grconv_scenes grconv_quantizer grconv_train)
-  endif()
-endforeach()
+# The top-level CMakeLists.txt checks, once every target exists, that none of these reaches an offline tool.
+set_property(GLOBAL PROPERTY GRCONV_EDGE_PROGRAMS ${GRCONV_EDGE_PROGRAMS})

@@ -176,3 +176,8 @@ if(GRCONV_WITH_DDS AND GRCONV_SYSTEM_PYTHON3)
     --source ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/message_fields "--include=${field_includes}")
   set_tests_properties(dds_message_fields_break_the_build PROPERTIES TIMEOUT 300)
 endif()
+add_test(NAME layer_check_keeps_offline_tools_out_of_the_edge COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}
+  -B ${PROJECT_BINARY_DIR}/layer_check_edge_tools -G Ninja -DGRCONV_BUILD_BENCH=OFF
+  -DGRCONV_EXTRA_LINK=grconv-edge,grconv::scenes)
+set_tests_properties(layer_check_keeps_offline_tools_out_of_the_edge PROPERTIES TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "grconv-edge links grconv_scenes, which is an offline tool")
