@@ -47,6 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ros1::Ros1Baxter robot;
   robot.configure({std::string(kin::limb_name(limb)), limb_names, /*gripper=*/true});
   robot::ArmState state, before;
+  robot.read(0, before);  // sized by the layout: the check below compares like with like
   bool faulted = false;
   std::vector<std::string> names;
   std::vector<double> positions;
