@@ -28,6 +28,7 @@
 #include "common/json_lines.hpp"
 #include "common/loopback_dds.hpp"
 #include "common/program_test.hpp"
+#include "common/command_freeze.hpp"
 #include "common/sanitizers.hpp"
 #include "calib/calib_file.hpp"
 #include "drivers/camera/intrinsics_lookup.hpp"
@@ -414,39 +415,13 @@ TEST_F(ControllerEndToEnd, WatchdogHoldsOnTheControllersClockWhenThePublishersCl
 
   const double duration = wait_for_pregrasp(*controller);
   ASSERT_GT(duration, 0.5) << controller->err();
-  struct Sample {
-    double t;
-    std::vector<double> q;
-  };
-  std::vector<Sample> log;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto now_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  auto drain = [&] {
-    msg::JointCommand c;
-    while (commands.try_take(c)) log.push_back({now_s(), c.command});
-  };
-  while (now_s() < 0.4 * duration) {
-    drain();
-    std::this_thread::sleep_for(2ms);
-  }
-  const double t_kill = now_s();
-  publisher->signal(SIGKILL);
-  while (now_s() < t_kill + 2.5) {
-    drain();
-    std::this_thread::sleep_for(2ms);
-  }
-  double last_change = -1;
-  bool moving_before = false;
-  for (size_t k = 1; k < log.size(); ++k) {
-    if (log[k].q == log[k - 1].q) continue;
-    last_change = log[k].t;
-    moving_before = moving_before || (log[k].t > t_kill - 0.3 && log[k].t <= t_kill);
-  }
-  EXPECT_TRUE(moving_before) << "the arm was not moving when the publisher died";
+  const CommandFreeze freeze = measure_command_freeze(commands, 0.4 * duration, 2.5,
+                                                      [&] { publisher->signal(SIGKILL); });
+  EXPECT_TRUE(freeze.moving_before_kill) << "the arm was not moving when the publisher died";
   std::printf("[ e2e ] publisher 0.8 s ahead killed mid-motion: commands frozen %.3f s later (watchdog %.2f s)\n",
-              last_change - t_kill, config.grasp_timeout_s);
-  EXPECT_LE(last_change - t_kill, 1.0);
-  EXPECT_GT(log.back().t, t_kill + 2.0) << "the controller must keep commanding the hold";
+              freeze.frozen_after_s, config.grasp_timeout_s);
+  EXPECT_LE(freeze.frozen_after_s, 1.0);
+  EXPECT_GT(freeze.last_command_after_s, 2.0) << "the controller must keep commanding the hold";
   EXPECT_NE(controller->err().find("watchdog: grasps stale"), std::string::npos) << controller->err();
   controller->signal(SIGTERM);
   ASSERT_EQ(controller->wait(10s), 0) << controller->err();
