@@ -52,8 +52,8 @@ else()
   grconv_test(train    LIBS grconv::base                                             PROGRAMS grconv)
 endif()
 grconv_test(calib      LIBS grconv::calib)
-grconv_test(can        LIBS grconv::can grconv::calib grconv::dds                                  PROGRAMS grconv-can-drive-sim grconv-controller
-                       NEEDS dds)
+grconv_test(can        LIBS grconv::can grconv::calib grconv::dds
+                       PROGRAMS grconv-can-drive-sim grconv-controller               NEEDS dds)
 grconv_test(edge       LIBS grconv::edge_node grconv::camera_synthetic grconv::tools
                        PROGRAMS grconv grconv-edge grconv-echo grconv-camera-replay  NEEDS dds)
 grconv_test(controller LIBS grconv::controller grconv::camera grconv::scenes

@@ -128,6 +128,18 @@ std::vector<Eigen::Vector3d> close_positions(const std::string& record, double c
   return out;
 }
 
+// Camera k's frame folder: one synthetic tabletop scene (grconv synth's generator) from `seed`, replayed in a
+// loop by its edge node, and with `camera_json` the generator's camera.json beside it.
+void write_camera_scene(const std::filesystem::path& dir, size_t k, uint32_t seed, bool camera_json) {
+  const std::string frames = (dir / kCameras[k]).string();
+  std::filesystem::create_directories(frames);
+  const synth::SceneGenerator generator(seed);
+  RgbdFrame frame;
+  generator.render(0, frame);
+  write_frame(frames, std::string(kCameras[k]) + "_scene_", frame.rgb, frame.depth);
+  if (camera_json) synth::write_scene_camera(frames + "/camera.json", generator.config().camera);
+}
+
 json summary_of(const ChildProcess& p) {
   const std::string out = p.out();
   const auto nl = out.find_last_of('\n', out.size() >= 2 ? out.size() - 2 : 0);
@@ -142,15 +154,7 @@ TEST(Fleet, ThreeCamerasTwoArmsEachArmActsOnlyOnItsOwnCamerasNewestGrasps) {
   // One synthetic tabletop scene per camera (grconv synth's generator, with its camera.json), replayed in a loop:
   // the same grasps every frame, different from the other cameras'.
   const uint32_t seeds[] = {11, 23, 37};
-  for (size_t k = 0; k < 3; ++k) {
-    const std::string frames = dir / kCameras[k];
-    std::filesystem::create_directories(frames);
-    const synth::SceneGenerator generator(seeds[k]);
-    RgbdFrame frame;
-    generator.render(0, frame);
-    write_frame(frames, std::string(kCameras[k]) + "_scene_", frame.rgb, frame.depth);
-    synth::write_scene_camera(frames + "/camera.json", generator.config().camera);
-  }
+  for (size_t k = 0; k < 3; ++k) write_camera_scene(dir.str(), k, seeds[k], /*camera_json=*/true);
   const task::PickPlaceConfig config;  // the controllers run on their defaults
 
   const dds::Participant participant;
@@ -282,14 +286,7 @@ TEST(Fleet, TwoEdgeNodesOnOneTopicOnlyTheCalibratedCamerasGraspsArePlannedFrom) 
     ASSERT_TRUE(std::filesystem::exists(program(p))) << program(p) << " is not built";
   TempDir dir;
   const uint32_t seeds[] = {11, 23};
-  for (size_t k = 0; k < 2; ++k) {
-    const std::string frames = dir / kCameras[k];
-    std::filesystem::create_directories(frames);
-    const synth::SceneGenerator generator(seeds[k]);
-    RgbdFrame frame;
-    generator.render(0, frame);
-    write_frame(frames, std::string(kCameras[k]) + "_scene_", frame.rgb, frame.depth);
-  }
+  for (size_t k = 0; k < 2; ++k) write_camera_scene(dir.str(), k, seeds[k], /*camera_json=*/false);
   const task::PickPlaceConfig config;
 
   const dds::Participant participant;
